@@ -1,0 +1,254 @@
+"""The ``gaframe`` command: run, resume, eval, show, plugins.
+
+A user's mistake prints one line, ``error: ...``, and exits with status 2.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+from typing import Any
+
+import click
+import numpy as np
+
+from gaframe.config import RunConfig, parse_sets
+from gaframe.errors import GaframeError
+from gaframe.specs import KINDS
+
+RUN_DEFAULTS = {f: getattr(RunConfig, f) for f in RunConfig.field_names() if hasattr(RunConfig, f)}
+
+
+def _opt(*decls: str, help: str, default_text: str | None = None, **kw: Any):
+    return click.option(*decls, default=None, help=help, show_default=default_text or False, **kw)
+
+
+@click.group(context_settings={"help_option_names": ["-h", "--help"], "show_default": True})
+@click.version_option(package_name="gaframe")
+def cli() -> None:
+    """Evolve game-AI controllers as perception-action lookup tables."""
+
+
+@cli.command()
+@_opt("--env", "env", help="Environment (game) to learn, e.g. vehicle.")
+@_opt("--config", "config_file", type=click.Path(dir_okay=False), help="TOML file with run settings.")
+@_opt("--engine", help="Search engine.", default_text="generational")
+@_opt("--selection", help="Selection scheme.", default_text="tournament")
+@_opt("--crossover", help="Crossover operator.", default_text="one-point")
+@_opt("--mutation", help="Mutation operator.", default_text="bitflip")
+@_opt("--evaluator", help="Evaluator.", default_text="processes if >1 core free, else serial")
+@_opt("--perception", help="Perception.", default_text="the environment's")
+@_opt("--codec", help="Action codec.", default_text="the environment's")
+@_opt("--fitness", help="Fitness function.", default_text="the environment's")
+@_opt("--population", type=int, help="Population size.", default_text="100")
+@_opt("--generations", type=int, help="Generation limit.", default_text="100")
+@_opt("--crossover-rate", type=float, help="Probability a pair is crossed over.", default_text="0.9")
+@_opt("--mutation-rate", type=float, help="Mutation rate (see the operator).", default_text="0.05")
+@_opt("--elitism", type=int, help="Genomes copied unchanged each generation.", default_text="1")
+@_opt("--series-length", "-m", "series_length", type=int, help="Action series length m.",
+      default_text="the environment's")
+@_opt("--target", type=float, help="Stop when the elitist reaches this fitness.", default_text="1.0")
+@_opt("--seed", type=int, help="Master seed.", default_text="random, recorded in config.toml")
+@_opt("--out", type=click.Path(file_okay=False), help="Run directory (must not exist).",
+      default_text="runs/<env>-<timestamp>")
+@_opt("--from", "seed_from", type=click.Path(file_okay=False),
+      help="Seed the population with this run's elitist (iterated learning).")
+@click.option("--set", "sets", multiple=True, metavar="KEY=VALUE",
+              help="Component option: KEY for the environment, KIND.KEY for another (selection.size=5).")
+@click.option("--quiet", "-q", is_flag=True, help="Print nothing but errors.")
+def run(config_file: str | None, out: str | None, seed_from: str | None, sets: tuple[str, ...],
+        quiet: bool, **flags: Any) -> None:
+    """Evolve a controller for an environment and write a run directory."""
+    from gaframe.run import Run
+
+    data: dict[str, Any] = RunConfig.load(config_file) if config_file else {}
+    data.update({k: v for k, v in flags.items() if v is not None})
+    where = config_file or "command line"
+    if "env" not in data:
+        raise GaframeError("no environment given: pass --env NAME (see `gaframe plugins`)")
+    config = RunConfig.from_mapping(data, where=where).with_options(parse_sets(sets))
+    progress = None if quiet else Progress()
+    run_ = Run(config, out, seed_from=seed_from, progress=progress)
+    result = run_.execute()
+    if progress:
+        progress.close()
+    if not quiet:
+        _summary(result, run_.config.target)
+
+
+@cli.command()
+@click.argument("run_dir", type=click.Path(file_okay=False))
+@_opt("--generations", type=int, help="New generation limit.", default_text="the run's")
+@click.option("--quiet", "-q", is_flag=True, help="Print nothing but errors.")
+def resume(run_dir: str, generations: int | None, quiet: bool) -> None:
+    """Continue a run from its checkpoint, exactly where it stopped."""
+    from gaframe.run import Run
+
+    progress = None if quiet else Progress()
+    run_ = Run.resume(run_dir, generations, progress=progress)
+    result = run_.execute()
+    if progress:
+        progress.close()
+    if not quiet:
+        _summary(result, run_.config.target)
+
+
+@cli.command(name="eval")
+@click.argument("run_dir", type=click.Path(file_okay=False))
+@click.option("--set", "sets", multiple=True, metavar="KEY=VALUE",
+              help="Environment option to change, e.g. course=hairpin.")
+@click.option("--png", type=click.Path(dir_okay=False), default=None,
+              help="Also draw the episodes to this PNG (must not exist).")
+def eval_(run_dir: str, sets: tuple[str, ...], png: str | None) -> None:
+    """Play a run's elitist again, optionally in another setting, and print its fitness."""
+    from gaframe.evaluation import Problem
+    from gaframe.run import episode_seed, load_elitist_bits
+    from gaframe.store import RunDirectory
+
+    directory = RunDirectory.open(run_dir)
+    config = RunConfig.from_mapping(RunConfig.load(directory.config_path), where=str(directory.config_path))
+    config = config.with_options(parse_sets(sets))
+    if png and Path(png).exists():
+        raise GaframeError(f"{png!r} already exists; choose another --png")
+    problem = Problem(env=config.env, perception=config.perception or "", codec=config.codec or "",
+                      fitness=config.fitness or "", series_length=config.series_length or 1,
+                      options=config.options)
+    task = problem.build()
+    genome = load_elitist_bits(run_dir)
+    if genome.shape[0] != task.layout.genome_length:
+        raise GaframeError(f"the elitist has {genome.shape[0]} bits; this setting needs {task.layout.genome_length}")
+    episodes = task.play(genome, episode_seed(config.seed or 0, 0))
+    for i, episode in enumerate(episodes):
+        fit = task.fitness_of([episode])
+        label = getattr(task.env, "scenario_name", lambda s: f"scenario {s}")(i)
+        click.echo(f"{label}: fitness {fit:.4f} in {episode.steps} steps")
+    click.echo(f"fitness {task.fitness_of(episodes):.4f}")
+    if png:
+        draw = getattr(task.env, "draw", None)
+        if draw is None:
+            raise GaframeError(f"environment {config.env!r} cannot draw episodes")
+        draw(episodes, Path(png))
+
+
+@cli.command()
+@click.argument("run_dir", type=click.Path(file_okay=False))
+def show(run_dir: str) -> None:
+    """Summarize a run directory."""
+    from gaframe.store import RunDirectory
+
+    directory = RunDirectory.open(run_dir)
+    config = RunConfig.from_mapping(RunConfig.load(directory.config_path), where=str(directory.config_path))
+    history = directory.read_history()
+    click.echo(f"run        {directory.path}")
+    click.echo(f"env        {config.env}  (perception {config.perception}, codec {config.codec}, "
+               f"fitness {config.fitness}, m={config.series_length})")
+    click.echo(f"ga         {config.engine}, {config.selection}, {config.crossover} @ {config.crossover_rate}, "
+               f"{config.mutation} @ {config.mutation_rate}, population {config.population}, "
+               f"elitism {config.elitism}, seed {config.seed}")
+    options = {k: v for k, v in config.options.items() if v}
+    if options:
+        click.echo("options    " + "; ".join(f"{k}: " + ", ".join(f"{a}={b}" for a, b in v.items())
+                                            for k, v in options.items()))
+    if history:
+        click.echo(f"progress   {sparkline([h['best'] for h in history])}  best per generation")
+    result_path = directory.path / "result.json"
+    if not result_path.exists():
+        click.echo(f"status     unfinished after {len(history)} generations (gaframe resume {run_dir})")
+        return
+    result = directory.read_json("result.json")
+    status = (f"solved at generation {result['generation_solved']}" if result["solved"]
+              else f"not solved in {result['generations']} generations")
+    click.echo(f"result     best fitness {result['best_fitness']:.4f}, {status}, "
+               f"{result['evaluations']} evaluations, {result['wall_seconds']:.1f} s")
+    elitist = directory.read_json("elitist.json")
+    click.echo(f"elitist    {elitist['used_entries']} of {len(elitist['table'])} entries used:")
+    for rule in elitist["rules"][:16]:
+        click.echo(f"           {rule}")
+    if len(elitist["rules"]) > 16:
+        click.echo(f"           ... {len(elitist['rules']) - 16} more in elitist.json")
+
+
+@cli.command()
+def plugins() -> None:
+    """List every registered component by kind, and plugins that failed to load."""
+    from gaframe.registry import get_registry
+
+    registry = get_registry()
+    for kind in KINDS:
+        entries = registry.entries(kind)
+        click.echo(f"{kind}:")
+        if not entries:
+            click.echo("  (none installed)")
+        width = max((len(e.spec.name) for e in entries), default=0)
+        for entry in entries:
+            click.echo(f"  {entry.spec.name:<{width}}  {entry.provider!s:<24}  {entry.spec.summary}")
+    for (kind, name), items in sorted(registry.clashes.items()):
+        who = " and ".join(str(i.provider) for i in items)
+        click.echo(f"clash: {kind} {name!r} is registered by {who}")
+    if registry.failures:
+        click.echo("failed to load:")
+        for failure in registry.failures:
+            click.echo(f"  {failure.provider}: {failure.reason}")
+
+
+class Progress:
+    """One line per generation; redrawn in place on a terminal, silent when stderr is not one."""
+
+    def __init__(self, stream: Any = None) -> None:
+        self.stream = stream or sys.stderr
+        self.live = self.stream.isatty()
+        self.last = 0.0
+
+    def __call__(self, stats: Any) -> None:
+        if not self.live:
+            return
+        rate = stats.evaluations / stats.seconds if stats.seconds > 0 else 0.0
+        left = stats.seconds_left
+        line = (f"gen {stats.generation:>4}/{stats.generations}  best {stats.best:.4f}  "
+                f"mean {stats.mean:.4f}  {rate:>8.0f} evals/s  "
+                f"left <= {int(left // 60)}:{int(left % 60):02d}")
+        self.stream.write("\r" + line)
+        self.stream.flush()
+
+    def close(self) -> None:
+        if self.live:
+            self.stream.write("\n")
+            self.stream.flush()
+
+
+def sparkline(values: list[float]) -> str:
+    bars = "▁▂▃▄▅▆▇█"
+    if len(values) > 60:
+        idx = np.linspace(0, len(values) - 1, 60).round().astype(int)
+        values = [values[i] for i in idx]
+    return "".join(bars[min(int(v * (len(bars) - 1) + 0.5), len(bars) - 1)] for v in values)
+
+
+def _summary(result: Any, target: float) -> None:
+    status = (f"solved (fitness >= {target}) at generation {result.generation_solved}"
+              if result.solved else f"not solved in {result.generations} generations")
+    click.echo(f"best fitness {result.best_fitness:.4f}: {status}; "
+               f"{result.evaluations} evaluations in {result.wall_seconds:.1f} s")
+    click.echo(f"run directory: {result.directory}")
+
+
+def main(argv: list[str] | None = None) -> None:
+    """Entry point: one-line errors with exit status 2 for every user mistake."""
+    try:
+        cli.main(args=argv, prog_name="gaframe", standalone_mode=False)
+    except GaframeError as exc:
+        click.echo(f"error: {exc}", err=True)
+        sys.exit(2)
+    except click.exceptions.UsageError as exc:
+        click.echo(f"error: {exc.format_message()}", err=True)
+        sys.exit(2)
+    except click.exceptions.Abort:
+        click.echo("aborted", err=True)
+        sys.exit(1)
+    except click.exceptions.Exit as exc:
+        sys.exit(exc.exit_code)
+    except KeyboardInterrupt:
+        click.echo("\ninterrupted: the checkpoint holds the last finished generation (gaframe resume RUN)",
+                   err=True)
+        sys.exit(130)
+    sys.exit(0)

@@ -1,0 +1,196 @@
+"""RunConfig: from a TOML file plus command-line overrides, validated with clear errors.
+
+A config file has the run's settings at the top level and component options
+in ``[options.<kind>]`` tables::
+
+    env = "vehicle"
+    selection = "tournament"
+    population = 100
+    seed = 7
+
+    [options.env]
+    course = "oval,pillars"
+
+    [options.selection]
+    size = 3
+
+On the command line the same options are ``--set course=oval,pillars`` (a bare
+key belongs to the environment) and ``--set selection.size=3``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import difflib
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Mapping
+
+import tomli_w
+
+from gaframe.errors import GaframeError
+
+#: Kinds that take options through ``--set KIND.KEY=VALUE``; ``env`` is the default kind.
+OPTION_KINDS = ("env", "perception", "codec", "fitness", "engine", "selection", "crossover",
+                "mutation", "evaluator")
+
+
+@dataclass(frozen=True)
+class RunConfig:
+    """Everything that determines a run. ``None`` means "the environment's default"."""
+
+    env: str
+    engine: str = "generational"
+    selection: str = "tournament"
+    crossover: str = "one-point"
+    mutation: str = "bitflip"
+    evaluator: str | None = None
+    perception: str | None = None
+    codec: str | None = None
+    fitness: str | None = None
+    population: int = 100
+    generations: int = 100
+    crossover_rate: float = 0.9
+    mutation_rate: float = 0.05
+    elitism: int = 1
+    series_length: int | None = None
+    target: float = 1.0
+    seed: int | None = None
+    options: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        self.validate()
+
+    # -- validation ---------------------------------------------------------------------------
+    def validate(self) -> None:
+        def need_int(name: str, low: int) -> None:
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int) or value < low:
+                raise GaframeError(f"{name.replace('_', '-')} must be an integer >= {low}, got {value!r}")
+
+        def need_rate(name: str) -> None:
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0 <= value <= 1:
+                raise GaframeError(f"{name.replace('_', '-')} must be a number in [0, 1], got {value!r}")
+
+        if not isinstance(self.env, str) or not self.env:
+            raise GaframeError("env must name an environment, e.g. env = \"vehicle\"")
+        for name in ("engine", "selection", "crossover", "mutation"):
+            if not isinstance(getattr(self, name), str) or not getattr(self, name):
+                raise GaframeError(f"{name} must be a component name, got {getattr(self, name)!r}")
+        for name in ("evaluator", "perception", "codec", "fitness"):
+            value = getattr(self, name)
+            if value is not None and (not isinstance(value, str) or not value):
+                raise GaframeError(f"{name} must be a component name, got {value!r}")
+        need_int("population", 2)
+        need_int("generations", 1)
+        need_int("elitism", 0)
+        if self.elitism >= self.population:
+            raise GaframeError(
+                f"elitism must be below the population ({self.population}), got {self.elitism}"
+            )
+        if self.series_length is not None:
+            need_int("series_length", 1)
+        if self.seed is not None:
+            need_int("seed", 0)
+        need_rate("crossover_rate")
+        need_rate("mutation_rate")
+        need_rate("target")
+        if not isinstance(self.options, Mapping):
+            raise GaframeError("options must be a table of [options.<kind>] tables")
+        for kind, values in self.options.items():
+            if kind not in OPTION_KINDS:
+                raise GaframeError(_unknown("option kind", kind, OPTION_KINDS))
+            if not isinstance(values, Mapping):
+                raise GaframeError(f"options.{kind} must be a table of KEY = VALUE")
+
+    # -- building -----------------------------------------------------------------------------
+    @classmethod
+    def field_names(cls) -> list[str]:
+        return [f.name for f in dataclasses.fields(cls)]
+
+    @classmethod
+    def from_mapping(cls, data: Mapping[str, Any], where: str = "config") -> RunConfig:
+        names = cls.field_names()
+        for key in data:
+            if key not in names:
+                raise GaframeError(f"{where}: " + _unknown("key", key, names))
+        if "env" not in data:
+            raise GaframeError(f"{where}: no environment given: set env = \"NAME\" or pass --env NAME")
+        options = {k: dict(v) if isinstance(v, Mapping) else v for k, v in dict(data.get("options", {})).items()}
+        return cls(**{**data, "options": options})
+
+    @classmethod
+    def load(cls, path: str | Path) -> dict[str, Any]:
+        """Read a TOML file into a plain mapping; errors name the file and line."""
+        path = Path(path)
+        try:
+            text = path.read_text(encoding="utf-8")
+        except FileNotFoundError:
+            raise GaframeError(f"config file {str(path)!r} does not exist") from None
+        except (OSError, UnicodeDecodeError) as exc:
+            raise GaframeError(f"cannot read config file {str(path)!r}: {exc}") from None
+        try:
+            return tomllib.loads(text)
+        except tomllib.TOMLDecodeError as exc:
+            raise GaframeError(f"{path}: not valid TOML: {exc}") from None
+
+    def replace(self, **changes: Any) -> RunConfig:
+        return dataclasses.replace(self, **changes)
+
+    def with_options(self, extra: Mapping[str, Mapping[str, Any]]) -> RunConfig:
+        merged = {k: dict(v) for k, v in self.options.items()}
+        for kind, values in extra.items():
+            merged.setdefault(kind, {}).update(values)
+        return self.replace(options=merged)
+
+    def to_dict(self) -> dict[str, Any]:
+        out: dict[str, Any] = {}
+        for name in self.field_names():
+            value = getattr(self, name)
+            if name == "options":
+                value = {k: dict(v) for k, v in value.items() if v}
+            if value is not None and value != {}:
+                out[name] = value
+        return out
+
+    def to_toml(self) -> str:
+        return tomli_w.dumps(self.to_dict())
+
+
+def parse_sets(items: tuple[str, ...] | list[str]) -> dict[str, dict[str, Any]]:
+    """``["course=oval", "selection.size=3"]`` -> ``{"env": {"course": "oval"}, "selection": {"size": 3}}``.
+
+    Values are read as TOML values (``3``, ``0.5``, ``true``, ``"x"``); anything
+    else is a string.
+    """
+    out: dict[str, dict[str, Any]] = {}
+    for item in items:
+        key, sep, raw = item.partition("=")
+        key = key.strip()
+        if not sep or not key:
+            raise GaframeError(f"--set takes KEY=VALUE, got {item!r}")
+        kind, dot, name = key.partition(".")
+        if not dot:
+            kind, name = "env", key
+        elif kind not in OPTION_KINDS:
+            raise GaframeError(f"--set {item!r}: " + _unknown("option kind", kind, OPTION_KINDS))
+        if not name:
+            raise GaframeError(f"--set takes KEY=VALUE, got {item!r}")
+        out.setdefault(kind, {})[name] = parse_value(raw.strip())
+    return out
+
+
+def parse_value(raw: str) -> Any:
+    try:
+        return tomllib.loads(f"v = {raw}")["v"]
+    except tomllib.TOMLDecodeError:
+        return raw
+
+
+def _unknown(what: str, name: str, known: Any) -> str:
+    known = sorted(known)
+    close = difflib.get_close_matches(name, known, n=1)
+    hint = f" Did you mean {close[0]!r}?" if close else ""
+    return f"unknown {what} {name!r}.{hint} Known: {', '.join(known)}"

@@ -1,0 +1,120 @@
+"""What each component's factory must return. Plain ``typing.Protocol`` classes:
+a plugin implements the methods, it subclasses nothing.
+
+``gaframe.testing`` checks an implementation against these in one line.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any, Mapping, Protocol, Sequence, runtime_checkable
+
+import numpy as np
+
+if TYPE_CHECKING:
+    from gaframe.rollout import Episodes
+    from gaframe.table import TableLayout
+
+
+@runtime_checkable
+class Environment(Protocol):
+    """A game with Gymnasium's signatures (no Gymnasium dependency).
+
+    Optional attributes the kernel reads:
+
+    - ``scenarios`` (int, default 1): how many different episodes make up one
+      evaluation (courses, levels); ``reset`` receives ``options={"scenario": i}``.
+    - ``aggregate`` (``"mean"`` or ``"min"``, default ``"mean"``): how the
+      fitness of the scenarios combines into one.
+    - ``rollout_batch(tables, *, seed, scenario) -> Episodes``: a fast path that
+      plays a whole population at once with the environment's default perception
+      and codec; the kernel uses it only when those defaults are in use.
+    - ``draw(episodes, path)``: draw the elitist's episodes to a PNG.
+    """
+
+    def reset(
+        self, *, seed: int | None = None, options: Mapping[str, Any] | None = None
+    ) -> tuple[Any, dict[str, Any]]: ...
+
+    def step(self, action: Any) -> tuple[Any, float, bool, bool, dict[str, Any]]: ...
+
+
+@runtime_checkable
+class Perception(Protocol):
+    """Observation -> an n-bit code in ``[0, 2**n)``.
+
+    ``describe(code) -> str`` (optional) names a code in words for ``elitist.json``.
+    """
+
+    n: int
+
+    def __call__(self, observation: Any) -> int: ...
+
+
+@runtime_checkable
+class ActionCodec(Protocol):
+    """A k-bit code -> the action ``Environment.step`` takes.
+
+    ``names`` has exactly ``2**k`` entries: every code is an action, so no
+    genome is invalid. A game with three actions says what the fourth code does.
+    """
+
+    k: int
+    names: Sequence[str]
+
+    def decode(self, code: int) -> Any: ...
+
+
+@runtime_checkable
+class Fitness(Protocol):
+    """A batch of finished episodes -> one fitness in [0, 1] per episode."""
+
+    def __call__(self, episodes: Episodes) -> np.ndarray: ...
+
+
+@runtime_checkable
+class Selection(Protocol):
+    """Fitness of the population -> ``count`` parent indices into it."""
+
+    def __call__(self, fitness: np.ndarray, count: int, rng: np.random.Generator) -> np.ndarray: ...
+
+
+@runtime_checkable
+class Crossover(Protocol):
+    """Two (P, L) parent arrays -> two (P, L) child arrays, every bit from one parent."""
+
+    def __call__(
+        self, a: np.ndarray, b: np.ndarray, rng: np.random.Generator
+    ) -> tuple[np.ndarray, np.ndarray]: ...
+
+
+@runtime_checkable
+class Mutation(Protocol):
+    """A (P, L) bit array -> a mutated copy, at ``rate`` (whose meaning the operator documents)."""
+
+    def __call__(
+        self, genomes: np.ndarray, rate: float, rng: np.random.Generator, layout: TableLayout
+    ) -> np.ndarray: ...
+
+
+@runtime_checkable
+class Engine(Protocol):
+    """Ask/tell over a population of bit genomes, with its state as plain data."""
+
+    generation: int
+
+    def ask(self) -> np.ndarray: ...
+
+    def tell(self, fitness: np.ndarray) -> None: ...
+
+    def state(self) -> dict[str, Any]: ...
+
+    def restore(self, state: Mapping[str, Any]) -> None: ...
+
+
+@runtime_checkable
+class Evaluator(Protocol):
+    """Genomes -> fitness. The same genomes and seed give the same fitness, however many workers."""
+
+    def evaluate(self, genomes: np.ndarray, seed: int) -> np.ndarray: ...
+
+    def close(self) -> None: ...

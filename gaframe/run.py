@@ -1,0 +1,349 @@
+"""One run: compose the parts, loop generations, tell observers, write the run directory.
+
+Everything a user can get wrong is checked in :class:`Run`'s constructor,
+before the run directory exists; :meth:`Run.execute` then only runs.
+
+Random streams come from one master seed through ``numpy.random.SeedSequence``:
+``[seed, 0]`` drives the engine, ``[seed, 1, generation]`` gives the episode
+seed of a generation. Fitness therefore depends on the genome, the seed and
+the generation only: not on the evaluator or the number of its workers, and a
+resumed run continues exactly where it stopped.
+"""
+
+from __future__ import annotations
+
+import secrets
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any, Callable, Mapping
+
+import numpy as np
+
+from gaframe.config import RunConfig
+from gaframe.errors import GaframeError
+from gaframe.evaluation import Problem, Task, default_evaluator
+from gaframe.registry import Registry, get_registry
+from gaframe.store import RunDirectory, default_run_path
+from gaframe.table import genome_keys
+
+
+@dataclass(frozen=True)
+class GenerationStats:
+    """One row of ``history.csv``, handed to observers after each generation."""
+
+    generation: int
+    best: float
+    mean: float
+    std: float
+    evaluations: int
+    seconds: float
+    generations: int
+
+    @property
+    def seconds_left(self) -> float:
+        """Time left if the run goes to its generation limit."""
+        return self.seconds / self.generation * (self.generations - self.generation)
+
+    def row(self) -> dict[str, Any]:
+        return {k: v for k, v in asdict(self).items() if k != "generations"}
+
+
+@dataclass
+class RunResult:
+    """What ``result.json`` holds."""
+
+    best_fitness: float
+    solved: bool
+    generation_solved: int | None
+    generations: int
+    evaluations: int
+    seed: int
+    wall_seconds: float
+    versions: dict[str, str]
+    directory: str
+    scenario_fitness: list[float] = field(default_factory=list)
+
+
+def episode_seed(seed: int, generation: int) -> int:
+    return int(np.random.SeedSequence([seed, 1, generation]).generate_state(1, np.uint32)[0])
+
+
+def engine_rng(seed: int) -> np.random.Generator:
+    return np.random.Generator(np.random.PCG64(np.random.SeedSequence([seed, 0])))
+
+
+def load_elitist_bits(path: str | Path) -> np.ndarray:
+    """The elitist genome of a finished run directory."""
+    data = RunDirectory.open(path).read_json("elitist.json")
+    bits = data.get("bits", "")
+    if not bits or set(bits) - {"0", "1"}:
+        raise GaframeError(f"{path}: elitist.json holds no bit string")
+    return np.frombuffer(bits.encode(), dtype=np.uint8) - ord("0")
+
+
+class Run:
+    """A fully resolved, validated run. Nothing is written until :meth:`execute`."""
+
+    def __init__(
+        self,
+        config: RunConfig,
+        out: str | Path | None = None,
+        *,
+        registry: Registry | None = None,
+        seed_from: str | Path | None = None,
+        progress: Callable[[GenerationStats], None] | None = None,
+        _directory: RunDirectory | None = None,
+    ) -> None:
+        self.registry = registry or get_registry()
+        reg = self.registry
+        env_spec = reg.spec("environment", config.env)
+        user_env = dict(config.options.get("env", {}))
+        self.config = config.replace(
+            perception=config.perception or env_spec.perception,
+            codec=config.codec or env_spec.codec,
+            fitness=config.fitness or env_spec.fitness,
+            evaluator=config.evaluator or default_evaluator(),
+            series_length=config.series_length or env_spec.series_length,
+            seed=config.seed if config.seed is not None else secrets.randbelow(2**31),
+            options={**config.options, "env": {**env_spec.options, **user_env}},
+        )
+        cfg = self.config
+        for kind in ("engine", "selection", "crossover", "mutation", "evaluator"):
+            reg.get(kind, getattr(cfg, kind))
+        self.problem = Problem(
+            env=cfg.env, perception=cfg.perception, codec=cfg.codec, fitness=cfg.fitness,
+            series_length=cfg.series_length, options=cfg.options,
+        )
+        self.task: Task = self.problem.build()
+        self.layout = self.task.layout
+        self.layout.check_population_fits(cfg.population)
+        self.deterministic = env_spec.deterministic
+        opts = cfg.options
+        self.mutation = reg.create("mutation", cfg.mutation, opts.get("mutation"))
+        rng = engine_rng(cfg.seed)
+        initial = None
+        if seed_from is not None:
+            initial = self._seeded_population(load_elitist_bits(seed_from), rng, str(seed_from))
+        self.engine = reg.create(
+            "engine", cfg.engine, opts.get("engine"),
+            layout=self.layout, population=cfg.population,
+            selection=reg.create("selection", cfg.selection, opts.get("selection")),
+            crossover=reg.create("crossover", cfg.crossover, opts.get("crossover")),
+            mutation=self.mutation,
+            crossover_rate=cfg.crossover_rate, mutation_rate=cfg.mutation_rate,
+            elitism=cfg.elitism, rng=rng, initial=initial,
+        )
+        from gaframe.registry import check_options
+
+        evaluator_factory = reg.spec("evaluator", cfg.evaluator).load()
+        check_options(evaluator_factory, opts.get("evaluator", {}), f"evaluator {cfg.evaluator!r}",
+                      reserved={"problem"})
+        self.seed_from = str(seed_from) if seed_from is not None else None
+        self.progress = progress
+        self._out = Path(out) if out is not None else None
+        if self._out is not None and self._out.exists():
+            raise GaframeError(f"run directory {str(self._out)!r} already exists; choose another --out")
+        self.directory = _directory
+        self.history: list[dict[str, Any]] = []
+        self.best_genome: np.ndarray | None = None
+        self.best_fitness = -1.0
+        self.generation_solved: int | None = None
+        self.evaluations = 0
+        self.elapsed = 0.0
+        self._cache: dict[bytes, float] = {}
+
+    def _seeded_population(self, elitist: np.ndarray, rng: np.random.Generator, where: str) -> np.ndarray:
+        """Iterated learning: the elitist, half the population its mutants, the rest random."""
+        if elitist.shape[0] != self.layout.genome_length:
+            raise GaframeError(
+                f"{where}: its elitist has {elitist.shape[0]} bits, this run's table needs "
+                f"{self.layout.genome_length} (n={self.layout.n}, k={self.layout.k}, m={self.layout.m})"
+            )
+        size = self.config.population
+        population = self.layout.random(size, rng)
+        mutants = size // 2
+        population[:mutants] = self.mutation(
+            np.repeat(elitist[None, :], mutants, axis=0), self.config.mutation_rate, rng, self.layout
+        )
+        population[0] = elitist
+        return population
+
+    # -- the loop ---------------------------------------------------------------------------
+    def _evaluate(self, evaluator: Any, genomes: np.ndarray, generation: int) -> np.ndarray:
+        seed = episode_seed(self.config.seed, generation)  # type: ignore[arg-type]
+        if not self.deterministic:
+            self.evaluations += len(genomes)
+            return np.asarray(evaluator.evaluate(genomes, seed), dtype=np.float64)
+        keys = genome_keys(genomes)
+        fresh: dict[bytes, int] = {}
+        for i, key in enumerate(keys):
+            if key not in self._cache and key not in fresh:
+                fresh[key] = i
+        if fresh:
+            values = evaluator.evaluate(genomes[list(fresh.values())], seed)
+            self._cache.update(zip(fresh.keys(), np.asarray(values, dtype=np.float64).tolist()))
+            self.evaluations += len(fresh)
+        fitness = np.array([self._cache[k] for k in keys], dtype=np.float64)
+        self._cache = dict(zip(keys, fitness.tolist()))  # keep one generation: bounded memory
+        return fitness
+
+    def execute(self) -> RunResult:
+        cfg = self.config
+        if self.directory is None:
+            self.directory = RunDirectory.create(self._out or default_run_path(cfg.env))
+            self.directory.write_text("config.toml", cfg.to_toml())
+        hook = self.registry.hook()
+        hook.gaframe_run_started(run=self)
+        evaluator = self.registry.create(
+            "evaluator", cfg.evaluator, cfg.options.get("evaluator"), problem=self.problem
+        )
+        start = time.perf_counter() - self.elapsed
+        stopped = False
+        try:
+            while self.engine.generation < cfg.generations and self.generation_solved is None and not stopped:
+                population = self.engine.ask()
+                fitness = self._evaluate(evaluator, population, self.engine.generation)
+                best = int(np.argmax(fitness))
+                if fitness[best] > self.best_fitness:
+                    self.best_fitness = float(fitness[best])
+                    self.best_genome = population[best].copy()
+                self.engine.tell(fitness)
+                generation = self.engine.generation
+                self.elapsed = time.perf_counter() - start
+                if self.best_fitness >= cfg.target:
+                    self.generation_solved = generation
+                stats = GenerationStats(
+                    generation=generation, best=float(fitness.max()), mean=float(fitness.mean()),
+                    std=float(fitness.std()), evaluations=self.evaluations,
+                    seconds=round(self.elapsed, 4), generations=cfg.generations,
+                )
+                self.history.append(stats.row())
+                self._checkpoint()
+                if self.progress:
+                    self.progress(stats)
+                stopped = any(bool(r) for r in hook.gaframe_generation_done(run=self, stats=stats))
+        finally:
+            evaluator.close()
+        result = self._finish()
+        hook.gaframe_run_finished(run=self, result=result)
+        return result
+
+    # -- files ------------------------------------------------------------------------------
+    def _checkpoint(self) -> None:
+        assert self.directory is not None and self.best_genome is not None
+        state = self.engine.state()
+        arrays = {f"engine.{k}": v for k, v in state.items() if isinstance(v, np.ndarray)}
+        arrays["best_genome"] = self.best_genome
+        meta = {
+            "engine": {k: v for k, v in state.items() if not isinstance(v, np.ndarray)},
+            "best_fitness": self.best_fitness,
+            "generation_solved": self.generation_solved,
+            "evaluations": self.evaluations,
+            "elapsed": self.elapsed,
+            "seed_from": self.seed_from,
+        }
+        self.directory.write_history(self.history)
+        self.directory.write_checkpoint(arrays, meta)
+
+    def versions(self) -> dict[str, str]:
+        cfg = self.config
+        out: dict[str, str] = {}
+        for kind, name in (("environment", cfg.env), ("perception", cfg.perception), ("codec", cfg.codec),
+                           ("fitness", cfg.fitness), ("engine", cfg.engine), ("selection", cfg.selection),
+                           ("crossover", cfg.crossover), ("mutation", cfg.mutation),
+                           ("evaluator", cfg.evaluator)):
+            provider = self.registry.provider_of(kind, name)  # type: ignore[arg-type]
+            out[provider.distribution] = provider.version
+        return dict(sorted(out.items()))
+
+    def _finish(self) -> RunResult:
+        assert self.directory is not None and self.best_genome is not None
+        episodes = self.task.play(self.best_genome, episode_seed(self.config.seed, 0))  # type: ignore[arg-type]
+        scenario_fitness = [self.task.fitness_of([e]) for e in episodes]
+        result = RunResult(
+            best_fitness=self.best_fitness,
+            solved=self.generation_solved is not None,
+            generation_solved=self.generation_solved,
+            generations=self.engine.generation,
+            evaluations=self.evaluations,
+            seed=self.config.seed,  # type: ignore[arg-type]
+            wall_seconds=round(self.elapsed, 3),
+            versions=self.versions(),
+            directory=str(self.directory.path),
+            scenario_fitness=scenario_fitness,
+        )
+        self.directory.write_json("result.json", asdict(result))
+        self.directory.write_json("elitist.json", describe_elitist(self.task, self.best_genome,
+                                                                     self.best_fitness, episodes))
+        draw = getattr(self.task.env, "draw", None)
+        if draw is not None:
+            draw(episodes, self.directory.path / "trajectory.png")
+        return result
+
+    # -- resume -----------------------------------------------------------------------------
+    @classmethod
+    def resume(
+        cls,
+        path: str | Path,
+        generations: int | None = None,
+        *,
+        progress: Callable[[GenerationStats], None] | None = None,
+    ) -> Run:
+        directory = RunDirectory.open(path)
+        config = RunConfig.from_mapping(RunConfig.load(directory.config_path), where=str(directory.config_path))
+        arrays, meta = directory.read_checkpoint()
+        if generations is not None:
+            config = config.replace(generations=generations)
+        run = cls(config, progress=progress, _directory=directory)
+        engine_state: dict[str, Any] = dict(meta["engine"])
+        engine_state.update({k.removeprefix("engine."): v for k, v in arrays.items() if k.startswith("engine.")})
+        run.engine.restore(engine_state)
+        run.best_genome = arrays["best_genome"]
+        run.best_fitness = float(meta["best_fitness"])
+        run.generation_solved = meta["generation_solved"]
+        run.evaluations = int(meta["evaluations"])
+        run.elapsed = float(meta["elapsed"])
+        run.seed_from = meta.get("seed_from")
+        run.history = directory.read_history()
+        if run.engine.generation >= config.generations and run.generation_solved is None:
+            raise GaframeError(
+                f"{path}: the run already did {run.engine.generation} generations; "
+                f"pass --generations N with N > {run.engine.generation} to go on"
+            )
+        if generations is not None:
+            directory.write_text("config.toml", config.to_toml())
+        return run
+
+
+def describe_elitist(task: Task, genome: np.ndarray, fitness: float, episodes: list) -> dict[str, Any]:
+    """The elitist as a person reads it: perception code -> action names, used entries marked."""
+    layout = task.layout
+    codes = layout.decode(genome)
+    used = np.zeros(layout.entries, dtype=bool)
+    for episode in episodes:
+        used |= episode.visited
+    names = list(task.codec.names)
+    describe = getattr(task.perception, "describe", None)
+    describe_series = getattr(task.codec, "describe_series", None)
+    table: dict[str, Any] = {}
+    for s in range(layout.entries):
+        key = format(s, f"0{layout.n}b") if layout.n else "-"
+        actions = [names[c] for c in codes[s]]
+        entry: dict[str, Any] = {"actions": actions, "used": bool(used[s])}
+        if describe is not None:
+            entry["perception"] = describe(s)
+        if describe_series is not None:
+            entry["series"] = describe_series(list(codes[s]))
+        table[key] = entry
+    return {
+        "fitness": fitness,
+        "layout": layout.to_dict(),
+        "perception": task.problem.perception,
+        "codec": task.problem.codec,
+        "used_entries": int(used.sum()),
+        "rules": [f"{v.get('perception', k)} -> {v.get('series', ', '.join(v['actions']))}"
+                  for k, v in table.items() if v["used"]],
+        "table": table,
+        "bits": "".join(map(str, np.asarray(genome, dtype=np.uint8).tolist())),
+    }

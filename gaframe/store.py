@@ -1,0 +1,137 @@
+"""The run directory: resolved config, history, elitist, result and checkpoint.
+
+Every file is written atomically (to a temporary name, then renamed), so a run
+cut off at any moment leaves the previous complete version behind. The
+checkpoint is an ``.npz`` of plain arrays plus one JSON string: no pickle.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import os
+import time
+from pathlib import Path
+from typing import Any, Mapping
+
+import numpy as np
+
+from gaframe.errors import GaframeError
+
+HISTORY_FIELDS = ("generation", "best", "mean", "std", "evaluations", "seconds")
+
+
+def atomic_write(path: Path, data: bytes) -> None:
+    tmp = path.with_name(f".{path.name}.tmp")
+    with open(tmp, "wb") as fh:
+        fh.write(data)
+        fh.flush()
+        os.fsync(fh.fileno())
+    os.replace(tmp, path)
+
+
+def default_run_path(env: str, root: str | Path = "runs") -> Path:
+    stamp = time.strftime("%Y%m%d-%H%M%S")
+    base = Path(root) / f"{env}-{stamp}"
+    path, i = base, 2
+    while path.exists():
+        path = base.with_name(f"{base.name}-{i}")
+        i += 1
+    return path
+
+
+class RunDirectory:
+    """One run's files. ``create`` never reuses a directory that exists."""
+
+    def __init__(self, path: str | Path) -> None:
+        self.path = Path(path)
+
+    @classmethod
+    def create(cls, path: str | Path) -> RunDirectory:
+        path = Path(path)
+        if path.exists():
+            raise GaframeError(f"run directory {str(path)!r} already exists; choose another --out")
+        try:
+            path.mkdir(parents=True)
+        except OSError as exc:
+            raise GaframeError(f"cannot create run directory {str(path)!r}: {exc.strerror}") from None
+        return cls(path)
+
+    @classmethod
+    def open(cls, path: str | Path) -> RunDirectory:
+        path = Path(path)
+        if not (path / "config.toml").is_file():
+            raise GaframeError(f"{str(path)!r} is not a run directory (no config.toml in it)")
+        return cls(path)
+
+    # -- files --------------------------------------------------------------------------------
+    @property
+    def config_path(self) -> Path:
+        return self.path / "config.toml"
+
+    def write_text(self, name: str, text: str) -> None:
+        atomic_write(self.path / name, text.encode("utf-8"))
+
+    def write_json(self, name: str, data: Any) -> None:
+        self.write_text(name, json.dumps(data, indent=2, default=_json_default) + "\n")
+
+    def read_json(self, name: str) -> Any:
+        path = self.path / name
+        try:
+            return json.loads(path.read_text(encoding="utf-8"))
+        except FileNotFoundError:
+            raise GaframeError(f"{str(self.path)!r} has no {name}: the run did not finish") from None
+        except json.JSONDecodeError as exc:
+            raise GaframeError(f"{path}: not valid JSON ({exc})") from None
+
+    def write_history(self, rows: list[Mapping[str, Any]]) -> None:
+        buf = io.StringIO()
+        writer = csv.DictWriter(buf, fieldnames=HISTORY_FIELDS, lineterminator="\n")
+        writer.writeheader()
+        for row in rows:
+            writer.writerow({k: _csv_value(row[k]) for k in HISTORY_FIELDS})
+        self.write_text("history.csv", buf.getvalue())
+
+    def read_history(self) -> list[dict[str, float]]:
+        path = self.path / "history.csv"
+        if not path.exists():
+            return []
+        with open(path, newline="", encoding="utf-8") as fh:
+            return [
+                {k: (int(v) if k in ("generation", "evaluations") else float(v)) for k, v in row.items()}
+                for row in csv.DictReader(fh)
+            ]
+
+    # -- checkpoint ---------------------------------------------------------------------------
+    def write_checkpoint(self, arrays: Mapping[str, np.ndarray], meta: Mapping[str, Any]) -> None:
+        buf = io.BytesIO()
+        np.savez(buf, meta=np.array(json.dumps(meta, default=_json_default)), **arrays)
+        atomic_write(self.path / "checkpoint.npz", buf.getvalue())
+
+    def read_checkpoint(self) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
+        path = self.path / "checkpoint.npz"
+        if not path.exists():
+            raise GaframeError(f"{str(self.path)!r} has no checkpoint.npz to resume from")
+        with np.load(path, allow_pickle=False) as data:
+            arrays = {k: data[k] for k in data.files if k != "meta"}
+            meta = json.loads(str(data["meta"]))
+        return arrays, meta
+
+
+def _csv_value(value: Any) -> Any:
+    return f"{value:.6g}" if isinstance(value, float) else value
+
+
+def _json_default(value: Any) -> Any:
+    if isinstance(value, np.integer):
+        return int(value)
+    if isinstance(value, np.floating):
+        return float(value)
+    if isinstance(value, np.bool_):
+        return bool(value)
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, Path):
+        return str(value)
+    raise TypeError(f"cannot write {type(value).__name__} as JSON")

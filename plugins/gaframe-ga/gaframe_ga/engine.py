@@ -1,0 +1,101 @@
+"""The generational GA: ask for the population, tell its fitness, get the next one.
+
+One generation, all on (N, L) arrays:
+
+1. the ``elitism`` best genomes pass unchanged (ties: the lower index first);
+2. selection picks 2 * ceil((N - elitism) / 2) parents;
+3. each pair is crossed over with probability ``crossover_rate``, else copied;
+4. every child is mutated at ``mutation_rate``.
+
+The state (population, generation, the generator's state) is plain data:
+``state()`` and ``restore()`` round-trip it without pickle.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Mapping
+
+import numpy as np
+
+from gaframe import GaframeError, TableLayout
+
+
+class GenerationalGA:
+    def __init__(
+        self,
+        *,
+        layout: TableLayout,
+        population: int,
+        selection: Any,
+        crossover: Any,
+        mutation: Any,
+        crossover_rate: float = 0.9,
+        mutation_rate: float = 0.05,
+        elitism: int = 1,
+        rng: np.random.Generator | None = None,
+        initial: np.ndarray | None = None,
+    ) -> None:
+        if population < 2:
+            raise GaframeError(f"population must be >= 2, got {population}")
+        if not 0 <= elitism < population:
+            raise GaframeError(f"elitism must be in [0, {population}), got {elitism}")
+        self.layout = layout
+        self.size = population
+        self.selection = selection
+        self.crossover = crossover
+        self.mutation = mutation
+        self.crossover_rate = crossover_rate
+        self.mutation_rate = mutation_rate
+        self.elitism = elitism
+        self.rng = rng if rng is not None else np.random.default_rng()
+        if initial is not None:
+            initial = np.asarray(initial, dtype=np.uint8)
+            if initial.shape != (population, layout.genome_length):
+                raise GaframeError(
+                    f"initial population must have shape ({population}, {layout.genome_length}), "
+                    f"got {initial.shape}"
+                )
+            self.population = initial.copy()
+        else:
+            self.population = layout.random(population, self.rng)
+        self.generation = 0
+
+    def ask(self) -> np.ndarray:
+        """The population to evaluate: an (N, L) uint8 array of 0/1 bits."""
+        return self.population
+
+    def tell(self, fitness: np.ndarray) -> None:
+        """Record the population's fitness and breed the next generation."""
+        fitness = np.asarray(fitness, dtype=np.float64)
+        if fitness.shape != (self.size,):
+            raise GaframeError(f"tell() needs {self.size} fitness values, got shape {fitness.shape}")
+        pop, rng = self.population, self.rng
+        elites = pop[np.argsort(-fitness, kind="stable")[: self.elitism]]
+        n_children = self.size - self.elitism
+        pairs = (n_children + 1) // 2
+        parents = np.asarray(self.selection(fitness, 2 * pairs, rng))
+        a, b = pop[parents[:pairs]], pop[parents[pairs:]]
+        cross = rng.random(pairs) < self.crossover_rate
+        child_a, child_b = a.copy(), b.copy()
+        if cross.any():
+            child_a[cross], child_b[cross] = self.crossover(a[cross], b[cross], rng)
+        children = np.concatenate([child_a, child_b])[:n_children]
+        children = self.mutation(children, self.mutation_rate, rng, self.layout)
+        self.population = np.concatenate([elites, children]).astype(np.uint8, copy=False)
+        self.generation += 1
+
+    def state(self) -> dict[str, Any]:
+        return {
+            "population": self.population,
+            "generation": self.generation,
+            "rng": self.rng.bit_generator.state,
+        }
+
+    def restore(self, state: Mapping[str, Any]) -> None:
+        population = np.asarray(state["population"], dtype=np.uint8)
+        if population.shape != (self.size, self.layout.genome_length):
+            raise GaframeError(f"checkpoint population has shape {population.shape}, expected "
+                               f"({self.size}, {self.layout.genome_length})")
+        self.population = population.copy()
+        self.generation = int(state["generation"])
+        self.rng.bit_generator.state = state["rng"]

@@ -1,0 +1,87 @@
+import numpy as np
+
+import gaframe
+from gaframe import (ActionCodecSpec, EnvironmentSpec, FitnessSpec, PerceptionSpec,
+                     SelectionSpec)
+
+
+@gaframe.hookimpl
+def gaframe_environments():
+    yield EnvironmentSpec(
+        name="echo", factory="gaframe_echo.plugin:EchoEnv",
+        summary="answer each 3-bit code with its value mod 4",
+        perception="echo-code", codec="echo-actions", fitness="echo-score",
+        deterministic=False, options={"length": 16},
+    )
+
+
+@gaframe.hookimpl
+def gaframe_perceptions():
+    yield PerceptionSpec(name="echo-code", factory="gaframe_echo.plugin:EchoPerception")
+
+
+@gaframe.hookimpl
+def gaframe_action_codecs():
+    yield ActionCodecSpec(name="echo-actions", factory="gaframe_echo.plugin:EchoCodec")
+
+
+@gaframe.hookimpl
+def gaframe_fitness_functions():
+    yield FitnessSpec(name="echo-score", factory="gaframe_echo.plugin:EchoScore")
+
+
+@gaframe.hookimpl
+def gaframe_selection_schemes():
+    yield SelectionSpec(name="boltzmann", factory="gaframe_echo.plugin:Boltzmann",
+                        summary="softmax of fitness / temperature")
+
+
+class EchoEnv:
+    """Shows a random 3-bit code each step; the right answer is code % 4."""
+
+    def __init__(self, length: int = 16):
+        self.length = length
+
+    def reset(self, *, seed=None, options=None):
+        self.rng = np.random.default_rng(seed)
+        self.t = 0
+        self.code = int(self.rng.integers(0, 8))
+        return self.code, {"t": 0}
+
+    def step(self, action):
+        reward = float(action == self.code % 4)
+        self.t += 1
+        self.code = int(self.rng.integers(0, 8))
+        return self.code, reward, self.t >= self.length, False, {"t": self.t}
+
+
+class EchoPerception:
+    n = 3
+
+    def __call__(self, observation):
+        return int(observation)
+
+    def describe(self, code):
+        return f"code {code}"
+
+
+class EchoCodec:
+    k = 2
+    names = ("zero", "one", "two", "three")
+
+    def decode(self, code):
+        return int(code)
+
+
+class EchoScore:
+    def __call__(self, episodes):
+        return episodes.reward / np.maximum(episodes.steps, 1)
+
+
+class Boltzmann:
+    def __init__(self, temperature: float = 0.1):
+        self.temperature = temperature
+
+    def __call__(self, fitness, count, rng):
+        weights = np.exp((fitness - np.max(fitness)) / self.temperature)
+        return rng.choice(len(fitness), size=count, p=weights / weights.sum())
