@@ -5,6 +5,7 @@ A user's mistake prints one line, ``error: ...``, and exits with status 2.
 
 from __future__ import annotations
 
+import dataclasses
 import sys
 from pathlib import Path
 from typing import Any
@@ -16,14 +17,19 @@ from gaframe.config import RunConfig, parse_sets
 from gaframe.errors import GaframeError
 from gaframe.specs import KINDS
 
-RUN_DEFAULTS = {f: getattr(RunConfig, f) for f in RunConfig.field_names() if hasattr(RunConfig, f)}
+DEFAULTS = {f.name: f.default for f in dataclasses.fields(RunConfig) if f.default is not dataclasses.MISSING}
 
 
 def _opt(*decls: str, help: str, default_text: str | None = None, **kw: Any):
-    return click.option(*decls, default=None, help=help, show_default=default_text or False, **kw)
+    """An option whose value is None unless given, so a --config file's value can stand."""
+    name = decls[-1] if not decls[-1].startswith("-") else decls[0].lstrip("-").replace("-", "_")
+    shown = default_text if default_text is not None else DEFAULTS.get(name)
+    if shown is not None:
+        help = f"{help}  [default: {shown}]"
+    return click.option(*decls, default=None, help=help, **kw)
 
 
-@click.group(context_settings={"help_option_names": ["-h", "--help"], "show_default": True})
+@click.group(context_settings={"help_option_names": ["-h", "--help"], "show_default": True, "max_content_width": 100})
 @click.version_option(package_name="gaframe")
 def cli() -> None:
     """Evolve game-AI controllers as perception-action lookup tables."""
@@ -32,22 +38,22 @@ def cli() -> None:
 @cli.command()
 @_opt("--env", "env", help="Environment (game) to learn, e.g. vehicle.")
 @_opt("--config", "config_file", type=click.Path(dir_okay=False), help="TOML file with run settings.")
-@_opt("--engine", help="Search engine.", default_text="generational")
-@_opt("--selection", help="Selection scheme.", default_text="tournament")
-@_opt("--crossover", help="Crossover operator.", default_text="one-point")
-@_opt("--mutation", help="Mutation operator.", default_text="bitflip")
+@_opt("--engine", help="Search engine.")
+@_opt("--selection", help="Selection scheme.")
+@_opt("--crossover", help="Crossover operator.")
+@_opt("--mutation", help="Mutation operator.")
 @_opt("--evaluator", help="Evaluator.", default_text="processes if >1 core free, else serial")
 @_opt("--perception", help="Perception.", default_text="the environment's")
 @_opt("--codec", help="Action codec.", default_text="the environment's")
 @_opt("--fitness", help="Fitness function.", default_text="the environment's")
-@_opt("--population", type=int, help="Population size.", default_text="100")
-@_opt("--generations", type=int, help="Generation limit.", default_text="100")
-@_opt("--crossover-rate", type=float, help="Probability a pair is crossed over.", default_text="0.9")
-@_opt("--mutation-rate", type=float, help="Mutation rate (see the operator).", default_text="0.05")
-@_opt("--elitism", type=int, help="Genomes copied unchanged each generation.", default_text="1")
+@_opt("--population", type=int, help="Population size.")
+@_opt("--generations", type=int, help="Generation limit.")
+@_opt("--crossover-rate", type=float, help="Probability a pair is crossed over.")
+@_opt("--mutation-rate", type=float, help="Mutation rate (see the operator).")
+@_opt("--elitism", type=int, help="Genomes copied unchanged each generation.")
 @_opt("--series-length", "-m", "series_length", type=int, help="Action series length m.",
       default_text="the environment's")
-@_opt("--target", type=float, help="Stop when the elitist reaches this fitness.", default_text="1.0")
+@_opt("--target", type=float, help="Stop when the elitist reaches this fitness.")
 @_opt("--seed", type=int, help="Master seed.", default_text="random, recorded in config.toml")
 @_opt("--out", type=click.Path(file_okay=False), help="Run directory (must not exist).",
       default_text="runs/<env>-<timestamp>")
@@ -102,7 +108,7 @@ def resume(run_dir: str, generations: int | None, quiet: bool) -> None:
 def eval_(run_dir: str, sets: tuple[str, ...], png: str | None) -> None:
     """Play a run's elitist again, optionally in another setting, and print its fitness."""
     from gaframe.evaluation import Problem
-    from gaframe.run import episode_seed, load_elitist_bits
+    from gaframe.run import load_elitist_bits
     from gaframe.store import RunDirectory
 
     directory = RunDirectory.open(run_dir)
@@ -117,7 +123,7 @@ def eval_(run_dir: str, sets: tuple[str, ...], png: str | None) -> None:
     genome = load_elitist_bits(run_dir)
     if genome.shape[0] != task.layout.genome_length:
         raise GaframeError(f"the elitist has {genome.shape[0]} bits; this setting needs {task.layout.genome_length}")
-    episodes = task.play(genome, episode_seed(config.seed or 0, 0))
+    episodes = task.play(genome, int(directory.read_json("result.json").get("elitist_seed", 0)))
     for i, episode in enumerate(episodes):
         fit = task.fitness_of([episode])
         label = getattr(task.env, "scenario_name", lambda s: f"scenario {s}")(i)

@@ -62,6 +62,7 @@ class RunResult:
     wall_seconds: float
     versions: dict[str, str]
     directory: str
+    elitist_seed: int = 0
     scenario_fitness: list[float] = field(default_factory=list)
 
 
@@ -148,6 +149,7 @@ class Run:
         self.history: list[dict[str, Any]] = []
         self.best_genome: np.ndarray | None = None
         self.best_fitness = -1.0
+        self.best_seed = 0  # the episode seed the elitist earned its fitness with
         self.generation_solved: int | None = None
         self.evaluations = 0
         self.elapsed = 0.0
@@ -208,6 +210,7 @@ class Run:
                 if fitness[best] > self.best_fitness:
                     self.best_fitness = float(fitness[best])
                     self.best_genome = population[best].copy()
+                    self.best_seed = episode_seed(cfg.seed, self.engine.generation)  # type: ignore[arg-type]
                 self.engine.tell(fitness)
                 generation = self.engine.generation
                 self.elapsed = time.perf_counter() - start
@@ -238,6 +241,7 @@ class Run:
         meta = {
             "engine": {k: v for k, v in state.items() if not isinstance(v, np.ndarray)},
             "best_fitness": self.best_fitness,
+            "best_seed": self.best_seed,
             "generation_solved": self.generation_solved,
             "evaluations": self.evaluations,
             "elapsed": self.elapsed,
@@ -259,7 +263,7 @@ class Run:
 
     def _finish(self) -> RunResult:
         assert self.directory is not None and self.best_genome is not None
-        episodes = self.task.play(self.best_genome, episode_seed(self.config.seed, 0))  # type: ignore[arg-type]
+        episodes = self.task.play(self.best_genome, self.best_seed)
         scenario_fitness = [self.task.fitness_of([e]) for e in episodes]
         result = RunResult(
             best_fitness=self.best_fitness,
@@ -271,6 +275,7 @@ class Run:
             wall_seconds=round(self.elapsed, 3),
             versions=self.versions(),
             directory=str(self.directory.path),
+            elitist_seed=self.best_seed,
             scenario_fitness=scenario_fitness,
         )
         self.directory.write_json("result.json", asdict(result))
@@ -301,6 +306,7 @@ class Run:
         run.engine.restore(engine_state)
         run.best_genome = arrays["best_genome"]
         run.best_fitness = float(meta["best_fitness"])
+        run.best_seed = int(meta["best_seed"])
         run.generation_solved = meta["generation_solved"]
         run.evaluations = int(meta["evaluations"])
         run.elapsed = float(meta["elapsed"])

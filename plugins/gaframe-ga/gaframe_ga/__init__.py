@@ -1,6 +1,5 @@
-"""The generational GA engine and its variation operators, as a gaframe plugin."""
+"""The generational GA engine and its variation operators, as a gaframe plugin.
 
-from gaframe_ga.engine import GenerationalGA
-from gaframe_ga.operators import BitFlip, EntryMutation, OnePoint, TwoPoint, Uniform
-
-__all__ = ["GenerationalGA", "BitFlip", "EntryMutation", "OnePoint", "TwoPoint", "Uniform"]
+Importing the package imports nothing else: the registry loads ``gaframe_ga.plugin``,
+and a run imports ``gaframe_ga.engine`` and ``gaframe_ga.operators`` when it uses them.
+"""

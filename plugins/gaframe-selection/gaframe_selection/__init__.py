@@ -1,5 +1,1 @@
-"""Selection schemes for gaframe, each a separately registered component."""
-
-from gaframe_selection.schemes import Rank, Roulette, Tournament, Truncation
-
-__all__ = ["Rank", "Roulette", "Tournament", "Truncation"]
+"""Selection schemes for gaframe (``gaframe_selection.schemes``), each a registered component."""

@@ -1,0 +1,1 @@
+"""A plugin with two kinds of trouble."""

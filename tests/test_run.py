@@ -1,0 +1,206 @@
+"""`gaframe run`, `resume`, `show`, `eval`, `plugins` as a user calls them."""
+
+import json
+import subprocess
+import sys
+import tomllib
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+FAST = ("--env", "echo", "--evaluator", "serial", "--population", "30", "--quiet")
+
+
+def run_dir_files(path: Path) -> set[str]:
+    return {p.name for p in path.iterdir()}
+
+
+def test_run_writes_the_run_directory(echo_plugin, gaframe, tmp_path):
+    out = tmp_path / "run"
+    result = gaframe("run", *FAST, "--seed", "3", "--out", out)
+    assert result.code == 0, result.err
+    assert {"config.toml", "history.csv", "result.json", "elitist.json", "checkpoint.npz"} <= run_dir_files(out)
+    res = json.loads((out / "result.json").read_text())
+    for key in ("best_fitness", "solved", "generation_solved", "generations", "evaluations", "seed",
+                "wall_seconds", "versions"):
+        assert key in res
+    assert res["seed"] == 3
+    assert res["versions"]["gaframe-echo"] == "0.3.0" and "gaframe-ga" in res["versions"]
+    history = (out / "history.csv").read_text().splitlines()
+    assert history[0] == "generation,best,mean,std,evaluations,seconds"
+    assert len(history) - 1 == res["generations"]
+    elitist = json.loads((out / "elitist.json").read_text())
+    assert len(elitist["bits"]) == 2**3 * 2
+    assert elitist["table"]["101"]["perception"] == "code 5"
+    assert res["solved"] and res["best_fitness"] == 1.0
+    names = ["zero", "one", "two", "three"]
+    used = {key: entry for key, entry in elitist["table"].items() if entry["used"]}
+    assert used and elitist["used_entries"] == len(used)
+    for key, entry in used.items():  # every rule the solved elitist used is right: code % 4
+        assert entry["actions"] == [names[int(key, 2) % 4]]
+
+
+def test_the_resolved_config_repeats_the_run_exactly(echo_plugin, gaframe, tmp_path):
+    first, second = tmp_path / "a", tmp_path / "b"
+    assert gaframe("run", *FAST, "--generations", "8", "--target", "0.99", "--out", first).code == 0
+    config = tomllib.loads((first / "config.toml").read_text())
+    assert config["seed"] >= 0 and config["perception"] == "echo-code"  # drawn and recorded
+    assert gaframe("run", "--config", first / "config.toml", "--out", second, "--quiet").code == 0
+    strip = lambda p: [line.rsplit(",", 1)[0] for line in (p / "history.csv").read_text().splitlines()]
+    assert strip(first) == strip(second)
+    assert (first / "elitist.json").read_text() == (second / "elitist.json").read_text()
+
+
+def test_processes_give_the_same_result_as_serial(echo_plugin, gaframe, tmp_path):
+    args = ("--env", "echo", "--population", "40", "--generations", "5", "--seed", "11", "--quiet")
+    assert gaframe("run", *args, "--evaluator", "serial", "--out", tmp_path / "s").code == 0
+    assert gaframe("run", *args, "--evaluator", "processes", "--set", "evaluator.workers=2",
+                   "--out", tmp_path / "p").code == 0
+    s = json.loads((tmp_path / "s" / "elitist.json").read_text())
+    p = json.loads((tmp_path / "p" / "elitist.json").read_text())
+    assert s == p
+    cols = lambda d: [line.split(",")[:5] for line in (d / "history.csv").read_text().splitlines()]
+    assert cols(tmp_path / "s") == cols(tmp_path / "p")
+
+
+def test_resume_continues_exactly_where_the_run_stopped(echo_plugin, gaframe, tmp_path):
+    args = (*FAST, "--seed", "5", "--target", "1.0")
+    assert gaframe("run", *args, "--generations", "3", "--out", tmp_path / "cut").code == 0
+    assert gaframe("resume", tmp_path / "cut", "--generations", "7", "--quiet").code == 0
+    assert gaframe("run", *args, "--generations", "7", "--out", tmp_path / "whole").code == 0
+    cols = lambda d: [line.split(",")[:5] for line in (d / "history.csv").read_text().splitlines()]
+    assert cols(tmp_path / "cut") == cols(tmp_path / "whole")
+    assert (tmp_path / "cut" / "elitist.json").read_text() == (tmp_path / "whole" / "elitist.json").read_text()
+
+
+def test_from_seeds_the_population_with_the_elitist(echo_plugin, gaframe, tmp_path):
+    assert gaframe("run", *FAST, "--seed", "1", "--generations", "30", "--out", tmp_path / "a").code == 0
+    first = json.loads((tmp_path / "a" / "result.json").read_text())
+    assert gaframe("run", *FAST, "--seed", "2", "--generations", "1", "--from", tmp_path / "a",
+                   "--out", tmp_path / "b").code == 0
+    second = json.loads((tmp_path / "b" / "history.csv").read_text().splitlines()[1].split(",")[1])
+    # the elitist plays episodes with another seed, so it scores near but not exactly its old best
+    assert second >= first["best_fitness"] - 0.3
+
+
+def test_show_and_eval_read_a_finished_run(echo_plugin, gaframe, tmp_path):
+    out = tmp_path / "run"
+    assert gaframe("run", *FAST, "--seed", "4", "--out", out).code == 0
+    shown = gaframe("show", out)
+    assert shown.code == 0 and "best fitness" in shown.out and "code 5 ->" in shown.out
+    evaluated = gaframe("eval", out, "--set", "length=40")
+    assert evaluated.code == 0
+    assert "in 40 steps" in evaluated.out and evaluated.out.strip().splitlines()[-1].startswith("fitness ")
+
+
+def test_plugins_lists_components_with_their_distributions(echo_plugin, gaframe):
+    out = gaframe("plugins").out
+    assert "boltzmann   gaframe-echo 0.3.0" in out
+    assert "tournament  gaframe-selection 0.1.0" in out
+    assert "serial     gaframe 0.1.0" in out
+
+
+def test_a_third_party_selection_is_used_without_touching_the_kernel(echo_plugin, tmp_path):
+    """The console script, in a new process, finds the pip-installed distribution."""
+    gaframe_exe = Path(sys.executable).with_name("gaframe")
+    done = subprocess.run([str(gaframe_exe), "run", "--env", "echo", "--selection", "boltzmann",
+                           "--set", "selection.temperature=0.05", "--evaluator", "serial",
+                           "--seed", "2", "--out", str(tmp_path / "r")], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    assert "best fitness" in done.stdout
+    config = tomllib.loads((tmp_path / "r" / "config.toml").read_text())
+    assert config["selection"] == "boltzmann" and config["options"]["selection"]["temperature"] == 0.05
+
+
+@pytest.mark.parametrize("args, message", [
+    (("--env", "ecko"), "Did you mean 'echo'?"),
+    (("--env", "echo", "--selection", "tournamet"), "Did you mean 'tournament'?"),
+    (("--env", "echo", "--mutation-rate", "1.5"), "mutation-rate must be a number in [0, 1]"),
+    (("--env", "echo", "--crossover-rate", "-0.1"), "crossover-rate must be a number in [0, 1]"),
+    (("--env", "echo", "--population", "1"), "population must be an integer >= 2"),
+    (("--env", "echo", "--elitism", "100"), "elitism must be below the population"),
+    (("--env", "echo", "--population", "many"), "'many' is not a valid integer"),
+    (("--env", "echo", "--set", "lenght=3"), "Did you mean 'length'?"),
+    (("--env", "echo", "--set", "nonsense"), "--set takes KEY=VALUE"),
+    (("--env", "echo", "--set", "select.size=2"), "unknown option kind 'select'"),
+    (("--env", "echo", "--from", "nowhere"), "is not a run directory"),
+    ((), "no environment given"),
+])
+def test_bad_input_gets_one_line_exit_2_and_writes_nothing(echo_plugin, gaframe, tmp_path, args, message):
+    out = tmp_path / "never"
+    result = gaframe("run", *args, "--out", out)
+    assert result.code == 2
+    assert result.err.startswith("error: ") and message in result.err
+    assert len(result.err.strip().splitlines()) == 1 and "Traceback" not in result.err
+    assert not out.exists()
+
+
+@pytest.mark.parametrize("text, message", [
+    ('env = "echo"\npopulaton = 50\n', "unknown key 'populaton'. Did you mean 'population'?"),
+    ('env = "echo"\npopulation = \n', "not valid TOML"),
+    ('env = "echo"\n[options.selektion]\nsize = 2\n', "unknown option kind 'selektion'"),
+])
+def test_a_bad_config_file_is_refused(echo_plugin, gaframe, tmp_path, text, message):
+    config = tmp_path / "bad.toml"
+    config.write_text(text)
+    result = gaframe("run", "--config", config, "--out", tmp_path / "never")
+    assert result.code == 2 and message in result.err
+    assert not (tmp_path / "never").exists()
+
+
+def test_an_existing_out_directory_is_never_touched(echo_plugin, gaframe, tmp_path):
+    out = tmp_path / "mine"
+    out.mkdir()
+    (out / "notes.txt").write_text("keep me")
+    result = gaframe("run", *FAST, "--out", out)
+    assert result.code == 2 and "already exists" in result.err
+    assert run_dir_files(out) == {"notes.txt"} and (out / "notes.txt").read_text() == "keep me"
+
+
+def test_help_shows_the_defaults(gaframe):
+    out = gaframe("run", "--help").out
+    for fragment in ("--population", "default: 100", "default: 0.9", "default: 0.05", "--series-length"):
+        assert fragment in out
+
+
+def test_observer_hooks_see_every_generation_and_can_stop_the_run(echo_plugin, tmp_path):
+    from gaframe import hookimpl
+    from gaframe.config import RunConfig
+    from gaframe.registry import get_registry
+    from gaframe.run import Run
+
+    seen = []
+
+    class Observer:
+        @hookimpl
+        def gaframe_run_started(self, run):
+            seen.append("started")
+
+        @hookimpl
+        def gaframe_generation_done(self, run, stats):
+            seen.append(stats.generation)
+            return stats.generation >= 3
+
+        @hookimpl
+        def gaframe_run_finished(self, run, result):
+            seen.append(("finished", result.generations))
+
+    registry = get_registry()
+    registry.manager.register(Observer(), name="observer")
+    try:
+        config = RunConfig(env="echo", evaluator="serial", population=20, target=1.0, seed=1)
+        result = Run(config, tmp_path / "r", registry=registry).execute()
+    finally:
+        registry.manager.unregister(name="observer")
+    assert seen == ["started", 1, 2, 3, ("finished", 3)] and result.generations == 3
+
+
+def test_fitness_is_cached_for_a_deterministic_game_only(echo_plugin, tmp_path):
+    from gaframe.config import RunConfig
+    from gaframe.run import Run
+
+    config = RunConfig(env="echo", evaluator="serial", population=20, generations=3, seed=1, target=1.0)
+    result = Run(config, tmp_path / "r").execute()
+    assert result.evaluations == 60  # echo is not deterministic: every genome is played every time
+    assert np.isfinite(result.best_fitness)
