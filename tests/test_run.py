@@ -159,7 +159,7 @@ def test_an_existing_out_directory_is_never_touched(echo_plugin, gaframe, tmp_pa
 
 
 def test_help_shows_the_defaults(gaframe):
-    out = gaframe("run", "--help").out
+    out = " ".join(gaframe("run", "--help").out.split())
     for fragment in ("--population", "default: 100", "default: 0.9", "default: 0.05", "--series-length"):
         assert fragment in out
 
