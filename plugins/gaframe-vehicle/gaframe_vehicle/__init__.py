@@ -1,0 +1,1 @@
+"""The vehicle controller (the paper's section 4.1) as a gaframe plugin."""

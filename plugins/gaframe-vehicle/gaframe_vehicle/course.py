@@ -1,0 +1,154 @@
+"""Courses: walls, a start pose and the gates that measure progress along a lap.
+
+File format (``*.course``), one record per line, ``#`` starts a comment::
+
+    name oval                       # optional
+    start X Y HEADING_DEG           # exactly one: the vehicle's centre and heading
+    wall X1 Y1 X2 Y2                # a static line segment (any number, at least one)
+    gate X1 Y1 X2 Y2                # a progress gate across the corridor, in driving order
+
+A lap is the gates crossed in order, each in the forward direction (the side
+of the gate that faces the next gate's midpoint). Progress is the number of
+gates crossed so; driving in circles where no gate is crosses nothing, and
+crossing a gate again, or backwards, earns nothing. On load a course is
+checked: the start is clear of every wall, there are at least three gates,
+and the loop through the gates' midpoints (last back to first) crosses no
+wall, so a lap exists.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+
+from gaframe import GaframeError
+
+BUILTIN = ("oval", "chicane", "pillars", "hairpin")
+
+
+@dataclass(frozen=True)
+class Course:
+    name: str
+    walls: np.ndarray      # (S, 4) float64: x1 y1 x2 y2
+    gates: np.ndarray      # (G, 4)
+    start: tuple[float, float, float]  # x, y, heading in degrees
+
+    @property
+    def gate_forward(self) -> np.ndarray:
+        """(G, 2): for each gate, a normal pointing towards the next gate."""
+        g = self.gates
+        mid = (g[:, :2] + g[:, 2:]) / 2
+        nxt = np.roll(mid, -1, axis=0)
+        d = g[:, 2:] - g[:, :2]
+        normal = np.stack([-d[:, 1], d[:, 0]], axis=1)
+        sign = np.sign(np.einsum("ij,ij->i", normal, nxt - mid))
+        return normal * np.where(sign == 0, 1, sign)[:, None]
+
+    @property
+    def lap_length(self) -> float:
+        mid = (self.gates[:, :2] + self.gates[:, 2:]) / 2
+        return float(np.linalg.norm(np.roll(mid, -1, axis=0) - mid, axis=1).sum())
+
+    def directions(self) -> np.ndarray:
+        """(12, 2): unit headings start + j * 30 degrees, shared by both simulators."""
+        h = math.radians(self.start[2])
+        return np.array([[math.cos(h + j * math.pi / 6), math.sin(h + j * math.pi / 6)] for j in range(12)])
+
+    def bounds(self) -> tuple[float, float, float, float]:
+        xs = np.concatenate([self.walls[:, 0], self.walls[:, 2]])
+        ys = np.concatenate([self.walls[:, 1], self.walls[:, 3]])
+        return float(xs.min()), float(ys.min()), float(xs.max()), float(ys.max())
+
+
+def crosses(px: float, py: float, qx: float, qy: float, ax: float, ay: float, bx: float, by: float) -> bool:
+    """Does the move p -> q cross segment a-b (touching counts on the q side only)?
+
+    Plain float arithmetic: the numba kernel compiles this very function.
+    """
+    rx, ry = qx - px, qy - py
+    sx, sy = bx - ax, by - ay
+    denom = rx * sy - ry * sx
+    if denom == 0.0:
+        return False
+    t = ((ax - px) * sy - (ay - py) * sx) / denom
+    u = ((ax - px) * ry - (ay - py) * rx) / denom
+    return 0.0 < t <= 1.0 and 0.0 <= u <= 1.0
+
+
+def point_segment_distance(px: float, py: float, seg: np.ndarray) -> float:
+    ax, ay, bx, by = seg
+    dx, dy = bx - ax, by - ay
+    t = min(1.0, max(0.0, ((px - ax) * dx + (py - ay) * dy) / (dx * dx + dy * dy)))
+    return math.hypot(px - ax - t * dx, py - ay - t * dy)
+
+
+def parse(text: str, where: str) -> Course:
+    name = Path(where).stem
+    walls, gates, start = [], [], None
+    for number, raw in enumerate(text.splitlines(), start=1):
+        line = raw.split("#", 1)[0].strip()
+        if not line:
+            continue
+        word, *rest = line.split()
+        expected = {"wall": 4, "gate": 4, "start": 3, "name": 1}
+        if word not in expected:
+            raise GaframeError(f"{where}:{number}: unknown record {word!r}; records are start, wall, gate, name")
+        if len(rest) != expected[word]:
+            raise GaframeError(f"{where}:{number}: {word} takes {expected[word]} values, got {len(rest)}")
+        if word == "name":
+            name = rest[0]
+            continue
+        try:
+            values = [float(v) for v in rest]
+        except ValueError:
+            raise GaframeError(f"{where}:{number}: {word} values must be numbers, got {' '.join(rest)!r}") from None
+        if not all(math.isfinite(v) for v in values):
+            raise GaframeError(f"{where}:{number}: {word} values must be finite")
+        if word == "start":
+            if start is not None:
+                raise GaframeError(f"{where}:{number}: a second start; a course has exactly one")
+            start = tuple(values)
+        else:
+            if values[:2] == values[2:]:
+                raise GaframeError(f"{where}:{number}: {word} has zero length")
+            (walls if word == "wall" else gates).append(values)
+    if start is None:
+        raise GaframeError(f"{where}: no start record (start X Y HEADING_DEG)")
+    if not walls:
+        raise GaframeError(f"{where}: no wall records")
+    if len(gates) < 3:
+        raise GaframeError(f"{where}: {len(gates)} gates; a lap needs at least 3")
+    course = Course(name, np.array(walls, dtype=np.float64), np.array(gates, dtype=np.float64), start)  # type: ignore[arg-type]
+    validate(course, where)
+    return course
+
+
+def validate(course: Course, where: str, radius: float = 0.4) -> None:
+    x, y, _ = course.start
+    for i, wall in enumerate(course.walls):
+        if point_segment_distance(x, y, wall) <= radius:
+            raise GaframeError(f"{where}: the start ({x:g}, {y:g}) is within the vehicle's radius "
+                               f"{radius} of wall {i + 1}")
+    mid = (course.gates[:, :2] + course.gates[:, 2:]) / 2
+    for i in range(len(mid)):
+        p, q = mid[i], mid[(i + 1) % len(mid)]
+        for wall in course.walls:
+            if crosses(p[0], p[1], q[0], q[1], *wall):
+                raise GaframeError(f"{where}: the lap is not closed: the way from gate {i + 1} to gate "
+                                   f"{(i + 1) % len(mid) + 1} runs through a wall")
+
+
+def load(spec: str) -> Course:
+    """A built-in course by name, or a ``.course`` file by path."""
+    if spec in BUILTIN:
+        text = resources.files("gaframe_vehicle").joinpath("courses", f"{spec}.course").read_text()
+        return parse(text, f"{spec}.course")
+    path = Path(spec)
+    if not path.is_file():
+        raise GaframeError(f"unknown course {spec!r}: built-in courses are {', '.join(BUILTIN)}, "
+                           f"or give the path of a .course file")
+    return parse(path.read_text(encoding="utf-8"), str(path))

@@ -1,0 +1,176 @@
+"""The vehicle game on pymunk, the world model of record.
+
+A kinematic circle of radius 0.4 moves 0.3 per step (less than its radius,
+so it cannot tunnel through a wall) among static pymunk segments. Each step
+it goes straight or turns 30 degrees left or right first, so its heading is
+always the start heading plus a multiple of 30 degrees. Five range sensors
+look at +60, +30, 0, -30 and -60 degrees from the heading (left to right);
+sensor i reads 1 when its ray, from the vehicle's centre out to
+``sensor_range`` (3.0), meets a wall (``Space.segment_query_first``, the
+vehicle's own shape filtered out). Touching a wall (``Space.shape_query``)
+ends the episode. Progress is counted by gates (see ``course.py``); the
+task is ``laps`` laps (2); a step cap of ``3 * laps * lap length / speed``
+ends an episode that goes nowhere.
+
+``rollout_batch`` plays a whole population with the compiled kernel in
+``fast.py``; ``tests/test_fast_path.py`` shows both give the same sensor
+codes, crash step and progress.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any, Mapping
+
+import numpy as np
+import pymunk
+
+from gaframe import Episode, Episodes, GaframeError
+from gaframe_vehicle import course as courses
+from gaframe_vehicle.course import Course, crosses
+
+SENSOR_OFFSETS = (2, 1, 0, -1, -2)  # in 30-degree steps from the heading: left to right
+TURNS = (0, 1, -1, 0)               # action code -> heading change in 30-degree steps
+WALL, VEHICLE = 0b01, 0b10
+
+
+class VehicleEnv:
+    def __init__(self, course: str = "oval", laps: int = 2, speed: float = 0.3, radius: float = 0.4,
+                 sensor_range: float = 3.0, aggregate: str = "mean", max_steps: int = 0) -> None:
+        if isinstance(laps, bool) or not isinstance(laps, int) or laps < 1:
+            raise GaframeError(f"vehicle: laps must be an integer >= 1, got {laps!r}")
+        if not 0 < speed < radius:
+            raise GaframeError(f"vehicle: speed must be in (0, radius={radius}) so nothing tunnels "
+                               f"through a wall, got {speed!r}")
+        if not sensor_range > radius:
+            raise GaframeError(f"vehicle: sensor_range must exceed the radius {radius}, got {sensor_range!r}")
+        if aggregate not in ("mean", "min"):
+            raise GaframeError(f"vehicle: aggregate must be 'mean' or 'min', got {aggregate!r}")
+        names = [c.strip() for c in str(course).split(",") if c.strip()]
+        if not names:
+            raise GaframeError("vehicle: course must name at least one course")
+        self.courses = [courses.load(name) for name in names]
+        for c in self.courses:
+            courses.validate(c, c.name, radius)
+        self.laps, self.speed, self.radius, self.sensor_range = laps, float(speed), float(radius), float(sensor_range)
+        self.aggregate = aggregate
+        self.scenarios = len(self.courses)
+        self._max_steps = max_steps
+        self._spaces: dict[int, tuple[pymunk.Space, pymunk.Body, pymunk.Shape]] = {}
+        self._grids: dict[int, Any] = {}
+        self.select(0)
+
+    # -- scenario -------------------------------------------------------------------------
+    def scenario_name(self, scenario: int) -> str:
+        return f"course {self.courses[scenario].name}"
+
+    def max_steps_for(self, c: Course) -> int:
+        return self._max_steps or math.ceil(3 * self.laps * c.lap_length / self.speed)
+
+    def required(self, c: Course) -> int:
+        return self.laps * len(c.gates)
+
+    def select(self, scenario: int) -> None:
+        if not 0 <= scenario < self.scenarios:
+            raise GaframeError(f"vehicle: scenario {scenario} out of range [0, {self.scenarios})")
+        self.scenario = scenario
+        self.course = self.courses[scenario]
+        self.dirs = self.course.directions()
+        self.forward = self.course.gate_forward
+        if scenario not in self._spaces:
+            space = pymunk.Space()
+            for w in self.course.walls:
+                seg = pymunk.Segment(space.static_body, (w[0], w[1]), (w[2], w[3]), 0.0)
+                seg.filter = pymunk.ShapeFilter(categories=WALL)
+                space.add(seg)
+            body = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
+            shape = pymunk.Circle(body, self.radius)
+            shape.filter = pymunk.ShapeFilter(categories=VEHICLE, mask=WALL)
+            space.add(body, shape)
+            self._spaces[scenario] = (space, body, shape)
+        self.space, self.body, self.shape = self._spaces[scenario]
+        self._ray_filter = pymunk.ShapeFilter(mask=pymunk.ShapeFilter.ALL_MASKS() ^ VEHICLE)
+
+    # -- Gymnasium-style API ----------------------------------------------------------------
+    def reset(self, *, seed: int | None = None, options: Mapping[str, Any] | None = None):
+        self.select(int((options or {}).get("scenario", 0)))
+        x, y, _ = self.course.start
+        self.body.position = (x, y)
+        self.body.velocity = (0.0, 0.0)
+        self.space.reindex_shapes_for_body(self.body)
+        self.j = 0
+        self.t = 0
+        self.progress = 0
+        self.crashed = self.finished = False
+        self.cap = self.max_steps_for(self.course)
+        return self._sense(), self._info()
+
+    def step(self, action: int):
+        self.j = (self.j + int(action)) % 12
+        d = self.dirs[self.j]
+        px, py = self.body.position
+        self.body.velocity = (self.speed * d[0], self.speed * d[1])
+        self.space.step(1.0)
+        qx, qy = self.body.position
+        self.t += 1
+        reward = 0.0
+        k = self.progress % len(self.course.gates)
+        f = self.forward[k]
+        if crosses(px, py, qx, qy, *self.course.gates[k]) and (qx - px) * f[0] + (qy - py) * f[1] > 0.0:
+            self.progress += 1
+            reward = 1.0
+        self.crashed = bool(self.space.shape_query(self.shape))
+        self.finished = not self.crashed and self.progress >= self.required(self.course)
+        terminated = self.crashed or self.finished
+        truncated = not terminated and self.t >= self.cap
+        return self._sense(), reward, terminated, truncated, self._info()
+
+    def _sense(self) -> tuple[int, ...]:
+        x, y = self.body.position
+        bits = []
+        for off in SENSOR_OFFSETS:
+            d = self.dirs[(self.j + off) % 12]
+            end = (x + self.sensor_range * d[0], y + self.sensor_range * d[1])
+            bits.append(int(self.space.segment_query_first((x, y), end, 0.0, self._ray_filter) is not None))
+        return tuple(bits)
+
+    def _info(self) -> dict[str, Any]:
+        x, y = self.body.position
+        return {"x": float(x), "y": float(y), "heading": (self.course.start[2] + 30 * self.j) % 360,
+                "progress": self.progress, "required": self.required(self.course),
+                "crashed": self.crashed, "finished": self.finished}
+
+    # -- fast path and pictures -------------------------------------------------------------
+    def rollout_batch(self, tables: np.ndarray, *, seed: int | None = None, scenario: int = 0,
+                      record_codes: bool = False) -> Episodes:
+        from gaframe_vehicle.fast import WallGrid, simulate
+
+        self.select(scenario)
+        c = self.course
+        if scenario not in self._grids:
+            self._grids[scenario] = WallGrid(c.walls, self.sensor_range)
+        cap = self.max_steps_for(c)
+        n = len(tables)
+        out = simulate(
+            np.ascontiguousarray(tables, dtype=np.int64), c.walls, self._grids[scenario].arrays(), c.gates, self.forward, self.dirs,
+            float(c.start[0]), float(c.start[1]), self.speed, self.radius, self.sensor_range,
+            np.array(SENSOR_OFFSETS, dtype=np.int64), np.array(TURNS, dtype=np.int64),
+            self.required(c), cap, cap if record_codes else 0,
+        )
+        steps, progress, crashed, finished, xy, visited, codes = out
+        episodes = Episodes(
+            steps=steps, reward=progress.astype(np.float64), terminated=crashed | finished,
+            truncated=~(crashed | finished),
+            info={"x": xy[:, 0], "y": xy[:, 1], "progress": progress,
+                  "required": np.full(n, self.required(c)), "crashed": crashed, "finished": finished},
+            visited=visited,
+        )
+        if record_codes:
+            episodes.info["codes"] = codes  # type: ignore[assignment]
+        return episodes
+
+    def draw(self, episodes: list[Episode], path: Path) -> None:
+        from gaframe_vehicle.picture import draw_trajectories
+
+        draw_trajectories(self, episodes, Path(path))

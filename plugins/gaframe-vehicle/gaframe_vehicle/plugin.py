@@ -1,0 +1,35 @@
+"""Registers the vehicle game and its components with gaframe."""
+
+from gaframe import ActionCodecSpec, EnvironmentSpec, FitnessSpec, PerceptionSpec, hookimpl
+
+
+@hookimpl
+def gaframe_environments():
+    yield EnvironmentSpec(
+        name="vehicle",
+        factory="gaframe_vehicle.env:VehicleEnv",
+        summary="drive laps without touching a wall; five range sensors, pymunk (options: course, laps, "
+                "aggregate, sensor_range)",
+        perception="range5", codec="steering", fitness="progress", series_length=1,
+        deterministic=True,
+    )
+
+
+@hookimpl
+def gaframe_perceptions():
+    yield PerceptionSpec(name="range5", factory="gaframe_vehicle.components:RangeSensors",
+                         summary="five binary range sensors at +60, +30, 0, -30, -60 degrees (n=5)")
+
+
+@hookimpl
+def gaframe_action_codecs():
+    yield ActionCodecSpec(name="steering", factory="gaframe_vehicle.components:Steering",
+                          summary="straight, turn left 30, turn right 30, straight (k=2)")
+
+
+@hookimpl
+def gaframe_fitness_functions():
+    yield FitnessSpec(name="progress", factory="gaframe_vehicle.components:ShapedProgress",
+                      summary="fraction of the laps' gates passed before the end; 1.0 for the laps")
+    yield FitnessSpec(name="paper", factory="gaframe_vehicle.components:PaperFitness",
+                      summary="the paper's: 1.0 after the laps, epsilon otherwise (option: epsilon)")

@@ -1,0 +1,44 @@
+"""The compiled training path plays exactly the pymunk game: same codes, crash step, progress."""
+
+import numpy as np
+import pytest
+
+from gaframe import TableLayout, rollout
+from gaframe_vehicle.components import RangeSensors, Steering
+from gaframe_vehicle.course import BUILTIN
+from gaframe_vehicle.env import VehicleEnv
+
+LAYOUT = TableLayout(5, 2, 1)
+
+
+def tables_for_test(seed: int, count: int) -> np.ndarray:
+    """Random tables plus a few biased to turn away from walls, so some episodes go far."""
+    rng = np.random.default_rng(seed)
+    tables = LAYOUT.decode(LAYOUT.random(count, rng))
+    codes = np.arange(32)
+    left_heavy = (codes >> 3) & 0b11  # walls on the left: turn right, and vice versa
+    steer = np.where(left_heavy > (codes & 0b11), 2, np.where(left_heavy < (codes & 0b11), 1, 0))
+    tables[: count // 4, :, 0] = steer
+    return tables
+
+
+@pytest.mark.parametrize("course", BUILTIN)
+@pytest.mark.parametrize("m", [1, 3])
+def test_fast_path_matches_pymunk_step_for_step(course, m):
+    env = VehicleEnv(course=course)
+    perception, codec = RangeSensors(), Steering()
+    tables = tables_for_test(seed=len(course) * 10 + m, count=24)
+    tables = np.repeat(tables, m, axis=2) if m > 1 else tables
+    if m > 1:  # a series whose actions differ
+        tables[:, :, 1] = (tables[:, :, 0] + 1) % 4
+    fast = env.rollout_batch(tables, scenario=0, record_codes=True)
+    for i, table in enumerate(tables):
+        slow = rollout(env, perception, table, codec, record=True)
+        assert fast.steps[i] == slow.steps, f"table {i}: crash/stop step differs"
+        assert fast.info["progress"][i] == slow.info["progress"]
+        assert fast.info["crashed"][i] == slow.info["crashed"]
+        assert fast.info["finished"][i] == slow.info["finished"]
+        assert np.array_equal(fast.visited[i], slow.visited)
+        assert np.array_equal(fast.info["codes"][i, : slow.steps], [t["code"] for t in slow.trace[1:]])
+        assert (fast.info["x"][i], fast.info["y"][i]) == (slow.info["x"], slow.info["y"])
+    assert fast.info["crashed"].any() and (fast.info["progress"] > 3).any()
