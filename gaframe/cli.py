@@ -174,6 +174,40 @@ def show(run_dir: str) -> None:
         click.echo(f"           ... {len(elitist['rules']) - 16} more in elitist.json")
 
 
+@cli.command(name="sweep")
+@click.option("--env", "env", required=True, help="Environment (game) to learn.")
+@click.option("--config", "config_file", type=click.Path(dir_okay=False), default=None,
+              help="TOML file with the base run settings.")
+@click.option("--seeds", type=int, default=20, help="Seeds 0..N-1 per setting.")
+@click.option("--vary", "vary", multiple=True, metavar="KEY=V1|V2|...",
+              help="A run setting or component option to vary, e.g. series_length=1|2|3 or course=oval|hairpin.")
+@click.option("--set", "sets", multiple=True, metavar="KEY=VALUE", help="Component option for every run.")
+@click.option("--jobs", type=int, default=1, help="Runs at once, each in its own process.")
+@click.option("--out", type=click.Path(file_okay=False), required=True, help="Sweep directory (must not exist).")
+@click.option("--evaluator", default="serial", help="Evaluator of each run.")
+@click.option("--generations", type=int, default=None, help="Generation limit.  [default: 100]")
+@click.option("--population", type=int, default=None, help="Population size.  [default: 100]")
+def sweep_(env: str, config_file: str | None, seeds: int, vary: tuple[str, ...], sets: tuple[str, ...],
+           jobs: int, out: str, evaluator: str, generations: int | None, population: int | None) -> None:
+    """Run every setting with several seeds and tabulate how often each solved."""
+    from gaframe.sweep import Variation, sweep
+
+    if seeds < 1 or jobs < 1:
+        raise GaframeError("--seeds and --jobs must be >= 1")
+    data: dict[str, Any] = RunConfig.load(config_file) if config_file else {}
+    data.update({"env": env, "evaluator": evaluator})
+    data.update({k: v for k, v in (("generations", generations), ("population", population)) if v is not None})
+    base = RunConfig.from_mapping(data, where=config_file or "command line").with_options(parse_sets(sets))
+    rows = sweep(base, [Variation.parse(v) for v in vary], list(range(seeds)), Path(out), jobs,
+                 report=lambda line: click.echo(line, err=True) if sys.stderr.isatty() else None)
+    width = max(len("setting"), *(len(r["setting"]) for r in rows))
+    click.echo(f"{'setting':<{width}} {'solved':>8} {'median gens':>12} {'median s':>9} {'median best':>12}")
+    for row in rows:
+        click.echo(f"{row['setting']:<{width}} {row['solved']:>4}/{row['runs']:<3} {row['median_generations']!s:>12} "
+                   f"{row['median_seconds']!s:>9} {row['median_best_fitness']:>12}")
+    click.echo(f"summary: {Path(out) / 'summary.csv'}")
+
+
 @cli.command()
 def plugins() -> None:
     """List every registered component by kind, and plugins that failed to load."""

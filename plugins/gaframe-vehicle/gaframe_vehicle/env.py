@@ -6,7 +6,7 @@ it goes straight or turns 30 degrees left or right first, so its heading is
 always the start heading plus a multiple of 30 degrees. Five range sensors
 look at +60, +30, 0, -30 and -60 degrees from the heading (left to right);
 sensor i reads 1 when its ray, from the vehicle's centre out to
-``sensor_range`` (3.0), meets a wall (``Space.segment_query_first``, the
+``sensor_range`` (2.0), meets a wall (``Space.segment_query_first``, the
 vehicle's own shape filtered out). Touching a wall (``Space.shape_query``)
 ends the episode. Progress is counted by gates (see ``course.py``); the
 task is ``laps`` laps (2); a step cap of ``3 * laps * lap length / speed``
@@ -37,7 +37,7 @@ WALL, VEHICLE = 0b01, 0b10
 
 class VehicleEnv:
     def __init__(self, course: str = "oval", laps: int = 2, speed: float = 0.3, radius: float = 0.4,
-                 sensor_range: float = 3.0, aggregate: str = "mean", max_steps: int = 0) -> None:
+                 sensor_range: float = 2.0, aggregate: str = "mean", max_steps: int = 0) -> None:
         if isinstance(laps, bool) or not isinstance(laps, int) or laps < 1:
             raise GaframeError(f"vehicle: laps must be an integer >= 1, got {laps!r}")
         if not 0 < speed < radius:
@@ -144,16 +144,17 @@ class VehicleEnv:
     # -- fast path and pictures -------------------------------------------------------------
     def rollout_batch(self, tables: np.ndarray, *, seed: int | None = None, scenario: int = 0,
                       record_codes: bool = False) -> Episodes:
-        from gaframe_vehicle.fast import WallGrid, simulate
+        from gaframe_vehicle.fast import WallGrid, simulate, wall_normals
 
         self.select(scenario)
         c = self.course
         if scenario not in self._grids:
-            self._grids[scenario] = WallGrid(c.walls, self.sensor_range)
+            self._grids[scenario] = (WallGrid(c.walls, self.sensor_range), wall_normals(c.walls))
+        grid, normals = self._grids[scenario]
         cap = self.max_steps_for(c)
         n = len(tables)
         out = simulate(
-            np.ascontiguousarray(tables, dtype=np.int64), c.walls, self._grids[scenario].arrays(), c.gates, self.forward, self.dirs,
+            np.ascontiguousarray(tables, dtype=np.int64), c.walls, normals, grid.arrays(), c.gates, self.forward, self.dirs,
             float(c.start[0]), float(c.start[1]), self.speed, self.radius, self.sensor_range,
             np.array(SENSOR_OFFSETS, dtype=np.int64), np.array(TURNS, dtype=np.int64),
             self.required(c), cap, cap if record_codes else 0,

@@ -2,8 +2,9 @@
 
 Same world as ``env.py`` with the same arithmetic: headings come from the
 same 12-entry direction table, positions advance by ``speed * direction``
-exactly as pymunk's kinematic body does, sensors are ray/segment
-intersections, a crash is chipmunk's circle/segment overlap test, and gates
+exactly as pymunk's kinematic body does, sensors are chipmunk's segment
+query and a crash is chipmunk's circle/segment test, written out operation
+for operation (so even a ray that ends exactly on a wall agrees), and gates
 use ``course.crosses`` itself, compiled.
 """
 
@@ -55,19 +56,32 @@ def _cell_walls(x, y, starts, items, x0, y0, cell, nx, ny):
     return items[starts[c]:starts[c + 1]]
 
 
+def wall_normals(walls: np.ndarray) -> np.ndarray:
+    """(S, 2) unit normals as chipmunk computes them: rperp(v * (1 / (|v| + DBL_MIN)))."""
+    dx, dy = walls[:, 2] - walls[:, 0], walls[:, 3] - walls[:, 1]
+    inv = 1.0 / (np.sqrt(dx * dx + dy * dy) + np.finfo(np.float64).tiny)
+    return np.stack([dy * inv, -(dx * inv)], axis=1)
+
+
 @numba.njit(cache=True)
-def _ray_hits(ax, ay, bx, by, walls, near):
-    rx, ry = bx - ax, by - ay
+def _ray_hits(ax, ay, bx, by, walls, normals, near):
+    """chipmunk's segment query against a zero-radius segment, operation for operation.
+
+    Hit when the ray's line meets the wall (ends included) and a and b lie
+    strictly on opposite sides of the wall's line: a ray that ends exactly on
+    a wall does not see it, as in pymunk.
+    """
+    deltax, deltay = bx - ax, by - ay
     for w in near:
-        cx, cy, dx, dy = walls[w, 0], walls[w, 1], walls[w, 2], walls[w, 3]
-        sx, sy = dx - cx, dy - cy
-        denom = rx * sy - ry * sx
-        if denom == 0.0:
-            continue
-        t = ((cx - ax) * sy - (cy - ay) * sx) / denom
-        u = ((cx - ax) * ry - (cy - ay) * rx) / denom
-        if 0.0 <= t <= 1.0 and 0.0 <= u <= 1.0:
-            return True
+        nx, ny = normals[w, 0], normals[w, 1]
+        sax, say = walls[w, 0] - ax, walls[w, 1] - ay
+        sbx, sby = walls[w, 2] - ax, walls[w, 3] - ay
+        d = sax * nx + say * ny
+        if (deltax * say - deltay * sax) * (deltax * sby - deltay * sbx) <= 0.0:
+            ad = -d
+            bd = (deltax * nx + deltay * ny) - d
+            if ad * bd < 0.0:
+                return True
     return False
 
 
@@ -86,17 +100,17 @@ def _touches(x, y, radius, walls, near):
 
 
 @numba.njit(cache=True)
-def _sense(x, y, j, dirs, sensor_range, offsets, walls, near):
+def _sense(x, y, j, dirs, sensor_range, offsets, walls, normals, near):
     code = 0
     for i in range(offsets.shape[0]):
         d = (j + offsets[i]) % 12
         ex, ey = x + sensor_range * dirs[d, 0], y + sensor_range * dirs[d, 1]
-        code = code * 2 + (1 if _ray_hits(x, y, ex, ey, walls, near) else 0)
+        code = code * 2 + (1 if _ray_hits(x, y, ex, ey, walls, normals, near) else 0)
     return code
 
 
 @numba.njit(cache=True)
-def simulate(tables, walls, grid, gates, forward, dirs, x0, y0, speed, radius, sensor_range, offsets,
+def simulate(tables, walls, normals, grid, gates, forward, dirs, x0, y0, speed, radius, sensor_range, offsets,
              turns, required, max_steps, record):
     starts, items, gx0, gy0, cell, gnx, gny = grid
     n, _, m = tables.shape
@@ -113,7 +127,7 @@ def simulate(tables, walls, grid, gates, forward, dirs, x0, y0, speed, radius, s
         done = False
         while not done:
             near = _cell_walls(x, y, starts, items, gx0, gy0, cell, gnx, gny)
-            s = _sense(x, y, j, dirs, sensor_range, offsets, walls, near)
+            s = _sense(x, y, j, dirs, sensor_range, offsets, walls, normals, near)
             visited[i, s] = True
             for a in range(m):
                 if record > 0:

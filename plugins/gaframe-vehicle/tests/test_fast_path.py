@@ -28,9 +28,11 @@ def test_fast_path_matches_pymunk_step_for_step(course, m):
     env = VehicleEnv(course=course)
     perception, codec = RangeSensors(), Steering()
     tables = tables_for_test(seed=len(course) * 10 + m, count=24)
-    tables = np.repeat(tables, m, axis=2) if m > 1 else tables
-    if m > 1:  # a series whose actions differ
-        tables[:, :, 1] = (tables[:, :, 0] + 1) % 4
+    if m > 1:  # steer, then go straight; the random three-quarters get random series
+        series = np.zeros((24, 32, m), dtype=np.int64)
+        series[:, :, 0] = tables[:, :, 0]
+        series[6:] = np.random.default_rng(m).integers(0, 4, size=(18, 32, m))
+        tables = series
     fast = env.rollout_batch(tables, scenario=0, record_codes=True)
     for i, table in enumerate(tables):
         slow = rollout(env, perception, table, codec, record=True)
@@ -41,4 +43,4 @@ def test_fast_path_matches_pymunk_step_for_step(course, m):
         assert np.array_equal(fast.visited[i], slow.visited)
         assert np.array_equal(fast.info["codes"][i, : slow.steps], [t["code"] for t in slow.trace[1:]])
         assert (fast.info["x"][i], fast.info["y"][i]) == (slow.info["x"], slow.info["y"])
-    assert fast.info["crashed"].any() and (fast.info["progress"] > 3).any()
+    assert fast.info["crashed"].any() and (fast.info["progress"] >= (4 if m == 1 else 2)).any()

@@ -1,0 +1,70 @@
+"""`gaframe run --env vehicle` as a user runs it."""
+
+import json
+
+import pytest
+
+PAPER = ("--population", "100", "--crossover-rate", "0.9", "--mutation-rate", "0.05", "--generations", "100")
+
+
+def test_the_paper_parameters_solve_the_default_course(gaframe, tmp_path):
+    code, out, err = gaframe("run", "--env", "vehicle", *PAPER, "--seed", "1", "--evaluator", "serial",
+                             "--out", tmp_path / "run")
+    assert code == 0, err
+    result = json.loads((tmp_path / "run" / "result.json").read_text())
+    assert result["solved"] and result["best_fitness"] == 1.0
+    assert "solved" in out
+    png = (tmp_path / "run" / "trajectory.png").read_bytes()
+    assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 10_000
+    elitist = json.loads((tmp_path / "run" / "elitist.json").read_text())
+    assert any(rule.startswith("sensors ") and " -> turn " in rule for rule in elitist["rules"])
+
+
+@pytest.mark.parametrize("course", ["hairpin", "pillars"])
+def test_the_paper_fitness_solves_harder_courses(gaframe, tmp_path, course):
+    code, _, err = gaframe("run", "--env", "vehicle", *PAPER, "--fitness", "paper", "--seed", "2",
+                           "--set", f"course={course}", "--evaluator", "serial", "--out", tmp_path / "run")
+    assert code == 0, err
+    assert json.loads((tmp_path / "run" / "result.json").read_text())["solved"]
+
+
+def test_train_on_two_courses_then_eval_on_an_unseen_one(gaframe, tmp_path):
+    out = tmp_path / "run"
+    code, _, err = gaframe("run", "--env", "vehicle", "--seed", "4", "--set", "course=oval,chicane",
+                           "--evaluator", "serial", "--out", out, "--quiet")
+    assert code == 0, err
+    result = json.loads((out / "result.json").read_text())
+    assert len(result["scenario_fitness"]) == 2
+    code, printed, err = gaframe("eval", out, "--set", "course=hairpin", "--png", tmp_path / "hairpin.png")
+    assert code == 0, err
+    lines = printed.strip().splitlines()
+    assert lines[0].startswith("course hairpin: fitness ") and lines[-1].startswith("fitness ")
+    assert (tmp_path / "hairpin.png").exists()
+
+
+def test_same_seed_same_run_with_any_number_of_workers(gaframe, tmp_path):
+    args = ("run", "--env", "vehicle", "--set", "course=chicane", "--seed", "9", "--generations", "4",
+            "--target", "1.0", "--quiet")
+    assert gaframe(*args, "--evaluator", "serial", "--out", tmp_path / "a")[0] == 0
+    assert gaframe(*args, "--evaluator", "processes", "--set", "evaluator.workers=2", "--out", tmp_path / "b")[0] == 0
+    assert (tmp_path / "a" / "elitist.json").read_text() == (tmp_path / "b" / "elitist.json").read_text()
+    cols = lambda d: [r.split(",")[:5] for r in (d / "history.csv").read_text().splitlines()]
+    assert cols(tmp_path / "a") == cols(tmp_path / "b")
+
+
+def test_a_bad_course_file_is_a_one_line_error(gaframe, tmp_path, box):
+    path = box("wall 1 2 three 4")
+    code, _, err = gaframe("run", "--env", "vehicle", "--set", f"course={path}", "--out", tmp_path / "never")
+    assert code == 2 and err.startswith("error: ") and f"{path}:10: wall values must be numbers" in err
+    assert len(err.strip().splitlines()) == 1 and not (tmp_path / "never").exists()
+
+
+@pytest.mark.parametrize("setting, message", [
+    ("laps=0", "laps must be an integer >= 1"),
+    ("speed=0.5", "speed must be in (0, radius=0.4)"),
+    ("aggregate=max", "aggregate must be 'mean' or 'min'"),
+    ("colour=red", "has no option 'colour'"),
+])
+def test_bad_vehicle_options_are_one_line_errors(gaframe, tmp_path, setting, message):
+    code, _, err = gaframe("run", "--env", "vehicle", "--set", setting, "--out", tmp_path / "never")
+    assert code == 2 and message in err and len(err.strip().splitlines()) == 1

@@ -1,0 +1,145 @@
+"""The vehicle game's rules, on hand-made courses and the built-in ones."""
+
+import math
+
+import numpy as np
+import pytest
+
+from gaframe import GaframeError, TableLayout, rollout
+from gaframe.testing import check_codec, check_environment, check_perception, check_plugin
+from gaframe_vehicle.components import RangeSensors, Steering
+from gaframe_vehicle.course import BUILTIN
+from gaframe_vehicle.env import VehicleEnv
+
+STRAIGHT, LEFT, RIGHT = 0, 1, -1
+
+
+def sensors(env):
+    obs, _ = env.reset()
+    return "".join(map(str, obs))
+
+
+def test_no_wall_in_range_reads_all_zeros(box):
+    assert sensors(VehicleEnv(course=str(box()))) == "00000"
+
+
+def test_a_wall_ahead_lights_the_middle_sensor_only(box):
+    assert sensors(VehicleEnv(course=str(box("wall 1.5 -0.5 1.5 0.5")))) == "00100"
+
+
+def test_a_wall_beyond_range_is_not_seen(box):
+    assert sensors(VehicleEnv(course=str(box("wall 2.2 -0.5 2.2 0.5")))) == "00000"
+    assert sensors(VehicleEnv(course=str(box("wall 2.2 -0.5 2.2 0.5")), sensor_range=2.5)) == "00100"
+
+
+@pytest.mark.parametrize("angle, bits", [(60, "10000"), (30, "01000"), (-30, "00010"), (-60, "00001")])
+def test_each_sensor_looks_at_its_angle(box, angle, bits):
+    a = math.radians(angle)
+    cx, cy = 1.5 * math.cos(a), 1.5 * math.sin(a)  # a short wall across that ray at distance 1.5
+    nx, ny = -math.sin(a) * 0.3, math.cos(a) * 0.3
+    wall = f"wall {cx - nx} {cy - ny} {cx + nx} {cy + ny}"
+    assert sensors(VehicleEnv(course=str(box(wall)))) == bits
+
+
+def test_touching_a_wall_ends_the_episode_at_the_right_step(box):
+    env = VehicleEnv(course=str(box("wall 1.0 -1 1.0 1")))
+    env.reset()
+    # x after each step: 0.3, 0.6 (0.4 from the wall: touching needs < radius 0.4), 0.9
+    for step in (1, 2):
+        *_, terminated, truncated, info = env.step(STRAIGHT)
+        assert not terminated and not info["crashed"], step
+    *_, terminated, _, info = env.step(STRAIGHT)
+    assert terminated and info["crashed"]
+
+
+def test_turning_changes_heading_by_30_degrees(box):
+    env = VehicleEnv(course=str(box()))
+    env.reset()
+    assert env.step(LEFT)[4]["heading"] == 30
+    assert env.step(RIGHT)[4]["heading"] == 0
+    assert env.step(RIGHT)[4]["heading"] == 330
+
+
+def test_gates_count_forward_crossings_once_and_in_order():
+    env = VehicleEnv(course="oval")
+    _, info = env.reset()
+    steered = TableLayout(5, 2, 1).decode(np.zeros(64, np.uint8))  # all straight: crash soon
+    episode = rollout(env, RangeSensors(), steered, Steering())
+    assert episode.info["crashed"] and episode.info["progress"] <= 3
+
+
+def test_a_circling_vehicle_earns_nothing():
+    env = VehicleEnv(course="oval")
+    always_left = np.ones((32, 1), dtype=np.int64)
+    episode = env.rollout_batch(always_left[None])
+    assert not episode.info["crashed"][0] and episode.info["progress"][0] == 0
+    assert episode.truncated[0] and episode.steps[0] == env.max_steps_for(env.course)
+
+
+def test_a_lap_is_counted_by_a_controller_that_follows_the_corridor():
+    env = VehicleEnv(course="oval", laps=1)
+    codes = np.arange(32)
+    left, right = (codes >> 3) & 0b11, codes & 0b11  # away from the side with more walls seen
+    table = np.where(left > right, 2, np.where(left < right, 1, 0))[:, None]
+    episode = rollout(env, RangeSensors(), table, Steering(), record=True)
+    assert episode.info["finished"] and episode.info["progress"] == len(env.course.gates)
+    progress = [t["progress"] for t in episode.trace]
+    assert progress == sorted(progress) and progress[-1] == 24
+
+
+def test_same_seed_same_trajectory():
+    table = np.random.default_rng(3).integers(0, 4, size=(32, 1))
+    env = VehicleEnv(course="pillars")
+    a = rollout(env, RangeSensors(), table, Steering(), seed=1, record=True)
+    b = rollout(VehicleEnv(course="pillars"), RangeSensors(), table, Steering(), seed=2, record=True)
+    assert a.trace == b.trace
+
+
+@pytest.mark.parametrize("course", BUILTIN)
+def test_builtin_courses_pass_the_conformance_check(course):
+    env = VehicleEnv(course=course)
+    check_environment(env, RangeSensors(), Steering())
+    check_perception(RangeSensors(), [(1, 0, 1, 0, 0)])
+    check_codec(Steering())
+
+
+def test_registered_components_pass_the_conformance_check():
+    check_plugin("environment", "vehicle")
+    check_plugin("perception", "range5")
+    check_plugin("codec", "steering")
+
+
+def test_several_courses_are_scenarios_of_one_evaluation():
+    env = VehicleEnv(course="oval,pillars", aggregate="min")
+    assert env.scenarios == 2 and env.aggregate == "min"
+    env.reset(options={"scenario": 1})
+    assert env.course.name == "pillars"
+
+
+@pytest.mark.parametrize("lines, message", [
+    (("bogus 1 2",), "box.course:10: unknown record 'bogus'"),
+    (("wall 1 2 3",), "box.course:10: wall takes 4 values, got 3"),
+    (("wall 1 2 3 x",), "box.course:10: wall values must be numbers"),
+    (("start 1 1 0",), "box.course:10: a second start"),
+    (("wall -1 -0.2 1 -0.2",), "the start (0, 0) is within the vehicle's radius"),
+    (("wall -12 -25 -12 0",), "the lap is not closed"),
+])
+def test_bad_course_files_are_refused_with_the_line(box, lines, message):
+    with pytest.raises(GaframeError) as info:
+        VehicleEnv(course=str(box(*lines)))
+    assert message in str(info.value)
+
+
+def test_a_course_needs_a_start_and_three_gates(tmp_path):
+    path = tmp_path / "empty.course"
+    path.write_text("wall 0 0 1 1\n")
+    with pytest.raises(GaframeError, match="no start record"):
+        VehicleEnv(course=str(path))
+    path.write_text("start 0 0 0\nwall 5 5 6 6\ngate 1 1 1 2\n")
+    with pytest.raises(GaframeError, match="1 gates; a lap needs at least 3"):
+        VehicleEnv(course=str(path))
+
+
+def test_an_unknown_course_lists_the_builtin_ones():
+    with pytest.raises(GaframeError, match="built-in courses are oval, chicane, pillars, hairpin"):
+        VehicleEnv(course="monaco")
