@@ -80,11 +80,13 @@ class Selection(Protocol):
 
 @runtime_checkable
 class Crossover(Protocol):
-    """Two (P, L) parent arrays -> two (P, L) child arrays, every bit from one parent."""
+    """Two (P, L) parent arrays -> a (P, L) boolean swap mask.
 
-    def __call__(
-        self, a: np.ndarray, b: np.ndarray, rng: np.random.Generator
-    ) -> tuple[np.ndarray, np.ndarray]: ...
+    Where the mask is True the two children exchange their parents' bits, so
+    every child bit comes from one parent at the same position by construction.
+    """
+
+    def __call__(self, a: np.ndarray, b: np.ndarray, rng: np.random.Generator) -> np.ndarray: ...
 
 
 @runtime_checkable

@@ -108,19 +108,18 @@ def check_selection(selection: Any, *, population: int = 50, seed: int = 0) -> N
 
 
 def check_crossover(crossover: Any, *, length: int = 64, pairs: int = 200, seed: int = 0) -> None:
-    """Shapes and dtype kept; every child bit comes from one parent at the same position."""
+    """A boolean swap mask of the parents' shape, deterministic per seed, that swaps something."""
     name = type(crossover).__name__
     rng = np.random.default_rng(seed)
-    a = np.zeros((pairs, length), dtype=np.uint8)
-    b = np.ones((pairs, length), dtype=np.uint8)
-    ca, cb = crossover(a, b, rng)
-    for child in (ca, cb):
-        if child.shape != a.shape or child.dtype != np.uint8:
-            _fail(name, f"children must be uint8 arrays of shape {a.shape}, got {child.dtype} {child.shape}")
-    if not np.array_equal(ca + cb, np.ones_like(a)):
-        _fail(name, "each position must give one parent's bit to one child and the other's to the other")
-    if np.array_equal(ca, a):
-        _fail(name, "no bit was exchanged in 200 pairs")
+    a = rng.integers(0, 2, size=(pairs, length), dtype=np.uint8)
+    b = rng.integers(0, 2, size=(pairs, length), dtype=np.uint8)
+    mask = np.asarray(crossover(a, b, np.random.default_rng(seed)))
+    if mask.shape != a.shape or mask.dtype != bool:
+        _fail(name, f"must return a bool swap mask of shape {a.shape}, got {mask.dtype} {mask.shape}")
+    if not np.array_equal(mask, np.asarray(crossover(a, b, np.random.default_rng(seed)))):
+        _fail(name, "the same generator state must give the same mask")
+    if not mask.any() or mask.all():
+        _fail(name, f"in {pairs} pairs the mask swapped {'nothing' if not mask.any() else 'everything'}")
 
 
 def check_mutation(mutation: Any, *, layout: TableLayout | None = None, rate: float = 0.05, seed: int = 0) -> None:

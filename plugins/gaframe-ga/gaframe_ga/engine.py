@@ -4,7 +4,9 @@ One generation, all on (N, L) arrays:
 
 1. the ``elitism`` best genomes pass unchanged (ties: the lower index first);
 2. selection picks 2 * ceil((N - elitism) / 2) parents;
-3. each pair is crossed over with probability ``crossover_rate``, else copied;
+3. each pair is crossed over with probability ``crossover_rate``, else copied
+   (the crossover's swap mask is drawn for every pair, so the random stream
+   does not depend on which pairs cross);
 4. every child is mutated at ``mutation_rate``.
 
 The state (population, generation, the generator's state) is plain data:
@@ -70,18 +72,21 @@ class GenerationalGA:
         if fitness.shape != (self.size,):
             raise GaframeError(f"tell() needs {self.size} fitness values, got shape {fitness.shape}")
         pop, rng = self.population, self.rng
-        elites = pop[np.argsort(-fitness, kind="stable")[: self.elitism]]
-        n_children = self.size - self.elitism
+        e = self.elitism
+        n_children = self.size - e
         pairs = (n_children + 1) // 2
         parents = np.asarray(self.selection(fitness, 2 * pairs, rng))
         a, b = pop[parents[:pairs]], pop[parents[pairs:]]
         cross = rng.random(pairs) < self.crossover_rate
-        child_a, child_b = a.copy(), b.copy()
-        if cross.any():
-            child_a[cross], child_b[cross] = self.crossover(a[cross], b[cross], rng)
-        children = np.concatenate([child_a, child_b])[:n_children]
-        children = self.mutation(children, self.mutation_rate, rng, self.layout)
-        self.population = np.concatenate([elites, children]).astype(np.uint8, copy=False)
+        swap = np.asarray(self.crossover(a, b, rng), dtype=bool)
+        np.logical_and(swap, cross[:, None], out=swap)
+        diff = np.bitwise_and(a ^ b, swap.view(np.uint8))
+        nxt = np.empty_like(pop)
+        nxt[:e] = pop[np.argsort(-fitness, kind="stable")[:e]]
+        np.bitwise_xor(a, diff, out=nxt[e:e + pairs])
+        np.bitwise_xor(b[: n_children - pairs], diff[: n_children - pairs], out=nxt[e + pairs:])
+        nxt[e:] = self.mutation(nxt[e:], self.mutation_rate, rng, self.layout)
+        self.population = nxt
         self.generation += 1
 
     def state(self) -> dict[str, Any]:

@@ -1,8 +1,10 @@
 """Crossover and mutation over the whole population at once: no per-gene loops.
 
-A crossover takes two (P, L) parent arrays and returns two children arrays;
-each child bit comes from one parent at the same position. A mutation takes a
-(P, L) array and returns a mutated copy.
+A crossover takes two (P, L) parent arrays and returns a (P, L) boolean
+*swap mask*: where it is True the two children exchange their parents' bits.
+So every child bit comes from one parent at the same position by
+construction, and the engine applies all masks at once with three xors. A
+mutation takes a (P, L) array and returns a mutated copy.
 
 Mutation rate semantics (both are registered; ``bitflip`` is the default):
 
@@ -20,32 +22,25 @@ import numpy as np
 from gaframe import GaframeError, TableLayout
 
 
-def _swap(a: np.ndarray, b: np.ndarray, take_b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Children where ``take_b`` marks the bits each child takes from the other parent."""
-    return np.where(take_b, b, a), np.where(take_b, a, b)
-
-
 class OnePoint:
-    """One cut point c in [1, L): child 1 is a[:c] + b[c:], child 2 the reverse."""
+    """One cut point c in [1, L): the children swap the bits from c on."""
 
-    def __call__(self, a: np.ndarray, b: np.ndarray, rng: np.random.Generator):
+    def __call__(self, a: np.ndarray, b: np.ndarray, rng: np.random.Generator) -> np.ndarray:
         pairs, length = a.shape
-        if length < 2 or pairs == 0:
-            return a.copy(), b.copy()
+        if length < 2:
+            return np.zeros(a.shape, dtype=bool)
         cut = rng.integers(1, length, size=pairs)
-        return _swap(a, b, np.arange(length) >= cut[:, None])
+        return np.arange(length) >= cut[:, None]
 
 
 class TwoPoint:
-    """Two cut points c1 < c2: the children swap the bits in [c1, c2)."""
+    """Two cut points c1 <= c2: the children swap the bits in [c1, c2)."""
 
-    def __call__(self, a: np.ndarray, b: np.ndarray, rng: np.random.Generator):
+    def __call__(self, a: np.ndarray, b: np.ndarray, rng: np.random.Generator) -> np.ndarray:
         pairs, length = a.shape
-        if length < 2 or pairs == 0:
-            return a.copy(), b.copy()
         cuts = np.sort(rng.integers(0, length + 1, size=(pairs, 2)), axis=1)
         positions = np.arange(length)
-        return _swap(a, b, (positions >= cuts[:, :1]) & (positions < cuts[:, 1:]))
+        return (positions >= cuts[:, :1]) & (positions < cuts[:, 1:])
 
 
 class Uniform:
@@ -56,17 +51,40 @@ class Uniform:
             raise GaframeError(f"uniform crossover: swap_probability must be in [0, 1], got {swap_probability}")
         self.swap_probability = swap_probability
 
-    def __call__(self, a: np.ndarray, b: np.ndarray, rng: np.random.Generator):
-        return _swap(a, b, rng.random(a.shape, dtype=np.float32) < self.swap_probability)
+    def __call__(self, a: np.ndarray, b: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+        return rng.random(a.shape, dtype=np.float32) < self.swap_probability
 
 
 class BitFlip:
-    """Per-bit mutation: every bit flips with probability ``rate``."""
+    """Per-bit mutation: every bit flips independently with probability ``rate``.
+
+    At low rates the flipped positions are drawn as the gaps of a Bernoulli
+    process (geometric with parameter ``rate``) over the whole population,
+    which is exact and draws ``rate * N * L`` numbers instead of ``N * L``.
+    """
 
     def __call__(self, genomes: np.ndarray, rate: float, rng: np.random.Generator,
                  layout: TableLayout | None = None) -> np.ndarray:
-        flips = rng.random(genomes.shape, dtype=np.float32) < rate
-        return genomes ^ flips.astype(genomes.dtype)
+        out = np.array(genomes, dtype=np.uint8, copy=True)
+        if rate <= 0 or out.size == 0:
+            return out
+        if rate >= 0.2:
+            return out ^ (rng.random(out.shape) < rate).astype(np.uint8)
+        flat = out.reshape(-1)
+        total = flat.size
+        expected = total * rate
+        scale = -1.0 / np.log1p(-rate)
+        chunks, last = [], -1.0
+        while last < total:
+            # geometric gaps by inversion: ceil(Exp(1) / -log(1 - rate)), at least 1
+            gaps = np.maximum(np.ceil(rng.standard_exponential(int(expected + 4 * np.sqrt(expected) + 16))
+                                      * scale), 1.0)
+            positions = last + np.cumsum(gaps)
+            chunks.append(positions)
+            last = float(positions[-1])
+        positions = np.concatenate(chunks) if len(chunks) > 1 else chunks[0]
+        flat[positions[: np.searchsorted(positions, total)].astype(np.int64)] ^= 1
+        return out
 
 
 class EntryMutation:

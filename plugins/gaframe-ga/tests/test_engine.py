@@ -1,0 +1,90 @@
+"""The generational engine through its ask/tell API."""
+
+import json
+
+import numpy as np
+import pytest
+
+from gaframe import GaframeError, TableLayout
+from gaframe_ga.engine import GenerationalGA
+from gaframe_ga.operators import BitFlip, OnePoint
+from gaframe_selection.schemes import Tournament
+
+
+def engine(seed=0, layout=TableLayout(6, 2, 1), **kw):
+    args = dict(layout=layout, population=40, selection=Tournament(3), crossover=OnePoint(), mutation=BitFlip(),
+                rng=np.random.default_rng(seed))
+    args.update(kw)
+    return GenerationalGA(**args)
+
+
+def onemax(pop):
+    return pop.mean(axis=1)
+
+
+def test_ask_gives_the_population_as_bits():
+    e = engine()
+    pop = e.ask()
+    assert pop.shape == (40, 128) and pop.dtype == np.uint8 and set(np.unique(pop)) <= {0, 1}
+
+
+def test_onemax_improves_and_the_elitist_never_gets_worse():
+    e = engine()
+    best = []
+    for _ in range(60):
+        f = onemax(e.ask())
+        best.append(f.max())
+        e.tell(f)
+    assert all(b2 >= b1 for b1, b2 in zip(best, best[1:]))
+    assert best[-1] > best[0] + 0.2 and e.generation == 60
+
+
+def test_elitism_copies_the_best_unchanged():
+    e = engine(elitism=3)
+    pop = e.ask().copy()
+    f = onemax(pop)
+    e.tell(f)
+    top = pop[np.argsort(-f, kind="stable")[:3]]
+    assert np.array_equal(e.ask()[:3], top)
+
+
+def test_same_seed_same_populations():
+    a, b = engine(seed=7), engine(seed=7)
+    for _ in range(5):
+        a.tell(onemax(a.ask()))
+        b.tell(onemax(b.ask()))
+    assert np.array_equal(a.ask(), b.ask())
+
+
+def test_state_round_trips_through_plain_data():
+    a = engine(seed=3)
+    for _ in range(4):
+        a.tell(onemax(a.ask()))
+    state = a.state()
+    meta = json.loads(json.dumps({k: v for k, v in state.items() if not isinstance(v, np.ndarray)}))
+    b = engine(seed=99)
+    b.restore({**meta, "population": state["population"]})
+    for _ in range(4):
+        a.tell(onemax(a.ask()))
+        b.tell(onemax(b.ask()))
+    assert np.array_equal(a.ask(), b.ask()) and b.generation == 8
+
+
+def test_no_crossover_and_no_mutation_only_select():
+    e = engine(crossover_rate=0.0, mutation_rate=0.0, elitism=0)
+    pop = e.ask().copy()
+    e.tell(onemax(pop))
+    rows = {r.tobytes() for r in pop}
+    assert all(r.tobytes() in rows for r in e.ask())
+
+
+@pytest.mark.parametrize("kw, message", [({"population": 1}, "population must be >= 2"),
+                                         ({"elitism": 40}, "elitism must be in")])
+def test_bad_settings_are_refused(kw, message):
+    with pytest.raises(GaframeError, match=message):
+        engine(**kw)
+
+
+def test_tell_needs_one_fitness_per_genome():
+    with pytest.raises(GaframeError, match="needs 40 fitness values"):
+        engine().tell(np.zeros(39))
