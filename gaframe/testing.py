@@ -14,7 +14,10 @@ building it (and its defaults) as a run would.
 
 from __future__ import annotations
 
-from typing import Any
+import contextlib
+import io
+from dataclasses import dataclass
+from typing import Any, Iterator
 
 import numpy as np
 
@@ -153,3 +156,29 @@ def check_plugin(kind: str, name: str, **options: Any) -> None:
     if kind not in checks:
         raise ValueError(f"no conformance check for kind {kind!r}; kinds: {', '.join(checks)}")
     checks[kind](component)
+
+
+@dataclass
+class CliResult:
+    """What a ``gaframe`` command did: exit status, stdout, stderr (unpacks as a tuple)."""
+
+    code: int
+    out: str
+    err: str
+
+    def __iter__(self) -> Iterator[Any]:
+        return iter((self.code, self.out, self.err))
+
+
+def invoke(*args: Any) -> CliResult:
+    """Run ``gaframe ARGS...`` in this process, as the console script would, and capture it."""
+    from gaframe.cli import main
+
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        try:
+            main([str(a) for a in args])
+            code = 0
+        except SystemExit as exc:
+            code = int(exc.code or 0)
+    return CliResult(code, out.getvalue(), err.getvalue())

@@ -5,12 +5,11 @@ from __future__ import annotations
 import importlib
 import subprocess
 import sys
-from dataclasses import dataclass
 from pathlib import Path
 
 import pytest
 
-from gaframe.cli import main
+from gaframe.testing import invoke
 from gaframe.registry import get_registry
 
 HERE = Path(__file__).parent
@@ -56,25 +55,7 @@ def troubles_plugin():
     uninstall("gaframe-troubles")
 
 
-@dataclass
-class CliResult:
-    code: int
-    out: str
-    err: str
-
-
 @pytest.fixture
-def gaframe(capsys):
+def gaframe():
     """Call the `gaframe` command in this process: gaframe("run", "--env", "echo")."""
-
-    def call(*args: str) -> CliResult:
-        capsys.readouterr()
-        try:
-            main([str(a) for a in args])
-            code = 0
-        except SystemExit as exc:
-            code = int(exc.code or 0)
-        captured = capsys.readouterr()
-        return CliResult(code, captured.out, captured.err)
-
-    return call
+    return invoke

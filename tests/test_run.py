@@ -204,3 +204,16 @@ def test_fitness_is_cached_for_a_deterministic_game_only(echo_plugin, tmp_path):
     result = Run(config, tmp_path / "r").execute()
     assert result.evaluations == 60  # echo is not deterministic: every genome is played every time
     assert np.isfinite(result.best_fitness)
+
+
+def test_a_third_party_engine_and_crossover_plug_in(echo_plugin, gaframe, tmp_path):
+    from gaframe.testing import check_plugin
+
+    check_plugin("crossover", "hux")
+    out = tmp_path / "r"
+    result = gaframe("run", *FAST, "--engine", "random-search", "--seed", "1", "--generations", "5",
+                     "--out", out)
+    assert result.code == 0, result.err
+    assert json.loads((out / "result.json").read_text())["versions"]["gaframe-echo"] == "0.3.0"
+    result = gaframe("run", *FAST, "--crossover", "hux", "--seed", "1", "--out", tmp_path / "h")
+    assert result.code == 0 and json.loads((tmp_path / "h" / "result.json").read_text())["solved"]

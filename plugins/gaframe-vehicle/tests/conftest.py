@@ -1,23 +1,12 @@
 import pytest
 
-from gaframe.cli import main
+from gaframe.testing import invoke
 
 
 @pytest.fixture
-def gaframe(capsys):
-    """Call `gaframe ...` in this process; returns (exit code, stdout, stderr)."""
-
-    def call(*args):
-        capsys.readouterr()
-        try:
-            main([str(a) for a in args])
-            code = 0
-        except SystemExit as exc:
-            code = int(exc.code or 0)
-        out = capsys.readouterr()
-        return code, out.out, out.err
-
-    return call
+def gaframe():
+    """Call `gaframe ...` in this process; unpacks as (exit code, stdout, stderr)."""
+    return invoke
 
 
 BOX = """\

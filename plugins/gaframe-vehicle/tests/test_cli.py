@@ -45,8 +45,8 @@ def test_train_on_two_courses_then_eval_on_an_unseen_one(gaframe, tmp_path):
 def test_same_seed_same_run_with_any_number_of_workers(gaframe, tmp_path):
     args = ("run", "--env", "vehicle", "--set", "course=chicane", "--seed", "9", "--generations", "4",
             "--target", "1.0", "--quiet")
-    assert gaframe(*args, "--evaluator", "serial", "--out", tmp_path / "a")[0] == 0
-    assert gaframe(*args, "--evaluator", "processes", "--set", "evaluator.workers=2", "--out", tmp_path / "b")[0] == 0
+    assert gaframe(*args, "--evaluator", "serial", "--out", tmp_path / "a").code == 0
+    assert gaframe(*args, "--evaluator", "processes", "--set", "evaluator.workers=2", "--out", tmp_path / "b").code == 0
     assert (tmp_path / "a" / "elitist.json").read_text() == (tmp_path / "b" / "elitist.json").read_text()
     cols = lambda d: [r.split(",")[:5] for r in (d / "history.csv").read_text().splitlines()]
     assert cols(tmp_path / "a") == cols(tmp_path / "b")

@@ -1,8 +1,8 @@
 import numpy as np
 
 import gaframe
-from gaframe import (ActionCodecSpec, EnvironmentSpec, FitnessSpec, PerceptionSpec,
-                     SelectionSpec)
+from gaframe import (ActionCodecSpec, EngineSpec, EnvironmentSpec, FitnessSpec, OperatorSpec,
+                     PerceptionSpec, SelectionSpec)
 
 
 @gaframe.hookimpl
@@ -34,6 +34,18 @@ def gaframe_fitness_functions():
 def gaframe_selection_schemes():
     yield SelectionSpec(name="boltzmann", factory="gaframe_echo.plugin:Boltzmann",
                         summary="softmax of fitness / temperature")
+
+
+@gaframe.hookimpl
+def gaframe_engines():
+    yield EngineSpec(name="random-search", factory="gaframe_echo.plugin:RandomSearch",
+                     summary="a fresh random population each generation; the elitism best survive")
+
+
+@gaframe.hookimpl
+def gaframe_variation_operators():
+    yield OperatorSpec(name="hux", operator="crossover", factory="gaframe_echo.plugin:HalfUniform",
+                       summary="swap exactly half of the bits in which the parents differ (CHC)")
 
 
 class EchoEnv:
@@ -85,3 +97,45 @@ class Boltzmann:
     def __call__(self, fitness, count, rng):
         weights = np.exp((fitness - np.max(fitness)) / self.temperature)
         return rng.choice(len(fitness), size=count, p=weights / weights.sum())
+
+
+class RandomSearch:
+    """A baseline engine: every generation is new random genomes, plus the best so far."""
+
+    def __init__(self, *, layout, population, rng, elitism=1, initial=None, **unused):
+        self.layout, self.size, self.rng, self.elitism = layout, population, rng, elitism
+        self.population = initial if initial is not None else layout.random(population, rng)
+        self.generation = 0
+
+    def ask(self):
+        return self.population
+
+    def tell(self, fitness):
+        best = self.population[np.argsort(-np.asarray(fitness), kind="stable")[: self.elitism]]
+        fresh = self.layout.random(self.size - self.elitism, self.rng)
+        self.population = np.concatenate([best, fresh])
+        self.generation += 1
+
+    def state(self):
+        return {"population": self.population, "generation": self.generation,
+                "rng": self.rng.bit_generator.state}
+
+    def restore(self, state):
+        self.population = np.asarray(state["population"], dtype=np.uint8)
+        self.generation = int(state["generation"])
+        self.rng.bit_generator.state = state["rng"]
+
+
+class HalfUniform:
+    """HUX: of the positions where the parents differ, swap a random half."""
+
+    def __call__(self, a, b, rng):
+        differ = a != b
+        keys = np.where(differ, rng.random(a.shape), np.inf)
+        half = differ.sum(axis=1) // 2
+        order = np.argsort(keys, axis=1)
+        mask = np.zeros(a.shape, dtype=bool)
+        rows = np.repeat(np.arange(a.shape[0]), half)
+        cols = order[np.arange(a.shape[1])[None, :] < half[:, None]]
+        mask[rows, cols] = True
+        return mask

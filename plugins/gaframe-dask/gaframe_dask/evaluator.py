@@ -1,0 +1,62 @@
+"""Genomes -> fitness on a Dask cluster.
+
+With no ``address`` an embedded ``LocalCluster`` of ``workers`` processes
+(default: the free cores) is started and stopped with the run. With
+``address="tcp://host:8786"`` the evaluator connects to a running scheduler;
+its workers need the same gaframe plugins installed. The problem is
+broadcast to every worker once; each worker builds it once and keeps it.
+Chunks are played with the generation's seed, so the result does not depend
+on how many workers there are or which one played which chunk.
+"""
+
+from __future__ import annotations
+
+import logging
+
+import numpy as np
+
+from gaframe import GaframeError
+from gaframe.evaluation import Problem, Task, free_cores
+
+_tasks: dict[str, Task] = {}
+
+
+def _evaluate(problem: Problem, genomes: np.ndarray, seed: int) -> np.ndarray:
+    key = repr(problem)
+    if key not in _tasks:
+        _tasks[key] = problem.build()
+    return _tasks[key].evaluate(genomes, seed)
+
+
+class DaskEvaluator:
+    def __init__(self, problem: Problem, address: str = "", workers: int = 0, chunks_per_worker: int = 2,
+                 timeout: float = 60.0) -> None:
+        from dask.distributed import Client, LocalCluster
+
+        if workers < 0 or chunks_per_worker < 1:
+            raise GaframeError("evaluator 'dask': workers must be >= 0 and chunks_per_worker >= 1")
+        problem.build()  # a bad problem fails here, with the kernel's clear error
+        self.cluster = None
+        try:
+            if address:
+                self.client = Client(address, timeout=timeout)
+            else:
+                self.cluster = LocalCluster(n_workers=workers or free_cores(), threads_per_worker=1,
+                                            processes=True, dashboard_address=None,
+                                            silence_logs=logging.ERROR)
+                self.client = Client(self.cluster)
+        except (OSError, TimeoutError) as exc:
+            raise GaframeError(f"evaluator 'dask': cannot reach a scheduler at {address!r} ({exc})") from None
+        self.workers = max(1, len(self.client.scheduler_info()["workers"]))
+        self.chunks = self.workers * chunks_per_worker
+        self.problem = self.client.scatter(problem, broadcast=True)
+
+    def evaluate(self, genomes: np.ndarray, seed: int) -> np.ndarray:
+        parts = [p for p in np.array_split(genomes, min(self.chunks, len(genomes))) if len(p)]
+        futures = [self.client.submit(_evaluate, self.problem, p, seed, pure=False) for p in parts]
+        return np.concatenate(self.client.gather(futures))
+
+    def close(self) -> None:
+        self.client.close()
+        if self.cluster is not None:
+            self.cluster.close()
