@@ -78,8 +78,9 @@ def rollout(
     """Play one episode with ``table`` (shape (2**n, m) of action codes).
 
     At each decision the perception's code s selects entry s; its m actions
-    are played in order, stopping early when the episode ends, then the
-    environment is perceived again. ``max_steps`` is a safety net; games
+    are played in order, stopping early when the episode ends or when the
+    environment's info says ``interrupt`` (a sub-goal reached, e.g. an item
+    collected), then the environment is perceived again. ``max_steps`` is a safety net; games
     bring their own step cap and report it as ``truncated``.
     """
     actions = [codec.decode(c) for c in range(1 << codec.k)]
@@ -100,7 +101,7 @@ def rollout(
             steps += 1
             if record:
                 trace.append(dict(info, code=s))
-            if terminated or truncated:
+            if terminated or truncated or info.get("interrupt"):
                 break
     return Episode(steps, total, bool(terminated), bool(truncated or not terminated),
                    dict(info), visited, decisions, trace)

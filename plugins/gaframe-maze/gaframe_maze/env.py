@@ -1,0 +1,175 @@
+"""The map navigator: collect the items in order, knowing only the direction of the next.
+
+The character moves up, right, down or left along the road; a move into a
+wall (or off the map) leaves it where it is. Each item is one episode in the
+paper's sense: it starts where the last one ended and ends when the
+character steps on the item (collected) or after ``steps_per_item`` moves
+(missed); then the next item is the target. The Gymnasium episode is the
+whole run through the items. Collecting an item interrupts the action series
+being played (``info["interrupt"]``), so the next decision sees the new
+target. The default per-item cap is ``max(40, 3 x the longest leg)`` of the
+map's road distances.
+
+``rollout_batch`` plays the whole population at once, in lockstep, with
+numpy; ``tests/test_game.py`` checks that it matches this class step for step.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any, Mapping
+
+import numpy as np
+
+from gaframe import Episode, Episodes, GaframeError
+from gaframe_maze import maze_map
+from gaframe_maze.maze_map import MOVES, MazeMap
+
+
+class MazeEnv:
+    def __init__(self, map: str = "default", map_seed: int = 0, items: int = 4, steps_per_item: int = 0,
+                 aggregate: str = "mean") -> None:
+        if isinstance(steps_per_item, bool) or not isinstance(steps_per_item, int) or steps_per_item < 0:
+            raise GaframeError(f"maze: steps_per_item must be an integer >= 0 (0: automatic), got {steps_per_item!r}")
+        if aggregate not in ("mean", "min"):
+            raise GaframeError(f"maze: aggregate must be 'mean' or 'min', got {aggregate!r}")
+        names = [m.strip() for m in str(map).split(",") if m.strip()]
+        if not names:
+            raise GaframeError("maze: map must name at least one map")
+        self.maps = [maze_map.load(name, map_seed, items) for name in names]
+        self._cap = steps_per_item
+        self.scenarios = len(self.maps)
+        self.aggregate = aggregate
+        self.select(0)
+
+    def scenario_name(self, scenario: int) -> str:
+        return f"map {self.maps[scenario].name}"
+
+    def cap_for(self, m: MazeMap) -> int:
+        return self._cap or max(40, 3 * max(m.legs()))
+
+    def select(self, scenario: int) -> None:
+        if not 0 <= scenario < self.scenarios:
+            raise GaframeError(f"maze: scenario {scenario} out of range [0, {self.scenarios})")
+        self.scenario = scenario
+        self.map = self.maps[scenario]
+        self.cap = self.cap_for(self.map)
+
+    # -- Gymnasium-style API ----------------------------------------------------------------
+    def reset(self, *, seed: int | None = None, options: Mapping[str, Any] | None = None):
+        self.select(int((options or {}).get("scenario", 0)))
+        self.r, self.c = self.map.start
+        self.k = 0
+        self.collected = 0
+        self.closeness = 0.0
+        self.t_item = 0
+        self.t = 0
+        self._start_item()
+        return self._obs(), self._info(False)
+
+    def _start_item(self) -> None:
+        while self.k < len(self.map.items) and (self.r, self.c) == tuple(self.map.items[self.k]):
+            self.collected += 1  # standing on the next item already
+            self.k += 1
+        if self.k < len(self.map.items):
+            self.d0 = self.best = int(self.map.dist[self.k][self.r, self.c])
+        self.t_item = 0
+
+    def step(self, action: int):
+        h, w = self.map.shape
+        dr, dc = MOVES[action]
+        nr, nc = self.r + dr, self.c + dc
+        if 0 <= nr < h and 0 <= nc < w and self.map.road[nr, nc]:
+            self.r, self.c = int(nr), int(nc)
+        self.t += 1
+        self.t_item += 1
+        self.best = min(self.best, int(self.map.dist[self.k][self.r, self.c]))
+        interrupt = got = (self.r, self.c) == tuple(self.map.items[self.k])
+        if got:
+            self.collected += 1
+            self.k += 1
+            self._start_item()
+        elif self.t_item >= self.cap:
+            self.closeness += (self.d0 - self.best) / self.d0
+            self.k += 1
+            interrupt = True
+            self._start_item()
+        terminated = self.k >= len(self.map.items)
+        return self._obs(), float(got), terminated, False, self._info(interrupt)
+
+    def _obs(self) -> tuple[int, int, int, int]:
+        k = min(self.k, len(self.map.items) - 1)
+        tr, tc = self.map.items[k]
+        return self.r, self.c, int(tr), int(tc)
+
+    def _info(self, interrupt: bool) -> dict[str, Any]:
+        return {"row": self.r, "col": self.c, "item": self.k, "items": len(self.map.items),
+                "collected": self.collected, "closeness": self.closeness, "interrupt": interrupt}
+
+    # -- fast path and pictures -------------------------------------------------------------
+    def rollout_batch(self, tables: np.ndarray, *, seed: int | None = None, scenario: int = 0) -> Episodes:
+        self.select(scenario)
+        mp, cap = self.map, self.cap
+        tables = np.asarray(tables, dtype=np.int64)
+        n, _, m = tables.shape
+        count = len(mp.items)
+        h, w = mp.shape
+        r = np.full(n, mp.start[0], np.int64)
+        c = np.full(n, mp.start[1], np.int64)
+        k = np.zeros(n, np.int64)
+        ptr = np.zeros(n, np.int64)
+        code = np.zeros(n, np.int64)
+        t_item = np.zeros(n, np.int64)
+        steps = np.zeros(n, np.int64)
+        collected = np.zeros(n, np.int64)
+        closeness = np.zeros(n)
+        visited = np.zeros((n, tables.shape[1]), bool)
+        d0 = np.full(n, mp.dist[0][mp.start], np.int64)
+        best = d0.copy()
+        road = np.pad(mp.road, 1)  # a wall border: moves off the map are bumps
+        enc = np.array([0, 1, 2])  # sign -> bits: 0 -> 00, +1 -> 01, -1 -> 10
+        active = np.arange(n)
+        while active.size:
+            i = active
+            decide = i[ptr[i] == 0]
+            tr, tc = mp.items[k[decide], 0], mp.items[k[decide], 1]
+            code[decide] = enc[np.sign(tc - c[decide])] * 4 + enc[np.sign(tr - r[decide])]
+            visited[decide, code[decide]] = True
+            move = MOVES[tables[i, code[i], ptr[i]]]
+            nr, nc = r[i] + move[:, 0], c[i] + move[:, 1]
+            ok = road[nr + 1, nc + 1]
+            r[i] = np.where(ok, nr, r[i])
+            c[i] = np.where(ok, nc, c[i])
+            steps[i] += 1
+            t_item[i] += 1
+            ptr[i] = (ptr[i] + 1) % m
+            best[i] = np.minimum(best[i], mp.dist[k[i], r[i], c[i]])
+            hit = (r[i] == mp.items[k[i], 0]) & (c[i] == mp.items[k[i], 1])
+            missed = ~hit & (t_item[i] >= cap)
+            collected[i[hit]] += 1
+            gone = i[missed]
+            closeness[gone] += (d0[gone] - best[gone]) / d0[gone]
+            switched = i[hit | missed]
+            k[switched] += 1
+            t_item[switched] = 0
+            ptr[switched] = 0
+            while switched.size:  # standing on the next item already
+                live = switched[k[switched] < count]
+                on = live[(r[live] == mp.items[k[live], 0]) & (c[live] == mp.items[k[live], 1])]
+                collected[on] += 1
+                k[on] += 1
+                d0[live] = best[live] = mp.dist[np.minimum(k[live], count - 1), r[live], c[live]]
+                switched = on
+            active = i[k[i] < count]
+        return Episodes(
+            steps=steps, reward=collected.astype(np.float64), terminated=np.ones(n, bool),
+            truncated=np.zeros(n, bool),
+            info={"row": r, "col": c, "item": k, "items": np.full(n, count), "collected": collected,
+                  "closeness": closeness, "interrupt": np.zeros(n, bool)},
+            visited=visited,
+        )
+
+    def draw(self, episodes: list[Episode], path: Path) -> None:
+        from gaframe_maze.picture import draw_paths
+
+        draw_paths(self, episodes, Path(path))

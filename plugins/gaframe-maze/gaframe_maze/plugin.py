@@ -1,0 +1,35 @@
+"""Registers the map navigator and its components with gaframe."""
+
+from gaframe import ActionCodecSpec, EnvironmentSpec, FitnessSpec, PerceptionSpec, hookimpl
+
+
+@hookimpl
+def gaframe_environments():
+    yield EnvironmentSpec(
+        name="maze",
+        factory="gaframe_maze.env:MazeEnv",
+        summary="collect the items of a 20 x 10 map in order, seeing only the next one's direction "
+                "(options: map, map_seed, items, steps_per_item)",
+        perception="item-direction", codec="moves", fitness="items", series_length=4,
+        deterministic=True,
+    )
+
+
+@hookimpl
+def gaframe_perceptions():
+    yield PerceptionSpec(name="item-direction", factory="gaframe_maze.components:ItemDirection",
+                         summary="signed direction (dx, dy) of the current item, 2 bits each (n=4)")
+
+
+@hookimpl
+def gaframe_action_codecs():
+    yield ActionCodecSpec(name="moves", factory="gaframe_maze.components:Moves",
+                          summary="up, right, down, left (k=2)")
+
+
+@hookimpl
+def gaframe_fitness_functions():
+    yield FitnessSpec(name="items", factory="gaframe_maze.components:ItemsWithCloseness",
+                      summary="per item: 1.0 collected, else 0.5 x the share of the road distance closed")
+    yield FitnessSpec(name="collected", factory="gaframe_maze.components:ItemsCollected",
+                      summary="the paper's: the fraction of the items collected")
