@@ -132,6 +132,12 @@ def generate(seed: int, items: int = 4, height: int = 10, width: int = 20, loops
         nr, nc = nexts[int(rng.integers(len(nexts)))]
         road[(r + nr) // 2, (c + nc) // 2] = road[nr, nc] = True
         stack.append((nr, nc))
+    if width % 2 == 0:  # an even size leaves the last inner column uncarved: open half of it
+        for r in range(1, height - 1):
+            road[r, width - 2] = road[r, width - 3] and rng.random() < 0.5
+    if height % 2 == 0:
+        for c in range(1, width - 1):
+            road[height - 2, c] = road[height - 3, c] and rng.random() < 0.5
     walls = [(r, c) for r in range(1, height - 1) for c in range(1, width - 1)
              if not road[r, c] and ((road[r - 1, c] and road[r + 1, c]) or (road[r, c - 1] and road[r, c + 1]))]
     for i in rng.permutation(len(walls))[:loops]:

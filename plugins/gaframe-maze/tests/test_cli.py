@@ -1,0 +1,53 @@
+"""`gaframe run --env maze` as a user runs it."""
+
+import json
+
+PAPER = ("--population", "100", "--crossover-rate", "0.9", "--mutation-rate", "0.05", "--generations", "100")
+
+
+def test_series_of_five_solve_the_default_map(gaframe, tmp_path):
+    out = tmp_path / "run"
+    code, _, err = gaframe("run", "--env", "maze", "-m", "5", *PAPER, "--seed", "0", "--evaluator", "serial",
+                           "--out", out, "--quiet")
+    assert code == 0, err
+    assert json.loads((out / "result.json").read_text())["solved"]
+    elitist = json.loads((out / "elitist.json").read_text())
+    assert elitist["layout"] == {"n": 4, "k": 2, "m": 5}
+    used = [e for e in elitist["table"].values() if e["used"]]
+    assert used and all(len(e["series"]) == 5 and set(e["series"]) <= set("↑→↓←") for e in used)
+    assert any(rule.startswith("item ") and "(dx=" in rule for rule in elitist["rules"])
+    assert (out / "trajectory.png").read_bytes()[:4] == b"\x89PNG"
+
+
+def test_iterated_learning_starts_from_the_previous_elitist(gaframe, tmp_path):
+    first, second = tmp_path / "a", tmp_path / "b"
+    assert gaframe("run", "--env", "maze", "--seed", "2", "--generations", "15", "--evaluator", "serial",
+                   "--out", first, "--quiet").code == 0
+    best = json.loads((first / "result.json").read_text())["best_fitness"]
+    assert gaframe("run", "--env", "maze", "--seed", "3", "--generations", "5", "--from", first,
+                   "--evaluator", "serial", "--out", second, "--quiet").code == 0
+    generation_one = float((second / "history.csv").read_text().splitlines()[1].split(",")[1])
+    assert generation_one >= round(best, 6) - 1e-9  # deterministic: the elitist scores the same again
+
+
+def test_from_a_run_with_another_layout_is_refused(gaframe, tmp_path):
+    assert gaframe("run", "--env", "maze", "-m", "2", "--generations", "1", "--evaluator", "serial",
+                   "--out", tmp_path / "m2", "--quiet").code == 0
+    code, _, err = gaframe("run", "--env", "maze", "-m", "4", "--from", tmp_path / "m2", "--out", tmp_path / "x")
+    assert code == 2 and "its elitist has 64 bits, this run's table needs 128" in err
+    assert not (tmp_path / "x").exists()
+
+
+def test_a_generated_map_and_eval_on_another(gaframe, tmp_path):
+    out = tmp_path / "run"
+    assert gaframe("run", "--env", "maze", "--set", "map=generated", "--set", "map_seed=3", "--generations", "3",
+                   "--evaluator", "serial", "--out", out, "--quiet").code == 0
+    code, printed, err = gaframe("eval", out, "--set", "map=rooms")
+    assert code == 0, err and printed.startswith("map rooms: fitness ")
+
+
+def test_a_bad_map_file_is_a_one_line_error(gaframe, tmp_path):
+    path = tmp_path / "bad.map"
+    path.write_text("#####\n#S1?#\n#####\n")
+    code, _, err = gaframe("run", "--env", "maze", "--set", f"map={path}", "--out", tmp_path / "never")
+    assert code == 2 and f"{path}:2: unknown cell '?'" in err and len(err.strip().splitlines()) == 1

@@ -1,0 +1,151 @@
+"""The map navigator's rules, maps and fast path."""
+
+import itertools
+
+import numpy as np
+import pytest
+
+from gaframe import GaframeError, TableLayout, rollout
+from gaframe.testing import check_environment, check_plugin
+from gaframe_maze.components import ItemDirection, Moves
+from gaframe_maze.env import MazeEnv
+from gaframe_maze.maze_map import BUILTIN, generate
+
+UP, RIGHT, DOWN, LEFT = range(4)
+SMALL = """\
+#######
+#S..#.#
+#.#...#
+#..1.2#
+#######
+"""
+
+
+@pytest.fixture
+def small(tmp_path):
+    path = tmp_path / "small.map"
+    path.write_text(SMALL)
+    return str(path)
+
+
+def test_moves_follow_the_road_and_bump_into_walls(small):
+    env = MazeEnv(map=small)
+    env.reset()
+    assert env.step(UP)[4]["row"] == 1           # wall above: stays
+    info = env.step(RIGHT)[4]
+    assert (info["row"], info["col"]) == (1, 2)
+    info = env.step(DOWN)[4]                      # (2, 2) is a wall
+    assert (info["row"], info["col"]) == (1, 2)
+
+
+def test_stepping_on_the_item_collects_it_and_targets_the_next(small):
+    env = MazeEnv(map=small)
+    env.reset()
+    for move in (DOWN, DOWN, RIGHT):
+        obs, reward, terminated, _, info = env.step(move)
+    assert reward == 0 and info["collected"] == 0
+    obs, reward, terminated, _, info = env.step(RIGHT)
+    assert reward == 1.0 and info["collected"] == 1 and info["interrupt"] and not terminated
+    assert obs[2:] == (3, 5)                      # the next item is the target
+    env.step(RIGHT)
+    obs, reward, terminated, _, info = env.step(RIGHT)
+    assert terminated and info["collected"] == 2
+
+
+def test_an_item_not_reached_in_time_is_missed_with_partial_credit(small):
+    env = MazeEnv(map=small, steps_per_item=3)
+    env.reset()                                   # item 1 is 4 road moves away
+    env.step(DOWN)
+    env.step(DOWN)
+    _, _, _, _, info = env.step(UP)
+    assert info["item"] == 1 and info["collected"] == 0 and info["interrupt"]
+    assert info["closeness"] == pytest.approx(2 / 4)
+
+
+@pytest.mark.parametrize("cell, code, words", [
+    ((3, 3), 0b0000, "here"), ((1, 3), 0b0001, "down"), ((3, 1), 0b0100, "right"),
+    ((3, 5), 0b1000, "left"), ((1, 1), 0b0101, "down-right"), ((1, 5), 0b1001, "down-left"),
+])
+def test_perception_codes_each_direction(cell, code, words):
+    perception = ItemDirection()
+    assert perception((*cell, 3, 3)) == code
+    assert words in perception.describe(code)
+    assert perception((4, 3, 3, 3)) == 0b0010 and perception((5, 5, 3, 3)) == 0b1010  # up, up-left
+    assert "never perceived" in perception.describe(0b0011)
+
+
+def test_a_series_plays_in_order_and_stops_when_the_item_is_collected(small):
+    env = MazeEnv(map=small)
+    table = np.zeros((16, 5), dtype=np.int64)
+    table[0b0101] = (DOWN, DOWN, RIGHT, RIGHT, UP)   # item 1 down-right: collected on move 4, UP is cut
+    table[0b0100] = (RIGHT, RIGHT, UP, UP, UP)       # item 2 right: collected on move 2, the rest is cut
+    episode = rollout(env, ItemDirection(), table, Moves(), record=True)
+    cells = [(t["row"], t["col"]) for t in episode.trace[1:]]
+    assert cells == [(2, 1), (3, 1), (3, 2), (3, 3), (3, 4), (3, 5)]
+    assert episode.info["collected"] == 2 and episode.steps == 6 and episode.decisions == 2
+
+
+@pytest.mark.parametrize("text, message", [
+    ("#####\n#...#\n#####\n", "no start (S)"),
+    ("#####\n#S..#\n#####\n", "no items"),
+    ("#####\n#SS1#\n#####\n", "small.map:2: a second start"),
+    ("#####\n#S1x#\n#####\n", "small.map:2: unknown cell 'x' in column 4"),
+    ("#####\n#S1.#\n####\n", "small.map:3: row is 4 cells wide; the first row is 5"),
+    ("#####\n#S13#\n#####\n", "numbered 1 to 2 with no gap, got 13"),
+    ("#######\n#S.#1.#\n#######\n", "small.map:2: item 1 cannot be reached"),
+])
+def test_bad_map_files_are_refused_with_the_line(tmp_path, text, message):
+    path = tmp_path / "small.map"
+    path.write_text(text)
+    with pytest.raises(GaframeError) as info:
+        MazeEnv(map=str(path))
+    assert message in str(info.value)
+
+
+def test_the_generator_is_seeded_and_makes_valid_20_by_10_maps():
+    a, b, c = generate(3), generate(3), generate(4)
+    assert a.text() == b.text() and a.text() != c.text()
+    assert a.shape == (10, 20) and len(a.items) == 4
+    assert (a.dist[:, a.start[0], a.start[1]] > 0).all()
+    assert len(generate(5, items=7).items) == 7
+
+
+@pytest.mark.parametrize("name", [*BUILTIN, "generated"])
+@pytest.mark.parametrize("m", [1, 3, 5])
+def test_fast_path_matches_the_game_step_for_step(name, m):
+    env = MazeEnv(map=name)
+    layout = TableLayout(4, 2, m)
+    tables = layout.decode(layout.random(40, np.random.default_rng(m)))
+    fast = env.rollout_batch(tables)
+    for i, table in enumerate(tables):
+        slow = rollout(env, ItemDirection(), table, Moves())
+        assert fast.steps[i] == slow.steps
+        assert fast.info["collected"][i] == slow.info["collected"]
+        assert fast.info["closeness"][i] == pytest.approx(slow.info["closeness"], abs=1e-12)
+        assert (fast.info["row"][i], fast.info["col"][i]) == (slow.info["row"], slow.info["col"])
+        assert np.array_equal(fast.visited[i], slow.visited)
+
+
+def test_no_table_of_single_moves_collects_every_item_on_the_default_map():
+    """Exhaustive: all 4**9 tables over the 9 codes that occur."""
+    env = MazeEnv()
+    codes = [0b0000, 0b0001, 0b0010, 0b0100, 0b0101, 0b0110, 0b1000, 0b1001, 0b1010]
+    moves = np.array(list(itertools.product(range(4), repeat=9)), dtype=np.int64)
+    tables = np.zeros((len(moves), 16, 1), dtype=np.int64)
+    tables[:, codes, 0] = moves
+    best = max(int(env.rollout_batch(chunk).info["collected"].max()) for chunk in np.array_split(tables, 16))
+    assert best < len(env.map.items)
+
+
+def test_same_seed_same_episode():
+    table = np.random.default_rng(1).integers(0, 4, size=(16, 4))
+    a = rollout(MazeEnv(), ItemDirection(), table, Moves(), seed=1, record=True)
+    b = rollout(MazeEnv(), ItemDirection(), table, Moves(), seed=2, record=True)
+    assert a.trace == b.trace
+
+
+def test_components_pass_the_conformance_checks():
+    check_environment(MazeEnv(), ItemDirection(), Moves())
+    check_plugin("environment", "maze")
+    check_plugin("perception", "item-direction")
+    check_plugin("codec", "moves")
