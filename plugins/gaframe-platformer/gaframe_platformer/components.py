@@ -1,0 +1,57 @@
+"""The platformer's perception, action codec and fitness functions."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from gaframe import Episodes
+from gaframe_platformer.physics import ENEMY_NAMES, WALL_NAMES
+
+
+class GridSensors:
+    """12 bits: an enemy-or-hole sensor of 7 cells, then a wall sensor of 5 cells (see docs/platformer.md).
+
+    The game computes the code (it knows the enemies and the tiles); this perception
+    passes it on and names it.
+    """
+
+    n = 12
+
+    def __call__(self, observation) -> int:
+        return int(observation)
+
+    def describe(self, code: int) -> str:
+        enemy = [ENEMY_NAMES[i] for i in range(7) if code >> (11 - i) & 1]
+        wall = [WALL_NAMES[i] for i in range(5) if code >> (4 - i) & 1]
+        bits = format(code, "012b")
+        return (f"enemy/hole {bits[:7]} ({', '.join(enemy) or 'none'}), "
+                f"wall {bits[7:]} ({', '.join(wall) or 'none'})")
+
+
+class Controls:
+    """2-bit actions: 00 move left, 01 move right, 10 jump, 11 right + jump."""
+
+    k = 2
+    names = ("left", "right", "jump", "right + jump")
+
+    def decode(self, code: int) -> int:
+        return int(code)
+
+
+class PaperProgress:
+    """The paper's (default): progress toward the flag as a fraction, 1.0 at the flag, epsilon on death."""
+
+    def __init__(self, epsilon: float = 0.001) -> None:
+        self.epsilon = float(epsilon)
+
+    def __call__(self, episodes: Episodes) -> np.ndarray:
+        info = episodes.info
+        progress = np.clip(np.asarray(info["progress"], dtype=np.float64), 0.0, 1.0)
+        return np.where(np.asarray(info["dead"], dtype=bool), self.epsilon, progress)
+
+
+class KeptProgress:
+    """Progress toward the flag as a fraction, kept even when the character dies; 1.0 at the flag."""
+
+    def __call__(self, episodes: Episodes) -> np.ndarray:
+        return np.clip(np.asarray(episodes.info["progress"], dtype=np.float64), 0.0, 1.0)

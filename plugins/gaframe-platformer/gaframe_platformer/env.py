@@ -1,0 +1,165 @@
+"""The side-scroller: reach the flag pole without touching an enemy or falling into a hole.
+
+A fixed time step, integer positions: episodes repeat exactly. Enemies wait
+at their place until the character comes within one screen of them (the
+scene scrolls them into view), then walk on their own; what they do after
+that does not depend on the character, so their paths are computed once per
+level and shared by every individual (``enemy_paths``). One decision per
+tick (or an action series of m ticks). The step cap is
+``3 x (flag distance) / speed`` ticks.
+
+``rollout_batch`` plays the whole population with ``fast.py``, the same rule
+functions compiled with numba.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any, Mapping
+
+import numpy as np
+
+from gaframe import Episode, Episodes, GaframeError
+from gaframe_platformer import level as levels
+from gaframe_platformer import physics as P
+from gaframe_platformer.level import Level
+
+
+def enemy_paths(lv: Level, ticks: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(ticks + 1, E) x, y and alive of every enemy, counted from its activation."""
+    count = len(lv.enemies)
+    xs = np.zeros((ticks + 1, count), np.int64)
+    ys = np.zeros((ticks + 1, count), np.int64)
+    alive = np.ones((ticks + 1, count), bool)
+    bottom = lv.shape[0] * P.TILE
+    for e, (r, c, d) in enumerate(lv.enemies):
+        x, y = int(c) * P.TILE + (P.TILE - P.EW) // 2, (int(r) + 1) * P.TILE - P.EH
+        vx, vy, live = int(d) * lv.enemy_speed, 0, True
+        for t in range(ticks + 1):
+            xs[t, e], ys[t, e], alive[t, e] = x, y, live
+            if live:
+                x, y, vy, _, hit = P.move(lv.solid, x, y, vx, vy, P.EW, P.EH)
+                if hit:
+                    vx = -vx
+                if y >= bottom:
+                    live = False
+    return xs, ys, alive
+
+
+class PlatformerEnv:
+    def __init__(self, level: str = "default", difficulty: int = 1, level_seed: int = 0, max_ticks: int = 0,
+                 aggregate: str = "mean") -> None:
+        if isinstance(max_ticks, bool) or not isinstance(max_ticks, int) or max_ticks < 0:
+            raise GaframeError(f"platformer: max_ticks must be an integer >= 0 (0: automatic), got {max_ticks!r}")
+        if aggregate not in ("mean", "min"):
+            raise GaframeError(f"platformer: aggregate must be 'mean' or 'min', got {aggregate!r}")
+        names = [x.strip() for x in str(level).split(",") if x.strip()]
+        if not names:
+            raise GaframeError("platformer: level must name at least one level")
+        self.levels = [levels.load(n, difficulty, level_seed) for n in names]
+        self._max_ticks = max_ticks
+        self.scenarios = len(self.levels)
+        self.aggregate = aggregate
+        self._cache: dict[int, Any] = {}
+        self.select(0)
+
+    def scenario_name(self, scenario: int) -> str:
+        return f"level {self.levels[scenario].name}"
+
+    def select(self, scenario: int) -> None:
+        if not 0 <= scenario < self.scenarios:
+            raise GaframeError(f"platformer: scenario {scenario} out of range [0, {self.scenarios})")
+        self.scenario = scenario
+        lv = self.level = self.levels[scenario]
+        if scenario not in self._cache:
+            x0 = lv.start[1] * P.TILE + (P.TILE - P.CW) // 2
+            goal = lv.flag * P.TILE - P.CW + 1  # the x at which the character touches the pole
+            cap = self._max_ticks or 3 * (goal - x0) // P.SPEED
+            ex, ey, alive = enemy_paths(lv, cap)
+            enemy_x0 = lv.enemies[:, 1] * P.TILE if len(lv.enemies) else np.zeros(0, np.int64)
+            self._cache[scenario] = (x0, goal, cap, ex, ey, alive, np.ascontiguousarray(lv.holes),
+                                     np.ascontiguousarray(enemy_x0, dtype=np.int64))
+        (self.x0, self.goal, self.cap, self.ex, self.ey, self.ealive, self.holes,
+         self.enemy_x0) = self._cache[scenario]
+
+    # -- Gymnasium-style API ----------------------------------------------------------------
+    def reset(self, *, seed: int | None = None, options: Mapping[str, Any] | None = None):
+        self.select(int((options or {}).get("scenario", 0)))
+        lv = self.level
+        self.x = self.x0
+        self.y = (lv.start[0] + 1) * P.TILE - P.CH
+        self.vy = 0
+        self.on_ground = P.blocked(lv.solid, self.x, self.y + 1, P.CW, P.CH)
+        self.t = 0
+        self.max_x = self.x
+        self.active = np.full(len(lv.enemies), -1, np.int64)
+        self._activate()
+        self.died = ""
+        self.flag = False
+        return self._obs(), self._info()
+
+    def _activate(self) -> None:
+        waking = (self.active < 0) & (self.x + P.VIEW >= self.enemy_x0)
+        self.active[waking] = self.t
+
+    def _enemies(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        age = np.where(self.active >= 0, self.t - self.active, 0)
+        idx = np.arange(len(self.active))
+        return self.ex[age, idx], self.ey[age, idx], self.ealive[age, idx]
+
+    def step(self, action: int):
+        lv = self.level
+        if P.ACTION_JUMP[action] and self.on_ground:
+            self.vy = -P.JUMP
+        self.x, self.y, self.vy, self.on_ground, _ = P.move(lv.solid, self.x, self.y, P.ACTION_VX[action],
+                                                            self.vy, P.CW, P.CH)
+        self.t += 1
+        self.max_x = max(self.max_x, self.x)
+        self._activate()
+        if self.y >= lv.shape[0] * P.TILE:
+            self.died = "hole"
+        elif self.x >= self.goal:
+            self.flag = True
+        else:
+            ex, ey, alive = self._enemies()
+            for e in range(len(ex)):
+                if alive[e] and P.overlaps(self.x, self.y, P.CW, P.CH, ex[e], ey[e], P.EW, P.EH):
+                    self.died = "enemy"
+                    break
+        terminated = bool(self.died) or self.flag
+        truncated = not terminated and self.t >= self.cap
+        return self._obs(), 0.0, terminated, truncated, self._info()
+
+    def _obs(self) -> int:
+        ex, ey, alive = self._enemies()
+        return P.sense(self.level.solid, self.holes, self.x, self.y, ex, ey, alive)
+
+    def _info(self) -> dict[str, Any]:
+        progress = (self.max_x - self.x0) / (self.goal - self.x0)
+        return {"x": self.x, "y": self.y, "progress": 1.0 if self.flag else min(progress, 1.0),
+                "flag": self.flag, "died": self.died, "dead": bool(self.died), "ticks": self.t}
+
+    # -- fast path and pictures -------------------------------------------------------------
+    def rollout_batch(self, tables: np.ndarray, *, seed: int | None = None, scenario: int = 0,
+                      record_codes: bool = False) -> Episodes:
+        from gaframe_platformer.fast import simulate
+
+        self.select(scenario)
+        lv = self.level
+        n = len(tables)
+        steps, xs, max_x, flag, died, visited, codes = simulate(
+            np.ascontiguousarray(tables, dtype=np.int64), lv.solid, self.holes, self.ex, self.ey, self.ealive,
+            self.enemy_x0, self.x0, (lv.start[0] + 1) * P.TILE - P.CH, self.goal, self.cap,
+            self.cap if record_codes else 0)
+        progress = np.where(flag, 1.0, np.minimum((max_x - self.x0) / (self.goal - self.x0), 1.0))
+        names = np.array(["", "hole", "enemy"])
+        info = {"x": xs, "progress": progress, "flag": flag, "died": names[died], "dead": died > 0, "ticks": steps}
+        if record_codes:
+            info["codes"] = codes
+        return Episodes(steps=steps, reward=np.zeros(n), terminated=flag | (died > 0),
+                        truncated=~(flag | (died > 0)), info=info, visited=visited)
+
+    def draw(self, episodes: list[Episode], path: Path) -> None:
+        from gaframe_platformer.picture import draw_runs
+
+        draw_runs(self, episodes, Path(path))
