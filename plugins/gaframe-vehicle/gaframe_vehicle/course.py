@@ -9,7 +9,7 @@ File format (``*.course``), one record per line, ``#`` starts a comment::
 
 A lap is the gates crossed in order, each in the forward direction (the side
 of the gate that faces the next gate's midpoint). Progress is the number of
-gates crossed so; driving in circles where no gate is crosses nothing, and
+gates crossed so; driving in circles where there is no gate earns nothing, and
 crossing a gate again, or backwards, earns nothing. On load a course is
 checked: the start is clear of every wall, there are at least three gates,
 and the loop through the gates' midpoints (last back to first) crosses no
@@ -26,6 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from gaframe import GaframeError
+from gaframe_vehicle.fast import crosses
 
 BUILTIN = ("oval", "chicane", "pillars", "hairpin")
 
@@ -62,21 +63,6 @@ class Course:
         xs = np.concatenate([self.walls[:, 0], self.walls[:, 2]])
         ys = np.concatenate([self.walls[:, 1], self.walls[:, 3]])
         return float(xs.min()), float(ys.min()), float(xs.max()), float(ys.max())
-
-
-def crosses(px: float, py: float, qx: float, qy: float, ax: float, ay: float, bx: float, by: float) -> bool:
-    """Does the move p -> q cross segment a-b (touching counts on the q side only)?
-
-    Plain float arithmetic: the numba kernel compiles this very function.
-    """
-    rx, ry = qx - px, qy - py
-    sx, sy = bx - ax, by - ay
-    denom = rx * sy - ry * sx
-    if denom == 0.0:
-        return False
-    t = ((ax - px) * sy - (ay - py) * sx) / denom
-    u = ((ax - px) * ry - (ay - py) * rx) / denom
-    return 0.0 < t <= 1.0 and 0.0 <= u <= 1.0
 
 
 def point_segment_distance(px: float, py: float, seg: np.ndarray) -> float:

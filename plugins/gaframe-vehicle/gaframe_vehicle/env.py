@@ -28,7 +28,8 @@ import pymunk
 
 from gaframe import Episode, Episodes, GaframeError
 from gaframe_vehicle import course as courses
-from gaframe_vehicle.course import Course, crosses
+from gaframe_vehicle.course import Course
+from gaframe_vehicle.fast import crosses
 
 SENSOR_OFFSETS = (2, 1, 0, -1, -2)  # in 30-degree steps from the heading: left to right
 TURNS = (0, 1, -1, 0)               # action code -> heading change in 30-degree steps

@@ -5,7 +5,7 @@ same 12-entry direction table, positions advance by ``speed * direction``
 exactly as pymunk's kinematic body does, sensors are chipmunk's segment
 query and a crash is chipmunk's circle/segment test, written out operation
 for operation (so even a ray that ends exactly on a wall agrees), and gates
-use ``course.crosses`` itself, compiled.
+use ``crosses`` (the function the game itself calls), compiled.
 """
 
 from __future__ import annotations
@@ -13,7 +13,25 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from gaframe_vehicle.course import crosses
+
+def crosses(px: float, py: float, qx: float, qy: float, ax: float, ay: float, bx: float, by: float) -> bool:
+    """Does the move p -> q cross segment a-b (touching counts on the q side only)?
+
+    Plain float arithmetic: the game calls it as Python, the kernel compiles
+    this very function. It lives here, beside every other compiled function,
+    because numba's cache is keyed by the file: a kernel whose helpers lived
+    in another file would not be recompiled when they change.
+    """
+    rx, ry = qx - px, qy - py
+    sx, sy = bx - ax, by - ay
+    denom = rx * sy - ry * sx
+    if denom == 0.0:
+        return False
+    t = ((ax - px) * sy - (ay - py) * sx) / denom
+    u = ((ax - px) * ry - (ay - py) * rx) / denom
+    return 0.0 < t <= 1.0 and 0.0 <= u <= 1.0
+
+
 
 _crosses = numba.njit(cache=True)(crosses)
 
