@@ -44,9 +44,22 @@ class Level:
 
     @property
     def holes(self) -> np.ndarray:
-        """(rows, cols) bool: empty tiles with nothing solid below them (falling there kills)."""
-        below = np.flip(np.logical_or.accumulate(np.flip(self.solid, 0), axis=0), 0)
-        return ~below
+        """(rows, cols) bool: the tiles of the pits, what the enemy sensor reports as holes.
+
+        A pit is a run of columns whose bottom tile is empty; its tiles reach up
+        to the ground surface beside it (the top of the lower of the two ground
+        columns that bound it). The air above a pit is not a hole.
+        """
+        rows, cols = self.solid.shape
+        column_solid = self.solid[::-1].cumprod(axis=0).sum(axis=0)  # ground height from the bottom
+        pit = ~self.solid[-1]
+        out = np.zeros((rows, cols), dtype=bool)
+        for c in np.flatnonzero(pit):
+            left = next((column_solid[x] for x in range(c - 1, -1, -1) if not pit[x]), 0)
+            right = next((column_solid[x] for x in range(c + 1, cols) if not pit[x]), 0)
+            depth = max(1, min(left, right) if left and right else max(left, right))
+            out[rows - depth:, c] = ~self.solid[rows - depth:, c]
+        return out
 
     def text(self) -> str:
         rows = [["#" if s else "." for s in row] for row in self.solid]

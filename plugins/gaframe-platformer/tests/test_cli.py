@@ -1,0 +1,40 @@
+"""`gaframe run --env platformer` as a user runs it."""
+
+import json
+
+PAPER = ("--population", "100", "--crossover-rate", "0.9", "--mutation-rate", "0.05", "--generations", "100")
+
+
+def test_the_paper_parameters_reach_the_flag_on_the_default_level(gaframe, tmp_path):
+    out = tmp_path / "run"
+    code, printed, err = gaframe("run", "--env", "platformer", *PAPER, "--seed", "0", "--evaluator", "serial",
+                                 "--out", out)
+    assert code == 0, err
+    assert json.loads((out / "result.json").read_text())["solved"]
+    elitist = json.loads((out / "elitist.json").read_text())
+    assert elitist["layout"] == {"n": 12, "k": 2, "m": 1} and 0 < elitist["used_entries"] < 4096
+    assert any(r.startswith("enemy/hole ") and " wall " in r for r in elitist["rules"])
+    assert (out / "trajectory.png").read_bytes()[:4] == b"\x89PNG"
+
+
+def test_train_on_two_levels_and_eval_on_a_generated_one(gaframe, tmp_path):
+    out = tmp_path / "run"
+    assert gaframe("run", "--env", "platformer", "--set", "level=default,gaps", "--seed", "1",
+                   "--generations", "5", "--evaluator", "serial", "--out", out, "--quiet").code == 0
+    code, printed, err = gaframe("eval", out, "--set", "level=generated", "--set", "difficulty=2",
+                                 "--set", "level_seed=7")
+    assert code == 0, err
+    assert printed.startswith("level generated-d2-s7: fitness ")
+
+
+def test_a_bad_level_file_is_a_one_line_error(gaframe, tmp_path):
+    path = tmp_path / "bad.level"
+    path.write_text("....\n.S.F\n##\n")
+    code, _, err = gaframe("run", "--env", "platformer", "--set", f"level={path}", "--out", tmp_path / "never")
+    assert code == 2 and f"{path}:3: row is 2 tiles wide" in err and len(err.strip().splitlines()) == 1
+
+
+def test_a_difficulty_out_of_range_is_a_one_line_error(gaframe, tmp_path):
+    code, _, err = gaframe("run", "--env", "platformer", "--set", "level=generated", "--set", "difficulty=9",
+                           "--out", tmp_path / "never")
+    assert code == 2 and "difficulty must be in [1, 5]" in err
