@@ -132,11 +132,11 @@ def generate(seed: int, difficulty: int = 1, screens: int = 5, rows: int = 10) -
         kind = rng.choice(["hole", "wall", "enemy", "plain"],
                           p=np.array([1 + difficulty, 1 + difficulty, 1 + difficulty, 4.0]) / (7.0 + 3 * difficulty))
         if kind == "hole":
-            width = int(rng.integers(1, 2 + min(difficulty, 2)))
+            width = int(rng.integers(1, 2 + min(difficulty - 1, 2)))  # 1; 1-2; 1-3 from difficulty 3
             solid[ground:, c:c + width] = False
             c += width
         elif kind == "wall":
-            height = int(rng.integers(1, 2 + min(difficulty, 3)))
+            height = int(rng.integers(1, 2 + min(difficulty - 1, 2)))  # a jump clears 3 blocks
             solid[ground - height:ground, c] = True
             c += 1
         elif kind == "enemy":

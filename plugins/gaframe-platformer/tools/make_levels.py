@@ -37,18 +37,18 @@ def main():
           "several heights, walking enemies, the flag pole at the end",
           holes=[(20, 2), (44, 2), (62, 2)], walls=[(12, 1), (34, 2), (55, 2), (70, 1)],
           enemies=[(28, -1), (50, -1), (67, -1)])
-    build("gaps", "wider holes, three of them three tiles wide; two enemies",
-          holes=[(10, 2), (18, 3), (27, 2), (38, 3), (49, 2), (60, 3), (68, 2)],
-          walls=[(33, 1), (56, 2)], enemies=[(44, -1), (65, 1)])
+    build("gaps", "holes two and three tiles wide, some right behind a wall, one enemy in a pit between walls",
+          holes=[(11, 2), (18, 3), (27, 3), (37, 2), (47, 3), (58, 3), (69, 2)],
+          walls=[(17, 1), (26, 2), (42, 2), (46, 1), (52, 2), (57, 2)],
+          enemies=[(44, -1), (64, 1)])
     build("walls", "walls up to three blocks high, a step and a ledge; holes and enemies between",
           holes=[(24, 2), (52, 2)], walls=[(10, 1), (16, 2), (17, 1), (30, 3), (38, 2), (45, 3), (58, 2),
                                              (59, 3), (66, 1), (71, 2)],
           enemies=[(20, -1), (41, -1), (63, -1)])
-    build("gauntlet", "everything at once: holes, high walls and six enemies, some walking towards the flag",
-          holes=[(14, 2), (26, 3), (41, 2), (57, 3), (69, 2)],
-          walls=[(9, 2), (21, 3), (35, 2), (48, 3), (64, 2)],
-          enemies=[(18, -1), (31, 1), (38, -1), (52, -1), (61, 1), (73, -1)])
-
+    build("gauntlet", "enemies pacing in boxes between walls, walls behind holes, enemies from both sides",
+          holes=[(14, 2), (29, 3), (47, 3), (66, 2)],
+          walls=[(9, 2), (18, 2), (24, 2), (28, 2), (35, 3), (41, 3), (46, 2), (53, 2), (60, 2), (65, 3)],
+          enemies=[(21, -1), (33, 1), (38, -1), (50, 1), (56, -1), (62, 1), (72, -1)])
 
 if __name__ == "__main__":
     main()
