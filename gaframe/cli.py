@@ -1,4 +1,4 @@
-"""The ``gaframe`` command: run, resume, eval, show, plugins.
+"""The ``gaframe`` command: run, resume, eval, show, plot, sweep, plugins.
 
 A user's mistake prints one line, ``error: ...``, and exits with status 2.
 """
@@ -206,6 +206,48 @@ def sweep_(env: str, config_file: str | None, seeds: int, vary: tuple[str, ...],
         click.echo(f"{row['setting']:<{width}} {row['solved']:>4}/{row['runs']:<3} {row['median_generations']!s:>12} "
                    f"{row['median_seconds']!s:>9} {row['median_best_fitness']:>12}")
     click.echo(f"summary: {Path(out) / 'summary.csv'}")
+
+
+@cli.command()
+@click.argument("run_dirs", nargs=-1, required=True, type=click.Path(file_okay=False))
+@click.option("--out", "out", type=click.Path(dir_okay=False), default=None,
+              help="PNG to write (must not exist).  [default: RUN/fitness.png]")
+def plot(run_dirs: tuple[str, ...], out: str | None) -> None:
+    """Draw best and mean fitness per generation of one or more runs to a PNG."""
+    from gaframe.store import RunDirectory
+
+    directories = [RunDirectory.open(d) for d in run_dirs]
+    target = Path(out) if out else directories[0].path / "fitness.png"
+    if target.exists():
+        raise GaframeError(f"{str(target)!r} already exists; choose another --out")
+    try:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        raise GaframeError("gaframe plot needs matplotlib: pip install 'gaframe[plot]'") from None
+    fig, ax = plt.subplots(figsize=(8, 4.5))
+    names = [d.path.name for d in directories]
+    if len(set(names)) < len(names):  # seed-0 of two sweeps: name them by their folders too
+        names = [f"{d.path.parent.name}/{d.path.name}" for d in directories]
+    for directory, name in zip(directories, names):
+        history = directory.read_history()
+        if not history:
+            raise GaframeError(f"{str(directory.path)!r} has no generations in history.csv yet")
+        gens = [h["generation"] for h in history]
+        line, = ax.plot(gens, [h["best"] for h in history], lw=2, label=f"{name} best")
+        ax.plot(gens, [h["mean"] for h in history], lw=1, ls="--", color=line.get_color(),
+                label=f"{name} mean")
+    ax.set_xlabel("generation")
+    ax.set_ylabel("fitness")
+    ax.set_ylim(0, 1.02)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(target, dpi=90)
+    plt.close(fig)
+    click.echo(f"wrote {target}")
 
 
 @cli.command()

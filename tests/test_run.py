@@ -217,3 +217,13 @@ def test_a_third_party_engine_and_crossover_plug_in(echo_plugin, gaframe, tmp_pa
     assert json.loads((out / "result.json").read_text())["versions"]["gaframe-echo"] == "0.3.0"
     result = gaframe("run", *FAST, "--crossover", "hux", "--seed", "1", "--out", tmp_path / "h")
     assert result.code == 0 and json.loads((tmp_path / "h" / "result.json").read_text())["solved"]
+
+
+def test_plot_draws_the_fitness_curves_and_keeps_existing_files(echo_plugin, gaframe, tmp_path):
+    for name in ("a", "b"):
+        assert gaframe("run", *FAST, "--seed", name == "a" and "1" or "2", "--out", tmp_path / name).code == 0
+    result = gaframe("plot", tmp_path / "a", tmp_path / "b")
+    png = tmp_path / "a" / "fitness.png"
+    assert result.code == 0 and png.read_bytes()[:4] == b"\x89PNG"
+    again = gaframe("plot", tmp_path / "a")
+    assert again.code == 2 and "already exists" in again.err
