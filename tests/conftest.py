@@ -50,7 +50,8 @@ def echo_plugin():
 
 @pytest.fixture
 def troubles_plugin():
-    install("gaframe-troubles")
+    with pytest.warns(UserWarning, match=r"gaframe-troubles:broken \(gaframe-troubles 0.0.1\) failed"):
+        install("gaframe-troubles")
     yield
     uninstall("gaframe-troubles")
 

@@ -22,6 +22,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from gaframe import Episode, Episodes, GaframeError
+from gaframe.gamedata import scenario_names
 from gaframe_maze import maze_map
 from gaframe_maze.maze_map import MOVES, MazeMap
 
@@ -31,11 +32,7 @@ class MazeEnv:
                  aggregate: str = "mean") -> None:
         if isinstance(steps_per_item, bool) or not isinstance(steps_per_item, int) or steps_per_item < 0:
             raise GaframeError(f"maze: steps_per_item must be an integer >= 0 (0: automatic), got {steps_per_item!r}")
-        if aggregate not in ("mean", "min"):
-            raise GaframeError(f"maze: aggregate must be 'mean' or 'min', got {aggregate!r}")
-        names = [m.strip() for m in str(map).split(",") if m.strip()]
-        if not names:
-            raise GaframeError("maze: map must name at least one map")
+        names = scenario_names(map, "map")
         self.maps = [maze_map.load(name, map_seed, items) for name in names]
         self._cap = steps_per_item
         self.scenarios = len(self.maps)

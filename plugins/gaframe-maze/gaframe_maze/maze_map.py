@@ -17,12 +17,12 @@ from __future__ import annotations
 
 from collections import deque
 from dataclasses import dataclass
-from importlib import resources
 from pathlib import Path
 
 import numpy as np
 
 from gaframe import GaframeError
+from gaframe.gamedata import read_data_file
 
 BUILTIN = ("default", "rooms", "spiral")
 MOVES = np.array([(-1, 0), (0, 1), (1, 0), (0, -1)], dtype=np.int64)  # up, right, down, left
@@ -158,11 +158,6 @@ def load(spec: str, map_seed: int = 0, items: int = 4) -> MazeMap:
     """A built-in map by name, ``generated`` (with ``map_seed``), or a ``.map`` file by path."""
     if spec == "generated":
         return generate(map_seed, items)
-    if spec in BUILTIN:
-        text = resources.files("gaframe_maze").joinpath("maps", f"{spec}.map").read_text()
-        return parse(text, f"{spec}.map")
-    path = Path(spec)
-    if not path.is_file():
-        raise GaframeError(f"unknown map {spec!r}: built-in maps are {', '.join(BUILTIN)}, 'generated', "
-                           f"or give the path of a .map file")
-    return parse(path.read_text(encoding="utf-8"), str(path))
+    text, where = read_data_file(spec, package="gaframe_maze", folder="maps", suffix=".map", builtin=BUILTIN,
+                                 what="map", also=("generated",))
+    return parse(text, where)

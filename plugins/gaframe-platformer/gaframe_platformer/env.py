@@ -20,6 +20,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from gaframe import Episode, Episodes, GaframeError
+from gaframe.gamedata import scenario_names
 from gaframe_platformer import level as levels
 from gaframe_platformer import physics as P
 from gaframe_platformer.level import Level
@@ -51,11 +52,7 @@ class PlatformerEnv:
                  aggregate: str = "mean") -> None:
         if isinstance(max_ticks, bool) or not isinstance(max_ticks, int) or max_ticks < 0:
             raise GaframeError(f"platformer: max_ticks must be an integer >= 0 (0: automatic), got {max_ticks!r}")
-        if aggregate not in ("mean", "min"):
-            raise GaframeError(f"platformer: aggregate must be 'mean' or 'min', got {aggregate!r}")
-        names = [x.strip() for x in str(level).split(",") if x.strip()]
-        if not names:
-            raise GaframeError("platformer: level must name at least one level")
+        names = scenario_names(level, "level")
         self.levels = [levels.load(n, difficulty, level_seed) for n in names]
         self._max_ticks = max_ticks
         self.scenarios = len(self.levels)

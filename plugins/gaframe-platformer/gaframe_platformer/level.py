@@ -18,12 +18,12 @@ below it down to the bottom of the level; falling below the bottom row kills.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from importlib import resources
 from pathlib import Path
 
 import numpy as np
 
 from gaframe import GaframeError
+from gaframe.gamedata import read_data_file
 
 BUILTIN = ("default", "gaps", "walls", "gauntlet")
 SCREEN = 16  # tiles per screen width; a level is 5 screens long
@@ -147,13 +147,9 @@ def generate(seed: int, difficulty: int = 1, screens: int = 5, rows: int = 10) -
 
 
 def load(spec: str, difficulty: int = 1, level_seed: int = 0) -> Level:
+    """A built-in level by name, ``generated`` (``difficulty``, ``level_seed``), or a ``.level`` file."""
     if spec == "generated":
         return generate(level_seed, difficulty)
-    if spec in BUILTIN:
-        text = resources.files("gaframe_platformer").joinpath("levels", f"{spec}.level").read_text()
-        return parse(text, f"{spec}.level")
-    path = Path(spec)
-    if not path.is_file():
-        raise GaframeError(f"unknown level {spec!r}: built-in levels are {', '.join(BUILTIN)}, 'generated', "
-                           f"or give the path of a .level file")
-    return parse(path.read_text(encoding="utf-8"), str(path))
+    text, where = read_data_file(spec, package="gaframe_platformer", folder="levels", suffix=".level",
+                                 builtin=BUILTIN, what="level", also=("generated",))
+    return parse(text, where)

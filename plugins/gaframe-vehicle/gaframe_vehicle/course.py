@@ -20,12 +20,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from importlib import resources
 from pathlib import Path
 
 import numpy as np
 
 from gaframe import GaframeError
+from gaframe.gamedata import read_data_file
 from gaframe_vehicle.fast import crosses
 
 BUILTIN = ("oval", "chicane", "pillars", "hairpin")
@@ -130,11 +130,6 @@ def validate(course: Course, where: str, radius: float = 0.4) -> None:
 
 def load(spec: str) -> Course:
     """A built-in course by name, or a ``.course`` file by path."""
-    if spec in BUILTIN:
-        text = resources.files("gaframe_vehicle").joinpath("courses", f"{spec}.course").read_text()
-        return parse(text, f"{spec}.course")
-    path = Path(spec)
-    if not path.is_file():
-        raise GaframeError(f"unknown course {spec!r}: built-in courses are {', '.join(BUILTIN)}, "
-                           f"or give the path of a .course file")
-    return parse(path.read_text(encoding="utf-8"), str(path))
+    text, where = read_data_file(spec, package="gaframe_vehicle", folder="courses", suffix=".course",
+                                 builtin=BUILTIN, what="course")
+    return parse(text, where)

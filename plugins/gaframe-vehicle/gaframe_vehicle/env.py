@@ -27,6 +27,7 @@ import numpy as np
 import pymunk
 
 from gaframe import Episode, Episodes, GaframeError
+from gaframe.gamedata import scenario_names
 from gaframe_vehicle import course as courses
 from gaframe_vehicle.course import Course
 from gaframe_vehicle.fast import crosses
@@ -46,11 +47,7 @@ class VehicleEnv:
                                f"through a wall, got {speed!r}")
         if not sensor_range > radius:
             raise GaframeError(f"vehicle: sensor_range must exceed the radius {radius}, got {sensor_range!r}")
-        if aggregate not in ("mean", "min"):
-            raise GaframeError(f"vehicle: aggregate must be 'mean' or 'min', got {aggregate!r}")
-        names = [c.strip() for c in str(course).split(",") if c.strip()]
-        if not names:
-            raise GaframeError("vehicle: course must name at least one course")
+        names = scenario_names(course, "course")
         self.courses = [courses.load(name) for name in names]
         for c in self.courses:
             courses.validate(c, c.name, radius)
