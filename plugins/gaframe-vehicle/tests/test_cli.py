@@ -68,3 +68,9 @@ def test_a_bad_course_file_is_a_one_line_error(gaframe, tmp_path, box):
 def test_bad_vehicle_options_are_one_line_errors(gaframe, tmp_path, setting, message):
     code, _, err = gaframe("run", "--env", "vehicle", "--set", setting, "--out", tmp_path / "never")
     assert code == 2 and message in err and len(err.strip().splitlines()) == 1
+
+
+def test_a_population_too_large_for_memory_is_refused_before_allocating(gaframe, tmp_path):
+    code, _, err = gaframe("run", "--env", "vehicle", "--population", "2000000000", "--out", tmp_path / "never")
+    assert code == 2 and "GiB" in err and "use a smaller population" in err
+    assert not (tmp_path / "never").exists()

@@ -143,3 +143,15 @@ def test_a_course_needs_a_start_and_three_gates(tmp_path):
 def test_an_unknown_course_lists_the_builtin_ones():
     with pytest.raises(GaframeError, match="built-in courses are oval, chicane, pillars, hairpin"):
         VehicleEnv(course="monaco")
+
+
+def test_both_fitness_functions_pass_the_conformance_check_and_a_bad_one_fails():
+    from gaframe.testing import check_fitness
+    from gaframe_vehicle.components import PaperFitness, ShapedProgress
+
+    env = VehicleEnv(course="chicane")
+    episodes = env.rollout_batch(np.random.default_rng(0).integers(0, 4, size=(30, 32, 1)))
+    check_fitness(ShapedProgress(), episodes)
+    check_fitness(PaperFitness(), episodes)
+    with pytest.raises(AssertionError, match="must lie in"):
+        check_fitness(lambda e: np.asarray(e.info["progress"], dtype=float), episodes)  # gates, not a fraction
