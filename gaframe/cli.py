@@ -92,6 +92,10 @@ def resume(run_dir: str, generations: int | None, quiet: bool) -> None:
 
     progress = None if quiet else Progress()
     run_ = Run.resume(run_dir, generations, progress=progress)
+    if run_.generation_solved is not None:
+        if not quiet:
+            click.echo(f"{run_dir}: already solved at generation {run_.generation_solved}; nothing to do")
+        return
     result = run_.execute()
     if progress:
         progress.close()

@@ -227,3 +227,12 @@ def test_plot_draws_the_fitness_curves_and_keeps_existing_files(echo_plugin, gaf
     assert result.code == 0 and png.read_bytes()[:4] == b"\x89PNG"
     again = gaframe("plot", tmp_path / "a")
     assert again.code == 2 and "already exists" in again.err
+
+
+def test_resuming_a_solved_run_changes_nothing(echo_plugin, gaframe, tmp_path):
+    out = tmp_path / "run"
+    assert gaframe("run", *FAST, "--seed", "1", "--out", out).code == 0
+    before = {p.name: p.read_bytes() for p in out.iterdir()}
+    result = gaframe("resume", out, "--generations", "200")
+    assert result.code == 0 and "already solved" in result.out
+    assert {p.name: p.read_bytes() for p in out.iterdir()} == before
