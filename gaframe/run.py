@@ -317,7 +317,7 @@ class Run:
                 f"{path}: the run already did {run.engine.generation} generations; "
                 f"pass --generations N with N > {run.engine.generation} to go on"
             )
-        if generations is not None:
+        if generations is not None and run.generation_solved is None:
             directory.write_text("config.toml", config.to_toml())
         return run
 
