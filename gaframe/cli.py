@@ -283,7 +283,6 @@ class Progress:
     def __init__(self, stream: Any = None) -> None:
         self.stream = stream or sys.stderr
         self.live = self.stream.isatty()
-        self.last = 0.0
 
     def __call__(self, stats: Any) -> None:
         if not self.live:

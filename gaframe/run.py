@@ -16,14 +16,14 @@ import secrets
 import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Any, Callable, Mapping
+from typing import Any, Callable
 
 import numpy as np
 
 from gaframe.config import RunConfig
 from gaframe.errors import GaframeError
 from gaframe.evaluation import Problem, Task, default_evaluator
-from gaframe.registry import Registry, get_registry
+from gaframe.registry import Registry, check_options, get_registry
 from gaframe.store import RunDirectory, default_run_path
 from gaframe.table import genome_keys
 
@@ -135,8 +135,6 @@ class Run:
             crossover_rate=cfg.crossover_rate, mutation_rate=cfg.mutation_rate,
             elitism=cfg.elitism, rng=rng, initial=initial,
         )
-        from gaframe.registry import check_options
-
         evaluator_factory = reg.spec("evaluator", cfg.evaluator).load()
         check_options(evaluator_factory, opts.get("evaluator", {}), f"evaluator {cfg.evaluator!r}",
                       reserved={"problem"})

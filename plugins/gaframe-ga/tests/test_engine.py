@@ -11,8 +11,11 @@ from gaframe_ga.operators import BitFlip, OnePoint
 from gaframe_selection.schemes import Tournament
 
 
-def engine(seed=0, layout=TableLayout(6, 2, 1), **kw):
-    args = dict(layout=layout, population=40, selection=Tournament(3), crossover=OnePoint(), mutation=BitFlip(),
+LAYOUT = TableLayout(6, 2, 1)
+
+
+def engine(seed=0, **kw):
+    args = dict(layout=LAYOUT, population=40, selection=Tournament(3), crossover=OnePoint(), mutation=BitFlip(),
                 rng=np.random.default_rng(seed))
     args.update(kw)
     return GenerationalGA(**args)

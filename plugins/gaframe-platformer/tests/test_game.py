@@ -89,7 +89,7 @@ def test_enemies_turn_at_walls_and_fall_into_holes(tmp_path):
         "####################\n", "###############..###\n")
     lv = parse(text, "t.level")
     xs, _, alive = enemy_paths(lv, 120)
-    left_walker, right_walker = xs[:, 0], xs[:, 1]
+    left_walker = xs[:, 0]
     turn = int(np.argmin(left_walker))
     assert 0 < turn < 120 and left_walker[turn] == 5 * P.TILE  # stopped by the block at column 5, then back
     assert left_walker[turn + 10] > left_walker[turn]
