@@ -327,13 +327,10 @@ def main(argv: list[str] | None = None) -> None:
     except click.exceptions.UsageError as exc:
         click.echo(f"error: {exc.format_message()}", err=True)
         sys.exit(2)
-    except click.exceptions.Abort:
-        click.echo("aborted", err=True)
-        sys.exit(1)
+    except (click.exceptions.Abort, KeyboardInterrupt):  # click turns Ctrl-C into Abort
+        click.echo("\ninterrupted: the run directory's checkpoint holds the last finished generation; "
+                   "continue with: gaframe resume RUN", err=True)
+        sys.exit(130)
     except click.exceptions.Exit as exc:
         sys.exit(exc.exit_code)
-    except KeyboardInterrupt:
-        click.echo("\ninterrupted: the checkpoint holds the last finished generation (gaframe resume RUN)",
-                   err=True)
-        sys.exit(130)
     sys.exit(0)

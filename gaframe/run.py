@@ -232,10 +232,19 @@ class Run:
 
     # -- files ------------------------------------------------------------------------------
     def _checkpoint(self) -> None:
+        """Everything needed to continue exactly, in one atomic file; history.csv is derived from it.
+
+        The fitness cache goes in too, so a resumed run plays (and counts) exactly the
+        episodes the uncut run would have.
+        """
         assert self.directory is not None and self.best_genome is not None
         state = self.engine.state()
         arrays = {f"engine.{k}": v for k, v in state.items() if isinstance(v, np.ndarray)}
         arrays["best_genome"] = self.best_genome
+        keys = list(self._cache)
+        arrays["cache_keys"] = (np.frombuffer(b"".join(keys), dtype=np.uint8).reshape(len(keys), -1)
+                                if keys else np.zeros((0, 0), np.uint8))
+        arrays["cache_values"] = np.array([self._cache[k] for k in keys], dtype=np.float64)
         meta = {
             "engine": {k: v for k, v in state.items() if not isinstance(v, np.ndarray)},
             "best_fitness": self.best_fitness,
@@ -244,9 +253,10 @@ class Run:
             "evaluations": self.evaluations,
             "elapsed": self.elapsed,
             "seed_from": self.seed_from,
+            "history": self.history,
         }
-        self.directory.write_history(self.history)
         self.directory.write_checkpoint(arrays, meta)
+        self.directory.write_history(self.history)
 
     def versions(self) -> dict[str, str]:
         cfg = self.config
@@ -301,6 +311,8 @@ class Run:
         run = cls(config, progress=progress, _directory=directory)
         engine_state: dict[str, Any] = dict(meta["engine"])
         engine_state.update({k.removeprefix("engine."): v for k, v in arrays.items() if k.startswith("engine.")})
+        if "history" not in meta:
+            raise GaframeError(f"{path}: the checkpoint was written by an older gaframe and cannot be resumed")
         run.engine.restore(engine_state)
         run.best_genome = arrays["best_genome"]
         run.best_fitness = float(meta["best_fitness"])
@@ -309,7 +321,8 @@ class Run:
         run.evaluations = int(meta["evaluations"])
         run.elapsed = float(meta["elapsed"])
         run.seed_from = meta.get("seed_from")
-        run.history = directory.read_history()
+        run.history = list(meta["history"])
+        run._cache = {row.tobytes(): float(v) for row, v in zip(arrays["cache_keys"], arrays["cache_values"])}
         if run.engine.generation >= config.generations and run.generation_solved is None:
             raise GaframeError(
                 f"{path}: the run already did {run.engine.generation} generations; "

@@ -51,3 +51,32 @@ def test_a_bad_map_file_is_a_one_line_error(gaframe, tmp_path):
     path.write_text("#####\n#S1?#\n#####\n")
     code, _, err = gaframe("run", "--env", "maze", "--set", f"map={path}", "--out", tmp_path / "never")
     assert code == 2 and f"{path}:2: unknown cell '?'" in err and len(err.strip().splitlines()) == 1
+
+
+def test_a_run_interrupted_with_ctrl_c_resumes_to_the_same_result(gaframe, tmp_path):
+    """Ctrl-C at any moment: one clear line, exit 130, and `resume` finishes it as if never cut."""
+    import signal
+    import subprocess
+    import sys
+    import time
+    from pathlib import Path
+
+    args = ["run", "--env", "maze", "-m", "4", "--seed", "3", "--generations", "100", "--evaluator", "serial"]
+    exe = str(Path(sys.executable).with_name("gaframe"))
+    cut = tmp_path / "cut"
+    proc = subprocess.Popen([exe, *args, "--out", str(cut)], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True)
+    history = cut / "history.csv"
+    deadline = time.time() + 60
+    while time.time() < deadline and (not history.exists() or len(history.read_text().splitlines()) < 6):
+        time.sleep(0.02)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    rows = len(history.read_text().splitlines()) - 1
+    assert proc.returncode == 130, err and "gaframe resume" in err and "Traceback" not in err
+    assert 5 <= rows < 100 and not (cut / "result.json").exists()
+    assert gaframe("resume", cut, "--quiet").code == 0
+    assert gaframe(*args, "--out", tmp_path / "whole", "--quiet").code == 0
+    cols = lambda d: [r.split(",")[:5] for r in (d / "history.csv").read_text().splitlines()]
+    assert cols(cut) == cols(tmp_path / "whole")
+    assert (cut / "elitist.json").read_text() == (tmp_path / "whole" / "elitist.json").read_text()
