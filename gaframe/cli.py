@@ -171,7 +171,7 @@ def show(run_dir: str) -> None:
     click.echo(f"result     best fitness {result['best_fitness']:.4f}, {status}, "
                f"{result['evaluations']} evaluations, {result['wall_seconds']:.1f} s")
     elitist = directory.read_json("elitist.json")
-    click.echo(f"elitist    {elitist['used_entries']} of {len(elitist['table'])} entries used:")
+    click.echo(f"elitist    {elitist['used_entries']} of {elitist['entries']} entries used:")
     for rule in elitist["rules"][:16]:
         click.echo(f"           {rule}")
     if len(elitist["rules"]) > 16:

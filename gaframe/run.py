@@ -333,8 +333,16 @@ class Run:
         return run
 
 
+#: Tables larger than this are written slimmed: only the entries the elitist used (all are in ``bits``).
+FULL_TABLE_ENTRIES = 256
+
+
 def describe_elitist(task: Task, genome: np.ndarray, fitness: float, episodes: list) -> dict[str, Any]:
-    """The elitist as a person reads it: perception code -> action names, used entries marked."""
+    """The elitist as a person reads it: perception code -> action names, used entries marked.
+
+    A table of more than FULL_TABLE_ENTRIES entries keeps only the used ones (the paper's
+    slimming); ``bits`` always holds the whole table.
+    """
     layout = task.layout
     codes = layout.decode(genome)
     used = np.zeros(layout.entries, dtype=bool)
@@ -344,7 +352,8 @@ def describe_elitist(task: Task, genome: np.ndarray, fitness: float, episodes: l
     describe = getattr(task.perception, "describe", None)
     describe_series = getattr(task.codec, "describe_series", None)
     table: dict[str, Any] = {}
-    for s in range(layout.entries):
+    slim = layout.entries > FULL_TABLE_ENTRIES
+    for s in (np.flatnonzero(used) if slim else range(layout.entries)):
         key = format(s, f"0{layout.n}b") if layout.n else "-"
         actions = [names[c] for c in codes[s]]
         entry: dict[str, Any] = {"actions": actions, "used": bool(used[s])}
@@ -358,7 +367,9 @@ def describe_elitist(task: Task, genome: np.ndarray, fitness: float, episodes: l
         "layout": layout.to_dict(),
         "perception": task.problem.perception,
         "codec": task.problem.codec,
+        "entries": layout.entries,
         "used_entries": int(used.sum()),
+        "table_slimmed": slim,
         "rules": [f"{v.get('perception', k)} -> {v.get('series', ', '.join(v['actions']))}"
                   for k, v in table.items() if v["used"]],
         "table": table,

@@ -32,7 +32,8 @@ def test_run_writes_the_run_directory(echo_plugin, gaframe, tmp_path):
     assert len(history) - 1 == res["generations"]
     elitist = json.loads((out / "elitist.json").read_text())
     assert len(elitist["bits"]) == 2**3 * 2
-    assert elitist["table"]["101"]["perception"] == "code 5"
+    assert elitist["entries"] == 8 and not elitist["table_slimmed"] and len(elitist["table"]) == 8
+    assert all(entry["perception"] == f"code {int(key, 2)}" for key, entry in elitist["table"].items())
     assert res["solved"] and res["best_fitness"] == 1.0
     names = ["zero", "one", "two", "three"]
     used = {key: entry for key, entry in elitist["table"].items() if entry["used"]}

@@ -13,6 +13,8 @@ def test_the_paper_parameters_reach_the_flag_on_the_default_level(gaframe, tmp_p
     assert json.loads((out / "result.json").read_text())["solved"]
     elitist = json.loads((out / "elitist.json").read_text())
     assert elitist["layout"] == {"n": 12, "k": 2, "m": 1} and 0 < elitist["used_entries"] < 4096
+    assert elitist["table_slimmed"] and len(elitist["table"]) == elitist["used_entries"]
+    assert len(elitist["bits"]) == 4096 * 2
     assert any(r.startswith("enemy/hole ") and " wall " in r for r in elitist["rules"])
     assert (out / "trajectory.png").read_bytes()[:4] == b"\x89PNG"
 
