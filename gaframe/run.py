@@ -190,17 +190,18 @@ class Run:
 
     def execute(self) -> RunResult:
         cfg = self.config
-        if self.directory is None:
-            self.directory = RunDirectory.create(self._out or default_run_path(cfg.env))
-            self.directory.write_text("config.toml", cfg.to_toml())
-        hook = self.registry.hook()
-        hook.gaframe_run_started(run=self)
+        # the evaluator first: a cluster that cannot be reached must leave nothing behind
         evaluator = self.registry.create(
             "evaluator", cfg.evaluator, cfg.options.get("evaluator"), problem=self.problem
         )
-        start = time.perf_counter() - self.elapsed
+        hook = self.registry.hook()
         stopped = False
         try:
+            if self.directory is None:
+                self.directory = RunDirectory.create(self._out or default_run_path(cfg.env))
+                self.directory.write_text("config.toml", cfg.to_toml())
+            hook.gaframe_run_started(run=self)
+            start = time.perf_counter() - self.elapsed
             while self.engine.generation < cfg.generations and self.generation_solved is None and not stopped:
                 population = self.engine.ask()
                 fitness = self._evaluate(evaluator, population, self.engine.generation)

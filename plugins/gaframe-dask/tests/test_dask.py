@@ -81,3 +81,4 @@ def test_an_unreachable_scheduler_is_a_one_line_error(gaframe, tmp_path):
     code, _, err = gaframe(*ARGS, "--evaluator", "dask", "--set", f"evaluator.address=tcp://127.0.0.1:{free_port()}",
                            "--set", "evaluator.timeout=2", "--out", tmp_path / "never")
     assert code == 2 and "cannot reach a scheduler" in err and len(err.strip().splitlines()) == 1
+    assert not (tmp_path / "never").exists()
