@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import dataclasses
 import sys
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -317,8 +318,14 @@ def _summary(result: Any, target: float) -> None:
     click.echo(f"run directory: {result.directory}")
 
 
+def _one_line_warning(message: Any, category: Any, filename: str, lineno: int, file: Any = None,
+                      line: Any = None) -> None:
+    click.echo(f"warning: {message}", err=True)
+
+
 def main(argv: list[str] | None = None) -> None:
-    """Entry point: one-line errors with exit status 2 for every user mistake."""
+    """Entry point: one-line errors with exit status 2 for every user mistake, one-line warnings."""
+    warnings.showwarning = _one_line_warning
     try:
         cli.main(args=argv, prog_name="gaframe", standalone_mode=False)
     except GaframeError as exc:

@@ -12,6 +12,7 @@ never on which worker evaluated it.
 from __future__ import annotations
 
 import os
+import warnings
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 from multiprocessing import get_context
@@ -137,6 +138,7 @@ _worker_task: Task | None = None
 
 def _init_worker(problem: Problem) -> None:
     global _worker_task
+    warnings.simplefilter("ignore")  # the run's own process has shown them already
     _worker_task = problem.build()
 
 

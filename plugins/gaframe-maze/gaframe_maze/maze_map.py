@@ -8,13 +8,14 @@ File format (``*.map``): one line per row of the grid, one character per cell::
     1-9 the items, on road, collected in this order (1, 2, ... with no gap)
 
 Lines that begin with ``;`` are comments. Every row must be as long as the
-first. The paper's maps are 20 x 10; other sizes load as well. Every item
+first. The paper's maps are 20 x 10; other sizes load as well, with a warning. Every item
 must be reachable from the start along the road: a map that breaks any of
 these rules is refused with the line that breaks it.
 """
 
 from __future__ import annotations
 
+import warnings
 from collections import deque
 from dataclasses import dataclass
 from pathlib import Path
@@ -104,6 +105,9 @@ def parse(text: str, where: str) -> MazeMap:
     order = sorted(items)
     if order != [str(i) for i in range(1, len(order) + 1)]:
         raise GaframeError(f"{where}: items must be numbered 1 to {len(order)} with no gap, got {''.join(order)}")
+    if (len(rows), width) != (10, 20):
+        warnings.warn(f"{where}: the map is {width} x {len(rows)} cells; the paper's maps are 20 x 10 "
+                      f"(it loads all the same)", stacklevel=2)
     item_rc = np.array([items[k][:2] for k in order], dtype=np.int64)
     dist = np.stack([distances(road, (int(r), int(c))) for r, c in item_rc])
     for i, k in enumerate(order):

@@ -80,3 +80,13 @@ def test_a_run_interrupted_with_ctrl_c_resumes_to_the_same_result(gaframe, tmp_p
     cols = lambda d: [r.split(",")[:5] for r in (d / "history.csv").read_text().splitlines()]
     assert cols(cut) == cols(tmp_path / "whole")
     assert (cut / "elitist.json").read_text() == (tmp_path / "whole" / "elitist.json").read_text()
+
+
+def test_a_map_of_another_size_loads_with_a_one_line_warning(gaframe, tmp_path):
+    path = tmp_path / "small.map"
+    path.write_text("#######\n#S..1.#\n#######\n")
+    code, _, err = gaframe("run", "--env", "maze", "--set", f"map={path}", "--generations", "2",
+                           "--evaluator", "serial", "--out", tmp_path / "r", "--quiet")
+    assert code == 0
+    assert err.startswith("warning: ") and "is 7 x 3 cells; the paper's maps are 20 x 10" in err
+    assert (tmp_path / "r" / "result.json").exists()

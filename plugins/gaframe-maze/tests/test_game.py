@@ -11,6 +11,9 @@ from gaframe_maze.components import ItemDirection, Moves
 from gaframe_maze.env import MazeEnv
 from gaframe_maze.maze_map import BUILTIN, generate
 
+# small hand-made maps are the point here; the size warning is tested in test_cli.py
+pytestmark = pytest.mark.filterwarnings("ignore:.*the paper's maps are 20 x 10")
+
 UP, RIGHT, DOWN, LEFT = range(4)
 SMALL = """\
 #######
