@@ -147,7 +147,7 @@ def gaframe_run_started(run: Run) -> None:
 
         @gaframe.hookimpl
         def gaframe_run_started(run):
-            print("starting", run.config.env, "in", run.directory)
+            print("starting", run.config.env, "in", run.directory.path)
     """
 
 
