@@ -28,7 +28,7 @@ from gaframe import GaframeError
 from gaframe.gamedata import read_data_file
 from gaframe_vehicle.fast import crosses
 
-BUILTIN = ("oval", "chicane", "pillars", "hairpin")
+BUILTIN = ("oval", "hairpin", "chicane", "pillars")  # in rising difficulty, as measured
 
 
 @dataclass(frozen=True)

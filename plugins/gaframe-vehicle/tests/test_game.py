@@ -141,7 +141,7 @@ def test_a_course_needs_a_start_and_three_gates(tmp_path):
 
 
 def test_an_unknown_course_lists_the_builtin_ones():
-    with pytest.raises(GaframeError, match="built-in courses are oval, chicane, pillars, hairpin"):
+    with pytest.raises(GaframeError, match="built-in courses are oval, hairpin, chicane, pillars"):
         VehicleEnv(course="monaco")
 
 
