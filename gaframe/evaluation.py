@@ -103,7 +103,10 @@ class Task:
     def evaluate(self, genomes: np.ndarray, seed: int) -> np.ndarray:
         """Fitness of each genome: its scenarios' fitness, combined by mean or min."""
         tables = self.layout.decode(genomes)
-        scores = np.stack([self.score(self.episodes(tables, seed, s)) for s in range(self.scenarios)])
+        return self.combine(np.stack([self.score(self.episodes(tables, seed, s)) for s in range(self.scenarios)]))
+
+    def combine(self, scores: np.ndarray) -> np.ndarray:
+        """(scenarios, ...) fitness -> one per genome: the mean or the minimum over scenarios."""
         return scores.mean(axis=0) if self.aggregate == "mean" else scores.min(axis=0)
 
     def play(self, genome: np.ndarray, seed: int) -> list[Episode]:
@@ -116,8 +119,7 @@ class Task:
         ]
 
     def fitness_of(self, episodes: list[Episode]) -> float:
-        scores = [float(self.score(Episodes.stack([e]))[0]) for e in episodes]
-        return float(np.mean(scores) if self.aggregate == "mean" else np.min(scores))
+        return float(self.combine(np.array([self.score(Episodes.stack([e]))[0] for e in episodes])))
 
 
 class SerialEvaluator:
