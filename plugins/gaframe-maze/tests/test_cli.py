@@ -43,7 +43,8 @@ def test_a_generated_map_and_eval_on_another(gaframe, tmp_path):
     assert gaframe("run", "--env", "maze", "--set", "map=generated", "--set", "map_seed=3", "--generations", "3",
                    "--evaluator", "serial", "--out", out, "--quiet").code == 0
     code, printed, err = gaframe("eval", out, "--set", "map=rooms")
-    assert code == 0, err and printed.startswith("map rooms: fitness ")
+    assert code == 0, err
+    assert printed.startswith("map rooms: fitness ")
 
 
 def test_a_bad_map_file_is_a_one_line_error(gaframe, tmp_path):
@@ -73,7 +74,8 @@ def test_a_run_interrupted_with_ctrl_c_resumes_to_the_same_result(gaframe, tmp_p
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=60)
     rows = len(history.read_text().splitlines()) - 1
-    assert proc.returncode == 130, err and "gaframe resume" in err and "Traceback" not in err
+    assert proc.returncode == 130, err
+    assert "gaframe resume" in err and "Traceback" not in err and len(err.strip().splitlines()) == 1
     assert 5 <= rows < 100 and not (cut / "result.json").exists()
     assert gaframe("resume", cut, "--quiet").code == 0
     assert gaframe(*args, "--out", tmp_path / "whole", "--quiet").code == 0
