@@ -60,12 +60,67 @@ def test_turning_changes_heading_by_30_degrees(box):
     assert env.step(RIGHT)[4]["heading"] == 330
 
 
-def test_gates_count_forward_crossings_once_and_in_order():
-    env = VehicleEnv(course="oval")
-    _, info = env.reset()
-    steered = TableLayout(5, 2, 1).decode(np.zeros(64, np.uint8))  # all straight: crash soon
-    episode = rollout(env, RangeSensors(), steered, Steering())
-    assert episode.info["crashed"] and episode.info["progress"] <= 3
+LAP = """\
+# an open 20 x 20 box; gates 1 and 2 across the x axis (forward: east), gate 3 across y = 3
+# at x in [3, 5] (forward: south, towards gate 1)
+start {x} 0 0
+wall -10 -10 10 -10
+wall 10 -10 10 10
+wall 10 10 -10 10
+wall -10 10 -10 -10
+gate 1 -2 1 2
+gate 2 -2 2 2
+gate 3 3 5 3
+"""
+
+
+def drive(env, plan):
+    """Play (action, steps) pairs; return each step's (info, reward), step 1 first."""
+    env.reset()
+    out = []
+    for action, steps in plan:
+        for _ in range(steps):
+            _, reward, terminated, _, info = env.step(action)
+            out.append((info, reward))
+            if terminated:
+                return out
+    return out
+
+
+def test_gates_count_forward_crossings_once_and_in_order(tmp_path):
+    path = tmp_path / "lap.course"
+    path.write_text(LAP.format(x=0))
+    env = VehicleEnv(course=str(path), laps=1)
+    assert env.forward.tolist() == [[4, 0], [4, 0], [0, -2]]  # east, east, south
+    trace = drive(env, [
+        (STRAIGHT, 4),   # x 0.3 .. 1.2: over gate 1 at step 4
+        (LEFT, 12),      # a closed 12-gon from (1.2, 0): back over gate 1 at step 10, forward again at 16
+        (STRAIGHT, 9),   # x 1.5 .. 3.9: over gate 2 at step 19
+        (LEFT, 3),       # now heading north at x = 4.31
+        (STRAIGHT, 9),   # y 1.01 .. 3.41: over gate 3 backwards (northwards) at step 36
+        (LEFT, 6),       # turn round to head south at (3.19, 3.11)
+        (STRAIGHT, 5),   # y 2.81 at step 44: over gate 3 forwards, the lap is done
+    ])
+    progress = [info["progress"] for info, _ in trace]
+    assert progress == [0] * 3 + [1] * 15 + [2] * 25 + [3]
+    assert [step for step, (_, reward) in enumerate(trace, 1) if reward] == [4, 19, 44]
+    x = [round(info["x"], 2) for info, _ in trace]
+    y = [round(info["y"], 2) for info, _ in trace]
+    # the geometry the plan relies on: x[i], y[i] is the position after step i + 1
+    assert (x[2], x[3]) == (0.9, 1.2) and (x[8], x[9]) == (1.2, 0.9) and (x[14], x[15]) == (0.9, 1.2)
+    assert (x[17], x[18]) == (1.8, 2.1)
+    assert x[35] == 4.31 and (y[34], y[35]) == (2.81, 3.11)
+    assert x[43] == 3.19 and (y[42], y[43]) == (3.11, 2.81)
+    assert len(trace) == 44 and trace[-1][0]["finished"] and not trace[-1][0]["crashed"]
+
+
+def test_a_gate_crossed_out_of_order_does_not_count(tmp_path):
+    path = tmp_path / "lap.course"
+    path.write_text(LAP.format(x=1.5))  # start past gate 1: gate 2 comes first
+    trace = drive(VehicleEnv(course=str(path)), [(STRAIGHT, 4)])
+    assert [round(info["x"], 2) for info, _ in trace] == [1.8, 2.1, 2.4, 2.7]
+    assert [info["progress"] for info, _ in trace] == [0, 0, 0, 0]
+    assert not any(reward for _, reward in trace)
 
 
 def test_a_circling_vehicle_earns_nothing():
