@@ -52,11 +52,19 @@ def test_elitism_copies_the_best_unchanged():
 
 
 def test_same_seed_same_populations():
-    a, b = engine(seed=7), engine(seed=7)
-    for _ in range(5):
-        a.tell(onemax(a.ask()))
-        b.tell(onemax(b.ask()))
-    assert np.array_equal(a.ask(), b.ask())
+    def populations(seed):
+        e = engine(seed=seed)
+        out = []
+        for _ in range(5):
+            out.append(e.ask().copy())
+            e.tell(onemax(out[-1]))
+        return np.stack(out + [e.ask().copy()])
+
+    a, b = populations(7), populations(7)
+    assert np.array_equal(a, b)
+    assert not np.array_equal(a[-1], a[0])  # they were bred: the last is not the first again
+    other = populations(8)
+    assert not np.array_equal(other[0], a[0]) and not np.array_equal(other[-1], a[-1])
 
 
 def test_state_round_trips_through_plain_data():

@@ -142,9 +142,14 @@ def test_no_table_of_single_moves_collects_every_item_on_the_default_map():
 
 def test_same_seed_same_episode():
     table = np.random.default_rng(1).integers(0, 4, size=(16, 4))
-    a = rollout(MazeEnv(), ItemDirection(), table, Moves(), seed=1, record=True)
-    b = rollout(MazeEnv(), ItemDirection(), table, Moves(), seed=2, record=True)
-    assert a.trace == b.trace
+    env = MazeEnv(map="generated", map_seed=5)
+    a = rollout(env, ItemDirection(), table, Moves(), seed=1, record=True)
+    again = rollout(env, ItemDirection(), table, Moves(), seed=1, record=True)  # the same env, reset
+    fresh = rollout(MazeEnv(map="generated", map_seed=5), ItemDirection(), table, Moves(), seed=1, record=True)
+    assert len(a.trace) > 100
+    assert a.trace == again.trace == fresh.trace and a.reward == again.reward == fresh.reward
+    other = rollout(MazeEnv(map="generated", map_seed=6), ItemDirection(), table, Moves(), seed=1, record=True)
+    assert other.trace != a.trace  # another map seed, another map: the comparison does see a difference
 
 
 def test_components_pass_the_conformance_checks():

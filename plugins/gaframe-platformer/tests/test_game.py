@@ -178,9 +178,16 @@ def test_series_play_several_ticks_per_decision():
 
 def test_same_seed_same_episode():
     table = np.random.default_rng(0).integers(0, 4, size=(4096, 1))
-    a = rollout(PlatformerEnv(), GridSensors(), table, Controls(), seed=1, record=True)
-    b = rollout(PlatformerEnv(), GridSensors(), table, Controls(), seed=9, record=True)
-    assert a.trace == b.trace
+    env = PlatformerEnv(level="generated", level_seed=3)
+    a = rollout(env, GridSensors(), table, Controls(), seed=1, record=True)
+    again = rollout(env, GridSensors(), table, Controls(), seed=1, record=True)  # the same env, reset
+    fresh = rollout(PlatformerEnv(level="generated", level_seed=3), GridSensors(), table, Controls(), seed=1,
+                    record=True)
+    assert len(a.trace) > 100  # enemies move all the while, so their state must replay too
+    assert a.trace == again.trace == fresh.trace and a.reward == again.reward == fresh.reward
+    other = rollout(PlatformerEnv(level="generated", level_seed=4), GridSensors(), table, Controls(), seed=1,
+                    record=True)
+    assert other.trace != a.trace  # another level seed, another level: the comparison does see a difference
 
 
 def test_components_pass_the_conformance_checks():

@@ -43,13 +43,20 @@ def test_train_on_two_courses_then_eval_on_an_unseen_one(gaframe, tmp_path):
 
 
 def test_same_seed_same_run_with_any_number_of_workers(gaframe, tmp_path):
-    args = ("run", "--env", "vehicle", "--set", "course=chicane", "--seed", "9", "--generations", "4",
-            "--target", "1.0", "--quiet")
-    assert gaframe(*args, "--evaluator", "serial", "--out", tmp_path / "a").code == 0
-    assert gaframe(*args, "--evaluator", "processes", "--set", "evaluator.workers=2", "--out", tmp_path / "b").code == 0
-    assert (tmp_path / "a" / "elitist.json").read_text() == (tmp_path / "b" / "elitist.json").read_text()
-    cols = lambda d: [r.split(",")[:5] for r in (d / "history.csv").read_text().splitlines()]
-    assert cols(tmp_path / "a") == cols(tmp_path / "b")
+    # pillars: no table of seed 9 solves it in 4 generations, so all 4 are bred and compared
+    args = ("run", "--env", "vehicle", "--set", "course=pillars", "--seed", "9", "--generations", "4", "--quiet")
+    runs = {"serial": ("--evaluator", "serial"),
+            "two": ("--evaluator", "processes", "--set", "evaluator.workers=2"),
+            "three": ("--evaluator", "processes", "--set", "evaluator.workers=3")}
+    for name, evaluator in runs.items():
+        code, _, err = gaframe(*args, *evaluator, "--out", tmp_path / name)
+        assert code == 0, err
+    cols = lambda d: [r.split(",")[:5] for r in (tmp_path / d / "history.csv").read_text().splitlines()]
+    assert len(cols("serial")) == 1 + 4
+    elitist = lambda d: (tmp_path / d / "elitist.json").read_text()
+    for name in ("two", "three"):
+        assert cols(name) == cols("serial"), name
+        assert elitist(name) == elitist("serial"), name
 
 
 def test_a_bad_course_file_is_a_one_line_error(gaframe, tmp_path, box):

@@ -143,11 +143,14 @@ def test_a_lap_is_counted_by_a_controller_that_follows_the_corridor():
 
 
 def test_same_seed_same_trajectory():
-    table = np.random.default_rng(3).integers(0, 4, size=(32, 1))
+    table = np.random.default_rng(2).integers(0, 4, size=(32, 1))
     env = VehicleEnv(course="pillars")
     a = rollout(env, RangeSensors(), table, Steering(), seed=1, record=True)
-    b = rollout(VehicleEnv(course="pillars"), RangeSensors(), table, Steering(), seed=2, record=True)
-    assert a.trace == b.trace
+    again = rollout(env, RangeSensors(), table, Steering(), seed=1, record=True)  # the same env, reset
+    fresh = rollout(VehicleEnv(course="pillars"), RangeSensors(), table, Steering(), seed=1, record=True)
+    assert len(a.trace) > 40 and a.info["progress"] > 0  # it goes somewhere before it crashes
+    assert a.trace == again.trace == fresh.trace
+    assert a.reward == again.reward == fresh.reward and a.steps == again.steps == fresh.steps
 
 
 @pytest.mark.parametrize("course", BUILTIN)
