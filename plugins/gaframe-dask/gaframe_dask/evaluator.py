@@ -15,8 +15,7 @@ import logging
 
 import numpy as np
 
-from gaframe import GaframeError
-from gaframe.evaluation import Problem, Task, free_cores
+from gaframe import GaframeError, Problem, Task, free_cores
 
 _tasks: dict[str, Task] = {}
 

@@ -21,8 +21,7 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from gaframe import Episode, Episodes, GaframeError
-from gaframe.gamedata import scenario_names
+from gaframe import Episode, Episodes, GaframeError, scenario_names
 from gaframe_maze import maze_map
 from gaframe_maze.maze_map import MOVES, MazeMap
 

@@ -22,8 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from gaframe import GaframeError
-from gaframe.gamedata import read_data_file
+from gaframe import GaframeError, read_data_file
 
 BUILTIN = ("default", "rooms", "spiral")
 MOVES = np.array([(-1, 0), (0, 1), (1, 0), (0, -1)], dtype=np.int64)  # up, right, down, left

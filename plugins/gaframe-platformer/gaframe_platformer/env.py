@@ -19,8 +19,7 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from gaframe import Episode, Episodes, GaframeError
-from gaframe.gamedata import scenario_names
+from gaframe import Episode, Episodes, GaframeError, scenario_names
 from gaframe_platformer import level as levels
 from gaframe_platformer import physics as P
 from gaframe_platformer.level import Level

@@ -22,8 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from gaframe import GaframeError
-from gaframe.gamedata import read_data_file
+from gaframe import GaframeError, read_data_file
 
 BUILTIN = ("default", "gaps", "walls", "gauntlet")
 SCREEN = 16  # tiles per screen width; a level is 5 screens long

@@ -24,8 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
-from gaframe import GaframeError
-from gaframe.gamedata import read_data_file
+from gaframe import GaframeError, read_data_file
 from gaframe_vehicle.fast import crosses
 
 BUILTIN = ("oval", "hairpin", "chicane", "pillars")  # in rising difficulty, as measured

@@ -26,8 +26,7 @@ from typing import Any, Mapping
 import numpy as np
 import pymunk
 
-from gaframe import Episode, Episodes, GaframeError
-from gaframe.gamedata import scenario_names
+from gaframe import Episode, Episodes, GaframeError, scenario_names
 from gaframe_vehicle import course as courses
 from gaframe_vehicle.course import Course
 from gaframe_vehicle.fast import crosses
