@@ -18,18 +18,22 @@ def gaframe_environments():
 @hookimpl
 def gaframe_perceptions():
     yield PerceptionSpec(name="item-direction", factory="gaframe_maze.components:ItemDirection",
-                         summary="signed direction (dx, dy) of the current item, 2 bits each (n=4)")
+                         summary="signed direction (dx, dy) of the current item, 2 bits each (n=4)",
+                         environments=("maze",))
 
 
 @hookimpl
 def gaframe_action_codecs():
     yield ActionCodecSpec(name="moves", factory="gaframe_maze.components:Moves",
-                          summary="up, right, down, left (k=2)")
+                          summary="up, right, down, left (k=2)",
+                          environments=("maze",))
 
 
 @hookimpl
 def gaframe_fitness_functions():
     yield FitnessSpec(name="items", factory="gaframe_maze.components:ItemsWithCloseness",
-                      summary="per item: 1.0 collected, else 0.5 x the share of the road distance closed")
+                      summary="per item: 1.0 collected, else 0.5 x the share of the road distance closed",
+                      environments=("maze",))
     yield FitnessSpec(name="collected", factory="gaframe_maze.components:ItemsCollected",
-                      summary="the paper's: the fraction of the items collected")
+                      summary="the paper's: the fraction of the items collected",
+                      environments=("maze",))

@@ -18,18 +18,22 @@ def gaframe_environments():
 @hookimpl
 def gaframe_perceptions():
     yield PerceptionSpec(name="grid12", factory="gaframe_platformer.components:GridSensors",
-                         summary="enemy-or-hole bits of 7 neighbour cells, wall bits of 5 (n=12)")
+                         summary="enemy-or-hole bits of 7 neighbour cells, wall bits of 5 (n=12)",
+                         environments=("platformer",))
 
 
 @hookimpl
 def gaframe_action_codecs():
     yield ActionCodecSpec(name="controls", factory="gaframe_platformer.components:Controls",
-                          summary="left, right, jump, right + jump (k=2)")
+                          summary="left, right, jump, right + jump (k=2)",
+                          environments=("platformer",))
 
 
 @hookimpl
 def gaframe_fitness_functions():
     yield FitnessSpec(name="paper-progress", factory="gaframe_platformer.components:PaperProgress",
-                      summary="the paper's: progress toward the flag, 1.0 at the flag, epsilon on death")
+                      summary="the paper's: progress toward the flag, 1.0 at the flag, epsilon on death",
+                      environments=("platformer",))
     yield FitnessSpec(name="kept-progress", factory="gaframe_platformer.components:KeptProgress",
-                      summary="progress toward the flag, kept when the character dies")
+                      summary="progress toward the flag, kept when the character dies",
+                      environments=("platformer",))

@@ -18,18 +18,22 @@ def gaframe_environments():
 @hookimpl
 def gaframe_perceptions():
     yield PerceptionSpec(name="range5", factory="gaframe_vehicle.components:RangeSensors",
-                         summary="five binary range sensors at +60, +30, 0, -30, -60 degrees (n=5)")
+                         summary="five binary range sensors at +60, +30, 0, -30, -60 degrees (n=5)",
+                         environments=("vehicle",))
 
 
 @hookimpl
 def gaframe_action_codecs():
     yield ActionCodecSpec(name="steering", factory="gaframe_vehicle.components:Steering",
-                          summary="straight, turn left 30, turn right 30, straight (k=2)")
+                          summary="straight, turn left 30, turn right 30, straight (k=2)",
+                          environments=("vehicle",))
 
 
 @hookimpl
 def gaframe_fitness_functions():
     yield FitnessSpec(name="progress", factory="gaframe_vehicle.components:ShapedProgress",
-                      summary="fraction of the laps' gates passed before the end; 1.0 for the laps")
+                      summary="fraction of the laps' gates passed before the end; 1.0 for the laps",
+                      environments=("vehicle",))
     yield FitnessSpec(name="paper", factory="gaframe_vehicle.components:PaperFitness",
-                      summary="the paper's: 1.0 after the laps, epsilon otherwise (option: epsilon)")
+                      summary="the paper's: 1.0 after the laps, epsilon otherwise (option: epsilon)",
+                      environments=("vehicle",))
