@@ -6,7 +6,9 @@ A user's mistake prints one line, ``error: ...``, and exits with status 2.
 from __future__ import annotations
 
 import dataclasses
+import os
 import sys
+import traceback
 import warnings
 from pathlib import Path
 from typing import Any
@@ -16,6 +18,7 @@ import numpy as np
 
 from gaframe.config import RunConfig, parse_sets
 from gaframe.errors import GaframeError
+from gaframe.registry import get_registry
 from gaframe.specs import KINDS
 
 DEFAULTS = {f.name: f.default for f in dataclasses.fields(RunConfig) if f.default is not dataclasses.MISSING}
@@ -113,27 +116,26 @@ def resume(run_dir: str, generations: int | None, quiet: bool) -> None:
 def eval_(run_dir: str, sets: tuple[str, ...], png: str | None) -> None:
     """Play a run's elitist again, optionally in another setting, and print its fitness."""
     from gaframe.evaluation import Problem
-    from gaframe.run import load_elitist_bits
+    from gaframe.run import check_pairing, load_elitist_bits
     from gaframe.store import RunDirectory
 
     directory = RunDirectory.open(run_dir)
     config = RunConfig.from_mapping(RunConfig.load(directory.config_path), where=str(directory.config_path))
-    config = config.with_options(parse_sets(sets))
     if png and Path(png).exists():
         raise GaframeError(f"{png!r} already exists; choose another --png")
-    problem = Problem(env=config.env, perception=config.perception or "", codec=config.codec or "",
-                      fitness=config.fitness or "", series_length=config.series_length or 1,
-                      options=config.options)
-    task = problem.build()
+    config = config.with_options(parse_sets(sets)).resolved()
+    check_pairing(config, get_registry())
+    task = Problem.of(config).build()
     genome = load_elitist_bits(run_dir)
     if genome.shape[0] != task.layout.genome_length:
         raise GaframeError(f"the elitist has {genome.shape[0]} bits; this setting needs {task.layout.genome_length}")
     episodes = task.play(genome, int(directory.read_json("result.json").get("elitist_seed", 0)))
-    for i, episode in enumerate(episodes):
-        fit = task.fitness_of([episode])
+    per = task.episodes_per_scenario
+    for i, fit in enumerate(task.scenario_fitness(episodes)):
         label = getattr(task.env, "scenario_name", lambda s: f"scenario {s}")(i)
-        click.echo(f"{label}: fitness {fit:.4f} in {episode.steps} steps")
+        click.echo(f"{label}: fitness {fit:.4f} in {episodes[i * per].steps} steps")
     click.echo(f"fitness {task.fitness_of(episodes):.4f}")
+    episodes = episodes[::per]
     if png:
         draw = getattr(task.env, "draw", None)
         if draw is None:
@@ -329,6 +331,8 @@ def main(argv: list[str] | None = None) -> None:
     try:
         cli.main(args=argv, prog_name="gaframe", standalone_mode=False)
     except GaframeError as exc:
+        if os.environ.get("GAFRAME_TRACEBACK", "") not in ("", "0"):
+            traceback.print_exception(exc)
         click.echo(f"error: {exc}", err=True)
         sys.exit(2)
     except click.exceptions.UsageError as exc:

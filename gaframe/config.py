@@ -31,6 +31,9 @@ import tomli_w
 
 from gaframe.errors import GaframeError
 
+#: How episodes are played: the game's batch path where it declares one ("auto"), always it, or never.
+ROLLOUTS = ("auto", "batch", "reference")
+
 #: Kinds that take options through ``--set KIND.KEY=VALUE``; ``env`` is the default kind.
 OPTION_KINDS = ("env", "perception", "codec", "fitness", "engine", "selection", "crossover",
                 "mutation", "evaluator")
@@ -41,10 +44,10 @@ class RunConfig:
     """Everything that determines a run. ``None`` means "the environment's default"."""
 
     env: str
-    engine: str = "generational"
-    selection: str = "tournament"
-    crossover: str = "one-point"
-    mutation: str = "bitflip"
+    engine: str = "gaframe-ga:generational"
+    selection: str = "gaframe-selection:tournament"
+    crossover: str = "gaframe-ga:one-point"
+    mutation: str = "gaframe-ga:bitflip"
     evaluator: str | None = None
     perception: str | None = None
     codec: str | None = None
@@ -57,6 +60,9 @@ class RunConfig:
     series_length: int | None = None
     target: float = 1.0
     seed: int | None = None
+    episodes: int = 1
+    validation: int = 100
+    rollout: str = "auto"
     options: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
@@ -86,6 +92,10 @@ class RunConfig:
         need_int("population", 2)
         need_int("generations", 1)
         need_int("elitism", 0)
+        need_int("episodes", 1)
+        need_int("validation", 0)
+        if self.rollout not in ROLLOUTS:
+            raise GaframeError(_unknown("rollout", str(self.rollout), ROLLOUTS))
         if self.elitism >= self.population:
             raise GaframeError(
                 f"elitism must be below the population ({self.population}), got {self.elitism}"
@@ -135,6 +145,41 @@ class RunConfig:
             return tomllib.loads(text)
         except tomllib.TOMLDecodeError as exc:
             raise GaframeError(f"{path}: not valid TOML: {exc}") from None
+
+    def resolved(self, registry: Any = None) -> RunConfig:
+        """The configuration with every default filled in: the one place defaults are resolved.
+
+        The environment's default perception, codec and fitness are named with its own
+        distribution (``gaframe-vehicle:range5``), so another plugin registering the
+        same bare name cannot change what a default run plays; the evaluator defaults
+        to ``processes`` where more than one core is free; a missing seed is drawn and
+        recorded; the environment's default options sit under the user's.
+        """
+        import secrets
+
+        from gaframe.evaluation import default_evaluator
+        from gaframe.registry import get_registry
+
+        registry = registry or get_registry()
+        item = registry.get("environment", self.env)
+        spec = item.spec
+
+        def own(kind: str, name: str) -> str:
+            try:
+                return registry.qualified(registry.get(kind, f"{item.provider.distribution}:{name}"))
+            except GaframeError:
+                return name  # the game names another distribution's component
+
+        user_env = dict(self.options.get("env", {}))
+        return self.replace(
+            perception=self.perception or own("perception", spec.perception),
+            codec=self.codec or own("codec", spec.codec),
+            fitness=self.fitness or own("fitness", spec.fitness),
+            evaluator=self.evaluator or default_evaluator(),
+            series_length=self.series_length or spec.series_length,
+            seed=self.seed if self.seed is not None else secrets.randbelow(2**31),
+            options={**self.options, "env": {**spec.options, **user_env}},
+        )
 
     def replace(self, **changes: Any) -> RunConfig:
         return dataclasses.replace(self, **changes)

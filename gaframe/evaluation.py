@@ -20,14 +20,26 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from gaframe.errors import GaframeError
+from gaframe.contract import check_episodes, check_fitness, raised
+from gaframe.errors import GaframeError, PluginError
 from gaframe.rollout import Episode, Episodes, rollout
 from gaframe.table import TableLayout
 
 
+def episode_seed(seed: int, scenario: int, episode: int) -> int:
+    """The seed of one episode of an evaluation: distinct for every scenario and episode."""
+    return int(np.random.SeedSequence([seed, scenario, episode]).generate_state(1, np.uint32)[0])
+
+
 @dataclass(frozen=True)
 class Problem:
-    """What to play, by component names and options; picklable."""
+    """What to play, by component names and options; picklable.
+
+    ``episodes`` is how many episodes, each with its own seed, make one evaluation of
+    each scenario (their fitness is averaged); ``rollout`` is ``"auto"``, ``"batch"``
+    or ``"reference"`` (see :class:`Task`). ``registry`` is the registry to build from
+    in this process; it is not pickled, so a worker builds from its installed plugins.
+    """
 
     env: str
     perception: str
@@ -35,91 +47,193 @@ class Problem:
     fitness: str
     series_length: int
     options: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)
+    episodes: int = 1
+    rollout: str = "auto"
+    registry: Any = field(default=None, compare=False, repr=False)
+
+    def __getstate__(self) -> dict[str, Any]:
+        state = dict(self.__dict__)
+        state["registry"] = None
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self.__dict__.update(state)
+
+    @classmethod
+    def of(cls, config: Any, registry: Any = None) -> Problem:
+        """The problem a resolved ``RunConfig`` poses."""
+        return cls(env=config.env, perception=config.perception, codec=config.codec, fitness=config.fitness,
+                   series_length=config.series_length, options=config.options, episodes=config.episodes,
+                   rollout=config.rollout, registry=registry)
 
     def component_options(self, kind: str) -> dict[str, Any]:
         return dict(self.options.get(kind, {}))
 
-    def build(self) -> Task:
+    def build(self, registry: Any = None) -> Task:
         from gaframe.registry import get_registry
 
-        registry = get_registry()
-        env_spec = registry.spec("environment", self.env)
+        registry = registry or self.registry or get_registry()
+        labels = {kind: registry.label(kind, name) for kind, name in (
+            ("environment", self.env), ("perception", self.perception), ("codec", self.codec),
+            ("fitness", self.fitness))}
+        env_item = registry.get("environment", self.env)
         env = registry.create("environment", self.env, self.component_options("env"))
         perception = registry.create("perception", self.perception, self.component_options("perception"))
         codec = registry.create("codec", self.codec, self.component_options("codec"))
         fitness = registry.create("fitness", self.fitness, self.component_options("fitness"))
-        fast = (
-            hasattr(env, "rollout_batch")
-            and self.perception == env_spec.perception
-            and self.codec == env_spec.codec
-            and not self.component_options("perception")
-            and not self.component_options("codec")
-        )
-        return Task(self, env, perception, codec, fitness, fast)
+        foreign = {kind: registry.get(kind, getattr(self, kind)).provider.distribution
+                   for kind in ("perception", "codec", "fitness")}
+        hints = {kind: (f" ({labels[kind]} comes from {dist}, the environment from "
+                        f"{env_item.provider.distribution}: is it made for this game?)")
+                 for kind, dist in foreign.items() if dist != env_item.provider.distribution}
+        deterministic = bool(getattr(env, "deterministic", env_item.spec.deterministic))
+        return Task(self, env, perception, codec, fitness, labels=labels, hints=hints,
+                    deterministic=deterministic, fast=self._batch(env, perception, codec, env_item.spec, labels))
+
+    def _batch(self, env: Any, perception: Any, codec: Any, spec: Any, labels: dict[str, str]) -> bool:
+        """Whether the game's batch path plays these components: its own declaration decides."""
+        if self.rollout == "reference" or not hasattr(env, "rollout_batch"):
+            if self.rollout == "batch":
+                raise GaframeError(f"{labels['environment']} has no batch path (rollout_batch); "
+                                   f"use rollout = \"auto\" or \"reference\"")
+            return False
+        supports = getattr(env, "supports_batch", None)
+        if supports is not None:
+            try:
+                fast = bool(supports(perception, codec))
+            except Exception as exc:  # noqa: BLE001
+                raise raised("environment", exc, " in supports_batch").named(labels["environment"]) from exc
+        else:  # 0.1: the batch path was used with the game's own default perception and codec
+            from gaframe.registry import _deprecated
+
+            _deprecated(f"{labels['environment']}: rollout_batch without supports_batch(perception, codec) is "
+                        f"deprecated since gaframe 0.2; the batch path is used only with the game's default "
+                        f"perception and codec, without options")
+            bare = lambda name: name.rpartition(":")[2]  # noqa: E731
+            fast = (bare(self.perception) == spec.perception and bare(self.codec) == spec.codec
+                    and not self.component_options("perception") and not self.component_options("codec"))
+        if self.rollout == "batch" and not fast:
+            raise GaframeError(f"{labels['environment']}: its batch path does not play {labels['perception']} "
+                               f"with {labels['codec']}; use rollout = \"auto\" or \"reference\"")
+        return fast
 
 
 @dataclass
 class Task:
-    """A built problem: live components, ready to play genomes."""
+    """A built problem: live components, ready to play genomes.
+
+    Every value a component hands back is checked as it arrives (see
+    :mod:`gaframe.contract`) and a violation names the component: its name,
+    distribution and version. ``fast`` says the game's batch path plays the
+    population; ``path`` names the path for ``result.json``.
+    """
 
     problem: Problem
     env: Any
     perception: Any
     codec: Any
     fitness: Any
-    fast: bool
+    fast: bool = False
+    labels: dict[str, str] = field(default_factory=dict)
+    hints: dict[str, str] = field(default_factory=dict)
+    deterministic: bool = True
 
     def __post_init__(self) -> None:
         n, k = getattr(self.perception, "n", None), getattr(self.codec, "k", None)
-        self.layout = TableLayout(n=n, k=k, m=self.problem.series_length)  # type: ignore[arg-type]
+        for kind, value, attr in (("perception", n, "n"), ("codec", k, "k")):
+            if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+                raise PluginError(kind, f"must have an integer attribute {attr!r} (its bits), got {value!r}",
+                                  self.who(kind))
+        try:
+            self.layout = TableLayout(n=int(n), k=int(k), m=self.problem.series_length)  # type: ignore[arg-type]
+        except GaframeError as exc:
+            raise PluginError("perception", str(exc).removeprefix("table layout: "), self.who("perception")) from None
         names = list(getattr(self.codec, "names", []))
         if len(names) != 1 << self.layout.k:
-            raise GaframeError(
-                f"codec {self.problem.codec!r} names {len(names)} actions; a {self.layout.k}-bit "
-                f"codec must name all {1 << self.layout.k} codes"
-            )
-        self.scenarios = int(getattr(self.env, "scenarios", 1))
+            raise PluginError("codec", f"names {len(names)} actions; a {self.layout.k}-bit codec must name all "
+                                       f"{1 << self.layout.k} codes", self.who("codec"))
+        self.scenarios = getattr(self.env, "scenarios", 1)
+        if isinstance(self.scenarios, bool) or not isinstance(self.scenarios, (int, np.integer)) or self.scenarios < 1:
+            raise PluginError("environment", f"scenarios must be an integer >= 1, got {self.scenarios!r}",
+                              self.who("environment"))
+        self.scenarios = int(self.scenarios)
         self.aggregate = getattr(self.env, "aggregate", "mean")
         if self.aggregate not in ("mean", "min"):
-            raise GaframeError(f"environment {self.problem.env!r}: aggregate must be 'mean' or 'min'")
+            raise PluginError("environment", f"aggregate must be 'mean' or 'min', got {self.aggregate!r}",
+                              self.who("environment"))
+        self.episodes_per_scenario = int(self.problem.episodes)
+        self.path = "batch" if self.fast else "reference"
+
+    def who(self, kind: str) -> str:
+        return self.labels.get(kind, kind)
+
+    def _named(self, exc: PluginError) -> PluginError:
+        return exc.named(self.who(exc.kind), self.hints.get(exc.kind, "") if "raised" in exc.message else "")
+
+    def seeds(self, seed: int) -> list[tuple[int, int]]:
+        """(scenario, episode seed) of every episode one evaluation plays, scenario-major."""
+        return [(s, episode_seed(seed, s, e)) for s in range(self.scenarios) for e in range(self.episodes_per_scenario)]
 
     def episodes(self, tables: np.ndarray, seed: int, scenario: int) -> Episodes:
-        if self.fast:
-            return self.env.rollout_batch(tables, seed=seed, scenario=scenario)
-        options = {"scenario": scenario}
-        return Episodes.stack(
-            [rollout(self.env, self.perception, t, self.codec, seed=seed, options=options) for t in tables]
-        )
+        try:
+            if self.fast:
+                try:
+                    episodes = self.env.rollout_batch(tables, seed=seed, scenario=scenario)
+                except GaframeError:
+                    raise
+                except Exception as exc:  # noqa: BLE001
+                    raise raised("environment", exc, " in rollout_batch") from exc
+                check_episodes(episodes, len(tables), self.layout.entries)
+                return episodes
+            options = {"scenario": scenario}
+            return Episodes.stack(
+                [rollout(self.env, self.perception, t, self.codec, seed=seed, options=options) for t in tables]
+            )
+        except PluginError as exc:
+            raise self._named(exc) from exc.__cause__
 
     def score(self, episodes: Episodes) -> np.ndarray:
-        values = np.asarray(self.fitness(episodes), dtype=np.float64)
-        if values.shape != (len(episodes),) or not np.all((values >= 0) & (values <= 1)):
-            raise GaframeError(
-                f"fitness {self.problem.fitness!r} must give one value in [0, 1] per episode, "
-                f"got shape {values.shape}, range [{np.nanmin(values)}, {np.nanmax(values)}]"
-            )
-        return values
+        try:
+            values = self.fitness(episodes)
+        except GaframeError:
+            raise
+        except Exception as exc:  # noqa: BLE001
+            missing = f" (the episodes' info has {sorted(episodes.info)})" if isinstance(exc, KeyError) else ""
+            raise self._named(raised("fitness", exc, missing)) from exc
+        try:
+            return check_fitness(values, len(episodes))
+        except PluginError as exc:
+            raise exc.named(self.who("fitness")) from None
 
     def evaluate(self, genomes: np.ndarray, seed: int) -> np.ndarray:
-        """Fitness of each genome: its scenarios' fitness, combined by mean or min."""
+        """Fitness of each genome: per scenario the mean over its episodes, then mean or min over scenarios."""
         tables = self.layout.decode(genomes)
-        return self.combine(np.stack([self.score(self.episodes(tables, seed, s)) for s in range(self.scenarios)]))
+        scores = np.stack([self.score(self.episodes(tables, s_seed, s)) for s, s_seed in self.seeds(seed)])
+        return self.combine(scores)
 
     def combine(self, scores: np.ndarray) -> np.ndarray:
-        """(scenarios, ...) fitness -> one per genome: the mean or the minimum over scenarios."""
-        return scores.mean(axis=0) if self.aggregate == "mean" else scores.min(axis=0)
+        """(scenarios x episodes, ...) fitness, scenario-major -> one per genome."""
+        per_scenario = scores.reshape(self.scenarios, self.episodes_per_scenario, *scores.shape[1:]).mean(axis=1)
+        return per_scenario.mean(axis=0) if self.aggregate == "mean" else per_scenario.min(axis=0)
 
     def play(self, genome: np.ndarray, seed: int) -> list[Episode]:
-        """Replay one genome on every scenario, recording each step (for plots and reports)."""
+        """Replay one genome on every episode of an evaluation, recording each step (for plots and reports)."""
         table = self.layout.decode(genome)
-        return [
-            rollout(self.env, self.perception, table, self.codec, seed=seed,
-                    options={"scenario": s}, record=True)
-            for s in range(self.scenarios)
-        ]
+        try:
+            return [rollout(self.env, self.perception, table, self.codec, seed=s_seed,
+                            options={"scenario": s}, record=True)
+                    for s, s_seed in self.seeds(seed)]
+        except PluginError as exc:
+            raise self._named(exc) from exc.__cause__
 
     def fitness_of(self, episodes: list[Episode]) -> float:
+        """The fitness of one evaluation's episodes (as :meth:`play` returns them)."""
         return float(self.combine(np.array([self.score(Episodes.stack([e]))[0] for e in episodes])))
+
+    def scenario_fitness(self, episodes: list[Episode]) -> list[float]:
+        """One fitness per scenario: the mean over its episodes."""
+        values = np.array([self.score(Episodes.stack([e]))[0] for e in episodes])
+        return values.reshape(self.scenarios, self.episodes_per_scenario).mean(axis=1).tolist()
 
 
 class SerialEvaluator:

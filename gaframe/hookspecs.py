@@ -19,14 +19,18 @@ from typing import TYPE_CHECKING, Any, Iterable
 
 import pluggy
 
+from gaframe.errors import GaframeDeprecationWarning
+
 if TYPE_CHECKING:
-    from gaframe.run import GenerationStats, Run, RunResult
+    from gaframe.run import GenerationStats, RunResult, RunView
     from gaframe.specs import (
         ActionCodecSpec,
+        CrossoverSpec,
         EngineSpec,
         EnvironmentSpec,
         EvaluatorSpec,
         FitnessSpec,
+        MutationSpec,
         OperatorSpec,
         PerceptionSpec,
         SelectionSpec,
@@ -115,15 +119,43 @@ def gaframe_selection_schemes() -> Iterable[SelectionSpec]:
 
 
 @hookspec
+def gaframe_crossovers() -> Iterable[CrossoverSpec]:
+    """Yield crossover operators (``--crossover``): two parent arrays -> a bool swap mask.
+
+    Example::
+
+        @gaframe.hookimpl
+        def gaframe_crossovers():
+            yield CrossoverSpec(name="uniform", factory="gaframe_ga.operators:Uniform")
+    """
+
+
+@hookspec
+def gaframe_mutations() -> Iterable[MutationSpec]:
+    """Yield mutation operators (``--mutation``): a bit array -> a mutated copy.
+
+    Example::
+
+        @gaframe.hookimpl
+        def gaframe_mutations():
+            yield MutationSpec(name="bitflip", factory="gaframe_ga.operators:BitFlip")
+    """
+
+
+@hookspec(warn_on_impl=GaframeDeprecationWarning(
+    "gaframe_variation_operators is deprecated since gaframe 0.2: yield CrossoverSpec from "
+    "gaframe_crossovers and MutationSpec from gaframe_mutations"))
 def gaframe_variation_operators() -> Iterable[OperatorSpec]:
-    """Yield crossover (``--crossover``) and mutation (``--mutation``) operators.
+    """Deprecated (0.1): yield crossover and mutation operators from one hook.
+
+    Still called; use ``gaframe_crossovers`` and ``gaframe_mutations`` instead.
 
     Example::
 
         @gaframe.hookimpl
         def gaframe_variation_operators():
             yield OperatorSpec(name="uniform", operator="crossover",
-                               factory="gaframe_ga.operators:UniformCrossover")
+                               factory="gaframe_ga.operators:Uniform")
     """
 
 
@@ -140,7 +172,7 @@ def gaframe_evaluators() -> Iterable[EvaluatorSpec]:
 
 
 @hookspec
-def gaframe_run_started(run: Run) -> None:
+def gaframe_run_started(run: RunView) -> None:
     """Called once before the first generation is evaluated.
 
     Example::
@@ -152,7 +184,7 @@ def gaframe_run_started(run: Run) -> None:
 
 
 @hookspec
-def gaframe_generation_done(run: Run, stats: GenerationStats) -> Any:
+def gaframe_generation_done(run: RunView, stats: GenerationStats) -> Any:
     """Called after each generation. Return ``True`` to stop the run early.
 
     Example::
@@ -164,7 +196,7 @@ def gaframe_generation_done(run: Run, stats: GenerationStats) -> Any:
 
 
 @hookspec
-def gaframe_run_finished(run: Run, result: RunResult) -> None:
+def gaframe_run_finished(run: RunView, result: RunResult) -> None:
     """Called once after the run's files are written.
 
     Example::

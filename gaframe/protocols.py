@@ -6,13 +6,15 @@ a plugin implements the methods, it subclasses nothing.
 
 from __future__ import annotations
 
+from dataclasses import dataclass, fields
 from typing import TYPE_CHECKING, Any, Mapping, Protocol, Sequence, runtime_checkable
 
 import numpy as np
 
+from gaframe.table import TableLayout
+
 if TYPE_CHECKING:
     from gaframe.rollout import Episodes
-    from gaframe.table import TableLayout
 
 
 @runtime_checkable
@@ -25,10 +27,17 @@ class Environment(Protocol):
       evaluation (courses, levels); ``reset`` receives ``options={"scenario": i}``.
     - ``aggregate`` (``"mean"`` or ``"min"``, default ``"mean"``): how the
       fitness of the scenarios combines into one.
-    - ``rollout_batch(tables, *, seed, scenario) -> Episodes``: a fast path that
-      plays a whole population at once with the environment's default perception
-      and codec; the kernel uses it only when those defaults are in use.
-    - ``draw(episodes, path)``: draw the elitist's episodes to a PNG.
+    - ``deterministic`` (bool): overrides the spec's, for a game whose
+      determinism depends on its options.
+    - ``supports_batch(perception, codec) -> bool`` and
+      ``rollout_batch(tables, *, seed, scenario) -> Episodes``: a fast path that
+      plays a whole population at once; the kernel asks ``supports_batch`` with
+      the run's live perception and codec and uses the batch path when it says
+      True. ``tables`` is an (N, 2**n, m) int64 array of action codes; the
+      ``Episodes`` must have N rows and the same columns (``info`` keys) as the
+      reference path's final info dicts, ``visited`` an (N, 2**n) bool array.
+    - ``draw(episodes, path)``: draw the elitist's episodes (a list of
+      ``Episode`` with ``trace``, one per scenario) to a PNG.
     """
 
     def reset(
@@ -98,9 +107,38 @@ class Mutation(Protocol):
     ) -> np.ndarray: ...
 
 
+@dataclass(frozen=True)
+class EngineSetup:
+    """Everything the kernel hands an engine factory, in one frozen object.
+
+    The factory is called as ``factory(setup=EngineSetup(...), **user_options)``.
+    ``selection``, ``crossover`` and ``mutation`` are the built components, each
+    wrapped so that its output is checked; ``rng`` is the engine's own generator
+    (``SeedSequence([seed, 0])``); ``initial`` is a starting population or None.
+    """
+
+    layout: TableLayout
+    population: int
+    selection: Selection
+    crossover: Crossover
+    mutation: Mutation
+    crossover_rate: float
+    mutation_rate: float
+    elitism: int
+    rng: np.random.Generator
+    initial: np.ndarray | None = None
+
+    def as_kwargs(self) -> dict[str, Any]:
+        """The 0.1 keyword arguments, for engine factories written before the setup object."""
+        return {f.name: getattr(self, f.name) for f in fields(self)}
+
+
 @runtime_checkable
 class Engine(Protocol):
-    """Ask/tell over a population of bit genomes, with its state as plain data."""
+    """Ask/tell over a population of bit genomes, with its state as plain data.
+
+    ``ask()`` returns a (population, L) uint8 array of 0/1 bits; the kernel checks it.
+    """
 
     generation: int
 

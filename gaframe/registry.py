@@ -11,6 +11,7 @@ from __future__ import annotations
 import difflib
 import inspect
 import os
+import re
 import warnings
 from dataclasses import dataclass
 from importlib import metadata
@@ -19,7 +20,8 @@ from typing import Any, Iterable, Mapping
 import pluggy
 
 from gaframe import hookspecs
-from gaframe.errors import GaframeError
+from gaframe.contract import raised
+from gaframe.errors import GaframeDeprecationWarning, GaframeError, PluginError
 from gaframe.specs import KINDS, SPEC_TYPES, ComponentSpec, OperatorSpec
 
 ENTRY_POINT_GROUP = "gaframe"
@@ -58,24 +60,76 @@ def _kind_of(spec: ComponentSpec) -> str:
     return spec.operator if isinstance(spec, OperatorSpec) else spec.kind
 
 
+_shown: set[str] = set()
+
+
+def _deprecated(message: str) -> None:
+    """A 0.1 contract still in use: said once per process, then it keeps working."""
+    if message not in _shown:
+        _shown.add(message)
+        warnings.warn(message, GaframeDeprecationWarning, stacklevel=3)
+
+
+warnings.filterwarnings("default", category=GaframeDeprecationWarning)
+
+
+def normalize(distribution: str) -> str:
+    """A distribution name as PEP 503 compares them: ``Gaframe_Extras`` -> ``gaframe-extras``."""
+    return re.sub(r"[-_.]+", "-", distribution).lower()
+
+
 class Registry:
-    """Every component by kind and name, with its provider."""
+    """Every component by kind and name, with its provider.
+
+    A name is looked up bare (``tournament``) or qualified by its distribution
+    (``gaframe-selection:tournament``). A bare name that two distributions register
+    is ambiguous and asks the user to choose; the qualified name always works.
+    """
 
     def __init__(self) -> None:
         self.manager = pluggy.PluginManager(hookspecs.PROJECT)
         self.manager.add_hookspecs(hookspecs)
         self._providers: dict[str, Provider] = {}
         self.failures: list[LoadFailure] = []
-        self._components: dict[str, dict[str, Registered]] = {kind: {} for kind in KINDS}
-        self.clashes: dict[tuple[str, str], list[Registered]] = {}
+        self._components: dict[str, dict[str, list[Registered]]] = {kind: {} for kind in KINDS}
         self._collected = False
 
     # -- building ---------------------------------------------------------------------------
     def register(self, plugin: Any, name: str, provider: Provider) -> None:
-        """Register a plugin object (a module) by hand, as the entry points do."""
-        self.manager.register(plugin, name=name)
+        """Register a plugin object (a module) by hand, as the entry points do.
+
+        A function named like a hook that is not one (``gaframe_selection_scheme``), or
+        a hook function without ``@gaframe.hookimpl``, is reported here: pluggy would
+        silently ignore it.
+        """
         self._providers[name] = provider
+        self._check_hook_names(plugin, name, provider)
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always", GaframeDeprecationWarning)
+            self.manager.register(plugin, name=name)
+        for warning in caught:
+            if issubclass(warning.category, GaframeDeprecationWarning):
+                _deprecated(f"{name} ({provider}): {warning.message}")
+            else:  # pragma: no cover - pluggy's own warnings pass through
+                warnings.warn_explicit(warning.message, warning.category, warning.filename, warning.lineno)
         self._collected = False
+
+    def _check_hook_names(self, plugin: Any, name: str, provider: Provider) -> None:
+        hooks = set(SPEC_TYPES) | {"gaframe_run_started", "gaframe_generation_done", "gaframe_run_finished"}
+        for attr in dir(plugin):
+            if not attr.startswith(f"{hookspecs.PROJECT}_"):
+                continue
+            value = getattr(plugin, attr, None)
+            if not callable(value):
+                continue
+            marked = hasattr(value, f"{hookspecs.PROJECT}_impl")
+            if attr not in hooks:
+                close = difflib.get_close_matches(attr, sorted(hooks), n=1)
+                hint = f"; did you mean {close[0]}?" if close else "; see docs/hooks.md for the hooks"
+                self._fail(name, provider, f"{attr} is not a gaframe hook, so gaframe never calls it{hint}")
+            elif not marked:
+                self._fail(name, provider, f"{attr} lacks the @gaframe.hookimpl decorator, so gaframe never "
+                                           f"calls it")
 
     def load_entry_points(self) -> None:
         seen: set[str] = set()
@@ -95,14 +149,15 @@ class Registry:
                 self._fail(key, provider, f"cannot load {ep.value!r}: {type(exc).__name__}: {exc}")
 
     def _fail(self, plugin: str, provider: Provider, reason: str) -> None:
+        if _strict():
+            raise GaframeError(f"gaframe plugin {plugin} ({provider}): {reason}")
         self.failures.append(LoadFailure(plugin, provider, reason))
-        warnings.warn(f"gaframe plugin {plugin} ({provider}) failed: {reason}", stacklevel=3)
+        warnings.warn(f"gaframe plugin {plugin} ({provider}): {reason}", stacklevel=3)
 
     def _collect(self) -> None:
         if self._collected:
             return
         self._components = {kind: {} for kind in KINDS}
-        self.clashes = {}
         for hook_name, spec_type in SPEC_TYPES.items():
             hook = getattr(self.manager.hook, hook_name)
             for impl in hook.get_hookimpls():
@@ -124,67 +179,122 @@ class Registry:
         self._collected = True
 
     def _add(self, item: Registered) -> None:
-        kind = _kind_of(item.spec)
-        table = self._components[kind]
-        name = item.spec.name
-        if name in table:
-            self.clashes.setdefault((kind, name), [table[name]]).append(item)
-        else:
-            table[name] = item
+        entries = self._components[_kind_of(item.spec)].setdefault(item.spec.name, [])
+        if not any(normalize(e.provider.distribution) == normalize(item.provider.distribution) for e in entries):
+            entries.append(item)
+            entries.sort(key=lambda e: normalize(e.provider.distribution))
 
     # -- reading ----------------------------------------------------------------------------
+    @property
+    def clashes(self) -> dict[tuple[str, str], list[Registered]]:
+        """Bare names that more than one distribution registers, by (kind, name)."""
+        self._collect()
+        return {(kind, name): items for kind, table in self._components.items()
+                for name, items in sorted(table.items()) if len(items) > 1}
+
     def names(self, kind: str) -> list[str]:
         self._collect()
         return sorted(self._components[kind])
 
     def entries(self, kind: str) -> list[Registered]:
+        """Every registration of ``kind``, by name (a clashing name once per distribution)."""
         self._collect()
-        return [self._components[kind][n] for n in sorted(self._components[kind])]
+        return [item for name in sorted(self._components[kind]) for item in self._components[kind][name]]
 
     def get(self, kind: str, name: str) -> Registered:
-        """The registered spec of ``kind`` called ``name``, or a GaframeError that helps."""
+        """The registered spec of ``kind`` called ``name`` (bare or ``distribution:name``)."""
         self._collect()
         if kind not in self._components:
             raise GaframeError(f"unknown component kind {kind!r}; kinds are {', '.join(KINDS)}")
-        if (kind, name) in self.clashes:
-            who = " and ".join(str(r.provider) for r in self.clashes[(kind, name)])
-            raise GaframeError(
-                f"{kind} {name!r} is registered by more than one plugin: {who}; "
-                f"uninstall one of them"
-            )
         table = self._components[kind]
-        if name not in table:
-            available = sorted(table)
-            close = difflib.get_close_matches(name, available, n=1)
-            hint = f" Did you mean {close[0]!r}?" if close else ""
-            listing = ", ".join(available) if available else "none installed"
-            raise GaframeError(f"unknown {kind} {name!r}.{hint} Available: {listing}")
-        return table[name]
+        dist, sep, bare = name.rpartition(":")
+        items = table.get(bare, [])
+        if sep:
+            mine = [i for i in items if normalize(i.provider.distribution) == normalize(dist)]
+            if mine:
+                return mine[0]
+            if items:
+                raise GaframeError(f"{kind} {bare!r} is not provided by {dist!r}; it is provided by "
+                                   f"{', '.join(str(i.provider) for i in items)}")
+        if len(items) > 1:
+            choices = " or ".join(self.qualified(i) for i in items)
+            raise GaframeError(
+                f"{kind} {bare!r} is registered by more than one plugin "
+                f"({' and '.join(str(i.provider) for i in items)}); choose one: {choices}"
+            )
+        if items:
+            return items[0]
+        available = sorted(table)
+        close = difflib.get_close_matches(bare, available, n=1)
+        hint = f" Did you mean {close[0]!r}?" if close else ""
+        listing = ", ".join(available) if available else "none installed"
+        where = f" from {dist!r}" if sep else ""
+        failed = (f" ({len(self.failures)} plugin problem(s) reported at load time: see `gaframe plugins`)"
+                  if self.failures else "")
+        raise GaframeError(f"unknown {kind} {bare!r}{where}.{hint} Available: {listing}{failed}")
+
+    @staticmethod
+    def qualified(item: Registered) -> str:
+        """``distribution:name``: the name that always finds this registration."""
+        return f"{item.provider.distribution}:{item.spec.name}"
 
     def spec(self, kind: str, name: str) -> Any:
         return self.get(kind, name).spec
 
+    def label(self, kind: str, name: str) -> str:
+        """How errors name a component: ``selection 'tournament' (gaframe-selection 0.1.0)``."""
+        try:
+            item = self.get(kind, name)
+        except GaframeError:
+            return f"{kind} {name!r}"
+        return f"{kind} {item.spec.name!r} ({item.provider})"
+
     def create(self, kind: str, name: str, options: Mapping[str, Any] | None = None, **fixed: Any) -> Any:
         """Build the component ``name`` with user ``options`` and kernel-supplied ``fixed`` args.
 
-        Unknown option names are refused with the list of those the factory accepts.
+        The arguments are checked against the factory's signature first: an option it
+        does not take, or one it needs and was not given, is the user's to fix. An
+        exception raised inside the factory after that is the plugin's, and is reported
+        as the plugin's (a :class:`~gaframe.errors.PluginError`).
         """
         spec = self.spec(kind, name)
         factory = spec.load()
         options = dict(options or {})
-        check_options(factory, options, f"{kind} {name!r}", reserved=set(fixed))
+        who = self.label(kind, name)
+        check_options(factory, options, f"{kind} {spec.name!r}", reserved=set(fixed))
+        check_required(factory, {**fixed, **options}, f"{kind} {spec.name!r}", who, set(fixed))
         try:
             return factory(**fixed, **options)
-        except (TypeError, ValueError) as exc:
-            if isinstance(exc, GaframeError):
-                raise
-            raise GaframeError(f"{kind} {name!r}: {exc}") from exc
+        except GaframeError:
+            raise
+        except Exception as exc:  # noqa: BLE001 - the plugin's own bug, named as the plugin's
+            raise raised(kind, exc, " while being built").named(who) from exc
 
     def hook(self) -> Any:
         return self.manager.hook
 
     def provider_of(self, kind: str, name: str) -> Provider:
         return self.get(kind, name).provider
+
+
+def check_required(factory: Any, given: Mapping[str, Any], what: str, who: str, fixed: set[str]) -> None:
+    """Every parameter without a default is given: by the user (an option) or by the kernel."""
+    try:
+        params = inspect.signature(factory).parameters.values()
+    except (TypeError, ValueError):
+        return
+    for p in params:
+        if p.kind in (p.VAR_KEYWORD, p.VAR_POSITIONAL) or p.default is not p.empty or p.name in given:
+            continue
+        if p.kind is p.POSITIONAL_ONLY:
+            raise PluginError(what.split()[0], f"its factory takes {p.name!r} positionally; gaframe passes "
+                                               f"every argument by keyword", who)
+        raise GaframeError(f"{what} needs option {p.name!r}: --set {_option_prefix(what)}{p.name}=VALUE")
+
+
+def _option_prefix(what: str) -> str:
+    kind = what.split()[0]
+    return "" if kind == "environment" else f"{kind}."
 
 
 def accepted_options(factory: Any) -> tuple[list[str], bool]:

@@ -11,6 +11,8 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
+from gaframe.contract import check_code, check_reset, raised, show, step_error
+from gaframe.errors import GaframeError, PluginError
 from gaframe.protocols import ActionCodec, Environment, Perception
 
 
@@ -82,26 +84,58 @@ def rollout(
     environment's info says ``interrupt`` (a sub-goal reached, e.g. an item
     collected), then the environment is perceived again. ``max_steps`` is a safety net; games
     bring their own step cap and report it as ``truncated``.
+
+    Every value the components hand back is checked as it arrives (a code
+    outside ``[0, 2**n)``, a 4-tuple ``step``, a raised exception): the
+    :class:`~gaframe.errors.PluginError` says which kind of component and what it gave.
     """
-    actions = [codec.decode(c) for c in range(1 << codec.k)]
+    try:
+        actions = [codec.decode(c) for c in range(1 << codec.k)]
+    except Exception as exc:  # noqa: BLE001 - a plugin's bug, reported as the codec's
+        raise _raised("codec", exc, " in decode") from exc
     series = [[actions[c] for c in row] for row in np.asarray(table).tolist()]
-    visited = np.zeros(len(series), dtype=bool)
-    obs, info = env.reset(seed=seed, options=options)
+    entries = len(series)
+    visited = np.zeros(entries, dtype=bool)
+    try:
+        out = env.reset(seed=seed, options=options)
+    except Exception as exc:  # noqa: BLE001
+        raise _raised("environment", exc, " in reset") from exc
+    obs, info = check_reset(out)
     trace = [dict(info)] if record else []
     steps = decisions = 0
     total = 0.0
     terminated = truncated = False
     while not (terminated or truncated) and steps < max_steps:
-        s = perception(obs)
+        try:
+            s = perception(obs)
+        except Exception as exc:  # noqa: BLE001
+            raise _raised("perception", exc, f" on observation {show(obs)}") from exc
+        if s.__class__ is not int or not 0 <= s < entries:
+            s = check_code(s, entries, obs)
         visited[s] = True
         decisions += 1
         for action in series[s]:
-            obs, reward, terminated, truncated, info = env.step(action)
-            total += reward
+            try:
+                out = env.step(action)
+            except Exception as exc:  # noqa: BLE001
+                raise _raised("environment", exc, f" in step({action!r})") from exc
+            try:
+                obs, reward, terminated, truncated, info = out
+                total += reward
+            except (TypeError, ValueError):
+                raise step_error(out) from None
+            if info.__class__ is not dict and not isinstance(info, dict):
+                raise step_error(out)
             steps += 1
             if record:
                 trace.append(dict(info, code=s))
             if terminated or truncated or info.get("interrupt"):
                 break
-    return Episode(steps, total, bool(terminated), bool(truncated or not terminated),
+    return Episode(steps, float(total), bool(terminated), bool(truncated or not terminated),
                    dict(info), visited, decisions, trace)
+
+
+def _raised(kind: str, exc: BaseException, during: str) -> PluginError:
+    if isinstance(exc, GaframeError):
+        return exc  # already one line that says what is wrong
+    return raised(kind, exc, during)

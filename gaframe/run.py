@@ -12,7 +12,8 @@ resumed run continues exactly where it stopped.
 
 from __future__ import annotations
 
-import secrets
+import inspect
+import shutil
 import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -21,9 +22,11 @@ from typing import Any, Callable
 import numpy as np
 
 from gaframe.config import RunConfig
-from gaframe.errors import GaframeError
-from gaframe.evaluation import Problem, Task, default_evaluator
-from gaframe.registry import Registry, check_options, get_registry
+from gaframe.contract import Checked, check_fitness, check_genomes, raised
+from gaframe.errors import GaframeError, PluginError
+from gaframe.evaluation import Problem, Task
+from gaframe.protocols import EngineSetup
+from gaframe.registry import Registry, _deprecated, check_options, get_registry
 from gaframe.store import RunDirectory, default_run_path
 from gaframe.table import genome_keys
 
@@ -64,10 +67,65 @@ class RunResult:
     directory: str
     elitist_seed: int = 0
     scenario_fitness: list[float] = field(default_factory=list)
+    validation_fitness: float | None = None
+    validation_evaluations: int = 0
+    deterministic: bool = True
+    evaluation_path: str = "reference"
+
+
+class RunView:
+    """What an observer hook sees of a run: read-only.
+
+    ``config`` (the resolved, frozen ``RunConfig``), ``directory`` (with ``.path``),
+    ``path``, ``layout``, ``generation``, ``best_fitness``, ``history`` (a tuple of
+    rows) and ``evaluation_path``. It cannot change the run.
+    """
+
+    __slots__ = ("_run",)
+
+    def __init__(self, run: Run) -> None:
+        object.__setattr__(self, "_run", run)
+
+    def __setattr__(self, name: str, value: Any) -> None:
+        raise AttributeError(f"a run seen by an observer is read-only (cannot set {name!r})")
+
+    config = property(lambda self: self._run.config)
+    layout = property(lambda self: self._run.layout)
+    generation = property(lambda self: self._run.engine.generation)
+    best_fitness = property(lambda self: self._run.best_fitness)
+    history = property(lambda self: tuple(dict(row) for row in self._run.history))
+    evaluation_path = property(lambda self: self._run.task.path)
+
+    @property
+    def path(self) -> Path | None:
+        return self._run.directory.path if self._run.directory is not None else None
+
+    @property
+    def directory(self) -> Any:
+        return _DirectoryView(self.path)
+
+    @property
+    def task(self) -> Task:
+        """Deprecated (0.1): the live task. Read ``config``, ``layout`` and ``evaluation_path`` instead."""
+        from gaframe.registry import _deprecated
+
+        _deprecated("observer hooks: run.task is deprecated since gaframe 0.2; the run is a read-only view")
+        return self._run.task
+
+
+@dataclass(frozen=True)
+class _DirectoryView:
+    path: Path | None
 
 
 def episode_seed(seed: int, generation: int) -> int:
+    """The seed a generation's evaluations derive their episode seeds from (common random numbers)."""
     return int(np.random.SeedSequence([seed, 1, generation]).generate_state(1, np.uint32)[0])
+
+
+def validation_seed(seed: int, index: int) -> int:
+    """Held-out seeds for re-scoring the elitist: a stream training never draws from."""
+    return int(np.random.SeedSequence([seed, 2, index]).generate_state(1, np.uint32)[0])
 
 
 def engine_rng(seed: int) -> np.random.Generator:
@@ -98,43 +156,30 @@ class Run:
     ) -> None:
         self.registry = registry or get_registry()
         reg = self.registry
-        env_spec = reg.spec("environment", config.env)
-        user_env = dict(config.options.get("env", {}))
-        self.config = config.replace(
-            perception=config.perception or env_spec.perception,
-            codec=config.codec or env_spec.codec,
-            fitness=config.fitness or env_spec.fitness,
-            evaluator=config.evaluator or default_evaluator(),
-            series_length=config.series_length or env_spec.series_length,
-            seed=config.seed if config.seed is not None else secrets.randbelow(2**31),
-            options={**config.options, "env": {**env_spec.options, **user_env}},
-        )
-        cfg = self.config
+        self.config = cfg = config.resolved(reg)
         for kind in ("engine", "selection", "crossover", "mutation", "evaluator"):
             reg.get(kind, getattr(cfg, kind))
-        self.problem = Problem(
-            env=cfg.env, perception=cfg.perception, codec=cfg.codec, fitness=cfg.fitness,
-            series_length=cfg.series_length, options=cfg.options,
-        )
+        check_pairing(cfg, reg)
+        self.problem = Problem.of(cfg, reg)
         self.task: Task = self.problem.build()
         self.layout = self.task.layout
         self.layout.check_population_fits(cfg.population)
-        self.deterministic = env_spec.deterministic
+        self.deterministic = self.task.deterministic
         opts = cfg.options
-        self.mutation = reg.create("mutation", cfg.mutation, opts.get("mutation"))
+        checked = {kind: Checked(reg.create(kind, getattr(cfg, kind), opts.get(kind)), kind,
+                                 reg.label(kind, getattr(cfg, kind)))
+                   for kind in ("selection", "crossover", "mutation")}
+        self.mutation = checked["mutation"]
         rng = engine_rng(cfg.seed)
         initial = None
         if seed_from is not None:
             initial = self._seeded_population(load_elitist_bits(seed_from), rng, str(seed_from))
-        self.engine = reg.create(
-            "engine", cfg.engine, opts.get("engine"),
-            layout=self.layout, population=cfg.population,
-            selection=reg.create("selection", cfg.selection, opts.get("selection")),
-            crossover=reg.create("crossover", cfg.crossover, opts.get("crossover")),
-            mutation=self.mutation,
-            crossover_rate=cfg.crossover_rate, mutation_rate=cfg.mutation_rate,
-            elitism=cfg.elitism, rng=rng, initial=initial,
-        )
+        setup = EngineSetup(layout=self.layout, population=cfg.population, selection=checked["selection"],
+                            crossover=checked["crossover"], mutation=self.mutation,
+                            crossover_rate=cfg.crossover_rate, mutation_rate=cfg.mutation_rate,
+                            elitism=cfg.elitism, rng=rng, initial=initial)
+        self.engine = create_engine(reg, cfg.engine, opts.get("engine"), setup)
+        self.engine_label = reg.label("engine", cfg.engine)
         evaluator_factory = reg.spec("evaluator", cfg.evaluator).load()
         check_options(evaluator_factory, opts.get("evaluator", {}), f"evaluator {cfg.evaluator!r}",
                       reserved={"problem"})
@@ -152,6 +197,7 @@ class Run:
         self.evaluations = 0
         self.elapsed = 0.0
         self._cache: dict[bytes, float] = {}
+        self.view = RunView(self)
 
     def _seeded_population(self, elitist: np.ndarray, rng: np.random.Generator, where: str) -> np.ndarray:
         """Iterated learning: the elitist, half the population its mutants, the rest random."""
@@ -174,19 +220,46 @@ class Run:
         seed = episode_seed(self.config.seed, generation)  # type: ignore[arg-type]
         if not self.deterministic:
             self.evaluations += len(genomes)
-            return np.asarray(evaluator.evaluate(genomes, seed), dtype=np.float64)
+            return self._checked_fitness(evaluator.evaluate(genomes, seed), len(genomes))
         keys = genome_keys(genomes)
         fresh: dict[bytes, int] = {}
         for i, key in enumerate(keys):
             if key not in self._cache and key not in fresh:
                 fresh[key] = i
         if fresh:
-            values = evaluator.evaluate(genomes[list(fresh.values())], seed)
-            self._cache.update(zip(fresh.keys(), np.asarray(values, dtype=np.float64).tolist()))
+            values = self._checked_fitness(evaluator.evaluate(genomes[list(fresh.values())], seed), len(fresh))
+            self._cache.update(zip(fresh.keys(), values.tolist()))
             self.evaluations += len(fresh)
         fitness = np.array([self._cache[k] for k in keys], dtype=np.float64)
         self._cache = dict(zip(keys, fitness.tolist()))  # keep one generation: bounded memory
         return fitness
+
+    def _checked_fitness(self, values: Any, count: int) -> np.ndarray:
+        try:
+            return check_fitness(values, count)
+        except PluginError as exc:
+            raise PluginError("evaluator", "evaluate() " + exc.message.removeprefix("must return "),
+                              self.registry.label("evaluator", self.config.evaluator)) from None
+
+    def _ask(self) -> np.ndarray:
+        try:
+            genomes = self.engine.ask()
+        except GaframeError:
+            raise
+        except Exception as exc:  # noqa: BLE001
+            raise raised("engine", exc, " in ask()").named(self.engine_label) from exc
+        try:
+            return check_genomes(genomes, self.config.population, self.layout.genome_length)
+        except PluginError as exc:
+            raise exc.named(self.engine_label) from None
+
+    def _tell(self, fitness: np.ndarray) -> None:
+        try:
+            self.engine.tell(fitness)
+        except GaframeError:
+            raise
+        except Exception as exc:  # noqa: BLE001
+            raise raised("engine", exc, " in tell()").named(self.engine_label) from exc
 
     def execute(self) -> RunResult:
         cfg = self.config
@@ -196,21 +269,22 @@ class Run:
         )
         hook = self.registry.hook()
         stopped = False
+        created = self.directory is None
         try:
             if self.directory is None:
                 self.directory = RunDirectory.create(self._out or default_run_path(cfg.env))
                 self.directory.write_text("config.toml", cfg.to_toml())
-            hook.gaframe_run_started(run=self)
+            hook.gaframe_run_started(run=self.view)
             start = time.perf_counter() - self.elapsed
             while self.engine.generation < cfg.generations and self.generation_solved is None and not stopped:
-                population = self.engine.ask()
+                population = self._ask()
                 fitness = self._evaluate(evaluator, population, self.engine.generation)
                 best = int(np.argmax(fitness))
                 if fitness[best] > self.best_fitness:
                     self.best_fitness = float(fitness[best])
                     self.best_genome = population[best].copy()
                     self.best_seed = episode_seed(cfg.seed, self.engine.generation)  # type: ignore[arg-type]
-                self.engine.tell(fitness)
+                self._tell(fitness)
                 generation = self.engine.generation
                 self.elapsed = time.perf_counter() - start
                 if self.best_fitness >= cfg.target:
@@ -224,12 +298,25 @@ class Run:
                 self._checkpoint()
                 if self.progress:
                     self.progress(stats)
-                stopped = any(bool(r) for r in hook.gaframe_generation_done(run=self, stats=stats))
+                stopped = any(bool(r) for r in hook.gaframe_generation_done(run=self.view, stats=stats))
+        except PluginError as exc:
+            raise self._failed(exc, created) from exc.__cause__
         finally:
             evaluator.close()
         result = self._finish()
-        hook.gaframe_run_finished(run=self, result=result)
+        hook.gaframe_run_finished(run=self.view, result=result)
         return result
+
+    def _failed(self, exc: PluginError, created: bool) -> PluginError:
+        """A component broke the contract mid-run: leave nothing, or an intact checkpoint and the way on."""
+        if self.directory is None:
+            return exc
+        if not self.history and created:
+            shutil.rmtree(self.directory.path, ignore_errors=True)
+            return exc.named("", "; no run directory was kept")
+        done = self.history[-1]["generation"] if self.history else 0
+        return exc.named("", f"; the checkpoint of generation {done} in {self.directory.path} is intact: "
+                             f"fix the plugin, then: gaframe resume {self.directory.path}")
 
     # -- files ------------------------------------------------------------------------------
     def _checkpoint(self) -> None:
@@ -273,7 +360,13 @@ class Run:
     def _finish(self) -> RunResult:
         assert self.directory is not None and self.best_genome is not None
         episodes = self.task.play(self.best_genome, self.best_seed)
-        scenario_fitness = [self.task.fitness_of([e]) for e in episodes]
+        scenario_fitness = self.task.scenario_fitness(episodes)
+        validation = None
+        count = 0 if self.deterministic else self.config.validation
+        if count:
+            genome = self.best_genome[None, :]
+            validation = float(np.mean([self.task.evaluate(genome, validation_seed(self.config.seed, i))[0]
+                                        for i in range(count)]))
         result = RunResult(
             best_fitness=self.best_fitness,
             solved=self.generation_solved is not None,
@@ -286,13 +379,18 @@ class Run:
             directory=str(self.directory.path),
             elitist_seed=self.best_seed,
             scenario_fitness=scenario_fitness,
+            validation_fitness=validation,
+            validation_evaluations=count,
+            deterministic=self.deterministic,
+            evaluation_path=self.task.path,
         )
         self.directory.write_json("result.json", asdict(result))
         self.directory.write_json("elitist.json", describe_elitist(self.task, self.best_genome,
                                                                      self.best_fitness, episodes))
         draw = getattr(self.task.env, "draw", None)
         if draw is not None:
-            draw(episodes, self.directory.path / "trajectory.png")
+            per = self.task.episodes_per_scenario
+            draw(episodes[::per], self.directory.path / "trajectory.png")  # the first episode of each scenario
         return result
 
     # -- resume -----------------------------------------------------------------------------
@@ -332,6 +430,31 @@ class Run:
         if generations is not None and run.generation_solved is None:
             directory.write_text("config.toml", config.to_toml())
         return run
+
+
+def check_pairing(config: RunConfig, registry: Registry) -> None:
+    """A perception, codec or fitness made for other games is refused before anything runs."""
+    env = registry.spec("environment", config.env).name
+    for kind in ("perception", "codec", "fitness"):
+        item = registry.get(kind, getattr(config, kind))
+        games = item.spec.environments
+        if games and env not in games:
+            raise GaframeError(f"{registry.label(kind, getattr(config, kind))} is made for "
+                               f"{', '.join(games)}, not for {env!r}; leave --{kind} out to use the game's own")
+
+
+def create_engine(registry: Registry, name: str, options: Any, setup: EngineSetup) -> Any:
+    """Build an engine from one setup object; a 0.1 factory that takes keywords still works."""
+    factory = registry.spec("engine", name).load()
+    try:
+        params = inspect.signature(factory).parameters
+    except (TypeError, ValueError):
+        params = {}
+    if "setup" in params:
+        return registry.create("engine", name, options, setup=setup)
+    _deprecated(f"{registry.label('engine', name)}: an engine factory taking layout=, population=, ... is "
+                f"deprecated since gaframe 0.2; take one argument, setup (gaframe.EngineSetup)")
+    return registry.create("engine", name, options, **setup.as_kwargs())
 
 
 #: Tables larger than this are written slimmed: only the entries the elitist used (all are in ``bits``).

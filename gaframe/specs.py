@@ -29,8 +29,8 @@ class ComponentSpec:
     kind = "component"
 
     def __post_init__(self) -> None:
-        if not self.name or not isinstance(self.name, str):
-            raise ValueError(f"a {self.kind} spec needs a non-empty name, got {self.name!r}")
+        if not self.name or not isinstance(self.name, str) or ":" in self.name:
+            raise ValueError(f"a {self.kind} spec needs a non-empty name without ':', got {self.name!r}")
         if not isinstance(self.factory, str) or ":" not in self.factory:
             raise ValueError(
                 f"{self.kind} {self.name!r}: factory must be 'module:attr', got {self.factory!r}"
@@ -56,7 +56,8 @@ class EnvironmentSpec(ComponentSpec):
 
     ``series_length`` is the default action-series length m; ``deterministic``
     says an episode does not depend on its seed, so a genome's fitness may be
-    cached and re-used.
+    cached and re-used (a game whose determinism depends on its options says
+    so with a ``deterministic`` attribute on the built environment, which wins).
     """
 
     perception: str = ""
@@ -79,21 +80,39 @@ class EnvironmentSpec(ComponentSpec):
 
 
 @dataclass(frozen=True)
-class PerceptionSpec(ComponentSpec):
+class GameComponentSpec(ComponentSpec):
+    """A perception, codec or fitness: ``environments`` names the games it is made for.
+
+    Empty means any game. A run that pairs it with another game is refused before it
+    starts, in one line, instead of failing inside an episode on an observation it
+    cannot read.
+    """
+
+    environments: tuple[str, ...] = ()
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if isinstance(self.environments, str):
+            object.__setattr__(self, "environments", (self.environments,))
+        object.__setattr__(self, "environments", tuple(self.environments))
+
+
+@dataclass(frozen=True)
+class PerceptionSpec(GameComponentSpec):
     """Observation -> n-bit code."""
 
     kind = "perception"
 
 
 @dataclass(frozen=True)
-class ActionCodecSpec(ComponentSpec):
+class ActionCodecSpec(GameComponentSpec):
     """k-bit code -> action, with a name for every code."""
 
     kind = "codec"
 
 
 @dataclass(frozen=True)
-class FitnessSpec(ComponentSpec):
+class FitnessSpec(GameComponentSpec):
     """Finished episodes -> fitness in [0, 1]."""
 
     kind = "fitness"
@@ -133,6 +152,20 @@ class OperatorSpec(ComponentSpec):
 
 
 @dataclass(frozen=True)
+class CrossoverSpec(OperatorSpec):
+    """Two parent arrays -> a boolean swap mask (``gaframe_crossovers``)."""
+
+    operator: Literal["crossover", "mutation"] = "crossover"
+
+
+@dataclass(frozen=True)
+class MutationSpec(OperatorSpec):
+    """A bit array -> a mutated copy (``gaframe_mutations``)."""
+
+    operator: Literal["crossover", "mutation"] = "mutation"
+
+
+@dataclass(frozen=True)
 class EvaluatorSpec(ComponentSpec):
     """Genomes -> fitness: serially, in processes, on a cluster."""
 
@@ -147,8 +180,8 @@ KINDS: dict[str, str] = {
     "fitness": "gaframe_fitness_functions",
     "engine": "gaframe_engines",
     "selection": "gaframe_selection_schemes",
-    "crossover": "gaframe_variation_operators",
-    "mutation": "gaframe_variation_operators",
+    "crossover": "gaframe_crossovers",
+    "mutation": "gaframe_mutations",
     "evaluator": "gaframe_evaluators",
 }
 
@@ -159,6 +192,13 @@ SPEC_TYPES: dict[str, type[ComponentSpec]] = {
     "gaframe_fitness_functions": FitnessSpec,
     "gaframe_engines": EngineSpec,
     "gaframe_selection_schemes": SelectionSpec,
-    "gaframe_variation_operators": OperatorSpec,
+    "gaframe_crossovers": CrossoverSpec,
+    "gaframe_mutations": MutationSpec,
+    "gaframe_variation_operators": OperatorSpec,  # 0.1: both kinds in one hook, deprecated
     "gaframe_evaluators": EvaluatorSpec,
+}
+
+#: Hooks of 0.1 that still work, with what replaces them.
+DEPRECATED_HOOKS: dict[str, str] = {
+    "gaframe_variation_operators": "gaframe_crossovers and gaframe_mutations",
 }

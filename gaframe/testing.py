@@ -4,23 +4,29 @@ Like Gymnasium's ``check_env``: each check raises ``AssertionError`` with a
 message that says what the component did wrong, and returns quietly when it
 conforms::
 
-    from gaframe.testing import check_environment
+    from gaframe.testing import check_environment, check_plugin
     def test_my_game():
         check_environment(MyGame(), MyPerception(), MyCodec())
+        check_plugin("environment", "mygame")     # as a run builds it, defaults included
 
-``check_plugin("environment", "mygame")`` checks a registered component by name,
-building it (and its defaults) as a run would.
+``check_plugin(kind, name)`` checks a registered component of any kind by name,
+building it as a run would. The checks use the same functions a run uses on
+every value a plugin hands the kernel (``gaframe.contract``), so what the kit
+passes a run accepts, and the messages are the same.
 """
 
 from __future__ import annotations
 
 import contextlib
 import io
+import json
 from dataclasses import dataclass
-from typing import Any, Iterator
+from typing import Any, Iterator, Sequence
 
 import numpy as np
 
+from gaframe import contract
+from gaframe.errors import PluginError
 from gaframe.rollout import Episodes, rollout
 from gaframe.table import TableLayout
 
@@ -29,16 +35,24 @@ def _fail(what: str, message: str) -> None:
     raise AssertionError(f"{what}: {message}")
 
 
-def check_perception(perception: Any, observations: list[Any] = ()) -> None:
+@contextlib.contextmanager
+def _contract(what: str) -> Iterator[None]:
+    """A contract violation (PluginError) as the AssertionError a test reports."""
+    try:
+        yield
+    except PluginError as exc:
+        raise AssertionError(f"{exc.who or what}: {exc.message}") from None
+
+
+def check_perception(perception: Any, observations: Sequence[Any] = ()) -> None:
     """``n`` is a small int and every observation maps to an int code in [0, 2**n)."""
     name = type(perception).__name__
     n = getattr(perception, "n", None)
-    if not isinstance(n, (int, np.integer)) or not 0 <= n <= 30:
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or not 0 <= n <= 30:
         _fail(name, f"n must be an integer in [0, 30], got {n!r}")
-    for obs in observations:
-        code = perception(obs)
-        if not isinstance(code, (int, np.integer)) or not 0 <= code < (1 << n):
-            _fail(name, f"perception code must be an int in [0, {1 << n}), got {code!r}")
+    with _contract(name):
+        for obs in observations:
+            contract.check_code(perception(obs), 1 << n, obs)
     describe = getattr(perception, "describe", None)
     if describe is not None:
         for code in range(min(1 << n, 64)):
@@ -50,7 +64,7 @@ def check_codec(codec: Any) -> None:
     """``k`` >= 1, ``names`` names all 2**k codes, and every code decodes."""
     name = type(codec).__name__
     k = getattr(codec, "k", None)
-    if not isinstance(k, (int, np.integer)) or not 1 <= k <= 16:
+    if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or not 1 <= k <= 16:
         _fail(name, f"k must be an integer in [1, 16], got {k!r}")
     names = list(getattr(codec, "names", []))
     if len(names) != 1 << k or not all(isinstance(x, str) and x for x in names):
@@ -59,49 +73,114 @@ def check_codec(codec: Any) -> None:
         codec.decode(code)
 
 
-def check_environment(env: Any, perception: Any, codec: Any, *, seed: int = 0, steps: int = 200) -> None:
-    """Gymnasium signatures, codes in range, and the same seed giving the same episode."""
+def _trace_key(episode: Any) -> str:
+    return repr([sorted(t.items()) for t in episode.trace]) + repr(episode.reward)
+
+
+def check_environment(env: Any, perception: Any, codec: Any, *, seeds: Sequence[int] = (0, 1, 2),
+                      tables: int = 3, steps: int = 2000, deterministic: bool | None = None,
+                      series_length: int = 1) -> None:
+    """A game plays whole episodes by the contract, repeatably, and its batch path agrees.
+
+    For every seed and a few random tables, whole episodes (up to ``steps`` steps) on
+    every scenario: Gymnasium's ``reset``/``step`` signatures, every perception code in
+    ``[0, 2**n)``, the same seed and table giving the same episode. A game declared
+    ``deterministic`` must give the same episode for different seeds too. A game with
+    ``supports_batch`` and ``rollout_batch`` is played both ways: the same columns, and
+    equal values for a deterministic game.
+    """
     name = type(env).__name__
     check_codec(codec)
-    out = env.reset(seed=seed)
-    if not (isinstance(out, tuple) and len(out) == 2 and isinstance(out[1], dict)):
-        _fail(name, "reset(seed=...) must return (observation, info dict)")
-    check_perception(perception, [out[0]])
-    out = env.step(codec.decode(0))
-    if not (isinstance(out, tuple) and len(out) == 5 and isinstance(out[4], dict)):
-        _fail(name, "step(action) must return (obs, reward, terminated, truncated, info dict)")
-    layout = TableLayout(perception.n, codec.k, 1)
-    table = layout.decode(layout.random(1, np.random.default_rng(seed))[0])
-    runs = [rollout(env, perception, table, codec, seed=seed, record=True, max_steps=steps) for _ in range(2)]
-    a, b = ([(sorted(t.items())) for t in r.trace] for r in runs)
-    if repr(a) != repr(b) or runs[0].reward != runs[1].reward:
-        _fail(name, "two episodes with the same seed and table differ: the game must be deterministic per seed")
+    check_perception(perception)
     scenarios = getattr(env, "scenarios", 1)
-    if not isinstance(scenarios, (int, np.integer)) or scenarios < 1:
+    if isinstance(scenarios, bool) or not isinstance(scenarios, (int, np.integer)) or scenarios < 1:
         _fail(name, f"scenarios must be an integer >= 1, got {scenarios!r}")
     if getattr(env, "aggregate", "mean") not in ("mean", "min"):
         _fail(name, "aggregate must be 'mean' or 'min'")
+    if deterministic is None:
+        deterministic = bool(getattr(env, "deterministic", False))
+    layout = TableLayout(int(perception.n), int(codec.k), series_length)
+    rng = np.random.default_rng(0)
+    random_tables = layout.decode(layout.random(tables, rng))
+    for scenario in range(int(scenarios)):
+        options = {"scenario": scenario}
+        for t, table in enumerate(random_tables):
+            first = None
+            for seed in seeds:
+                with _contract(name):
+                    a, b = (rollout(env, perception, table, codec, seed=seed, options=options, record=True,
+                                    max_steps=steps) for _ in range(2))
+                if _trace_key(a) != _trace_key(b):
+                    _fail(name, f"two episodes with seed {seed} and the same table differ (scenario {scenario}): "
+                                f"the game must be repeatable per seed (draw randomness from reset's seed)")
+                if deterministic and first is not None and _trace_key(a) != _trace_key(first):
+                    _fail(name, f"declared deterministic, but seeds {seeds[0]} and {seed} give different episodes "
+                                f"(scenario {scenario}, table {t}); declare deterministic=False, or make the "
+                                f"`deterministic` attribute depend on the options")
+                first = first or a
+    if hasattr(env, "rollout_batch") and getattr(env, "supports_batch", lambda p, c: False)(perception, codec):
+        check_batch(env, perception, codec, layout=layout, seeds=seeds, deterministic=deterministic, steps=steps)
+
+
+def check_batch(env: Any, perception: Any, codec: Any, *, layout: TableLayout, seeds: Sequence[int] = (0,),
+                deterministic: bool = True, tables: int = 8, steps: int = 1_000_000) -> None:
+    """The batch path returns the reference path's columns (and, deterministic, its values)."""
+    name = type(env).__name__
+    population = layout.decode(layout.random(tables, np.random.default_rng(1)))
+    for scenario in range(int(getattr(env, "scenarios", 1))):
+        for seed in seeds[:1] if deterministic else seeds:
+            with _contract(name):
+                batch = env.rollout_batch(population, seed=seed, scenario=scenario)
+                contract.check_episodes(batch, tables, layout.entries)
+                reference = Episodes.stack([rollout(env, perception, t, codec, seed=seed,
+                                                    options={"scenario": scenario}, max_steps=steps)
+                                            for t in population])
+            if set(batch.info) != set(reference.info):
+                _fail(name, f"rollout_batch info columns {sorted(batch.info)} differ from the reference path's "
+                            f"{sorted(reference.info)} (scenario {scenario})")
+            if not deterministic:
+                continue
+            for column in ("steps", "reward", "terminated", "truncated", "visited"):
+                _same(name, column, getattr(batch, column), getattr(reference, column), scenario)
+            for key in batch.info:
+                _same(name, f"info[{key!r}]", batch.info[key], reference.info[key], scenario)
+
+
+def _same(env: str, column: str, batch: Any, reference: Any, scenario: int) -> None:
+    a, b = np.asarray(batch), np.asarray(reference)
+    if a.dtype.kind == "f" or b.dtype.kind == "f":
+        equal = a.shape == b.shape and np.allclose(a.astype(float), b.astype(float), rtol=1e-9, atol=1e-9)
+    else:
+        equal = a.shape == b.shape and np.array_equal(a, b)
+    if not equal:
+        rows = np.flatnonzero(a != b) if a.shape == b.shape and a.ndim == 1 else []
+        where = f" (first at table {int(rows[0])}: {a[rows[0]]!r} vs {b[rows[0]]!r})" if len(rows) else ""
+        _fail(env, f"rollout_batch {column} differs from the reference path's, scenario {scenario}{where}")
 
 
 def check_fitness(fitness: Any, episodes: Episodes) -> None:
-    """One finite value in [0, 1] per episode."""
+    """One finite value in [0, 1] per episode, and the episodes left as they were."""
     name = type(fitness).__name__
-    values = np.asarray(fitness(episodes), dtype=np.float64)
-    if values.shape != (len(episodes),):
-        _fail(name, f"must return one value per episode: shape ({len(episodes)},), got {values.shape}")
-    if not np.all(np.isfinite(values)) or values.min() < 0 or values.max() > 1:
-        _fail(name, f"values must lie in [0, 1], got [{values.min()}, {values.max()}]")
+    before = episodes.reward.copy(), episodes.steps.copy()
+    with _contract(name):
+        contract.check_fitness(fitness(episodes), len(episodes))
+    if not (np.array_equal(before[0], episodes.reward) and np.array_equal(before[1], episodes.steps)):
+        _fail(name, "changed the episodes it was given; a fitness must only read them")
 
 
 def check_selection(selection: Any, *, population: int = 50, seed: int = 0) -> None:
     """Valid indices, the requested count, determinism per seed, and a preference for the fitter."""
     name = type(selection).__name__
     fitness = np.linspace(0.0, 1.0, population)
-    picks = np.asarray(selection(fitness, 4000, np.random.default_rng(seed)))
-    if picks.shape != (4000,) or not np.issubdtype(picks.dtype, np.integer):
-        _fail(name, f"must return an integer array of the requested count, got {picks.dtype} {picks.shape}")
-    if picks.min() < 0 or picks.max() >= population:
-        _fail(name, "returned an index outside the population")
+    kept = fitness.copy()
+    with _contract(name):
+        picks = contract.check_parents(selection(fitness, 4000, np.random.default_rng(seed)), 4000, population)
+        few = contract.check_parents(selection(fitness, 3, np.random.default_rng(seed)), 3, population)
+        flat = contract.check_parents(selection(np.zeros(population), 100, np.random.default_rng(seed)), 100,
+                                      population)
+    del few, flat
+    if not np.array_equal(fitness, kept):
+        _fail(name, "changed the fitness array it was given")
     again = np.asarray(selection(fitness, 4000, np.random.default_rng(seed)))
     if not np.array_equal(picks, again):
         _fail(name, "the same generator state must give the same parents")
@@ -116,9 +195,12 @@ def check_crossover(crossover: Any, *, length: int = 64, pairs: int = 200, seed:
     rng = np.random.default_rng(seed)
     a = rng.integers(0, 2, size=(pairs, length), dtype=np.uint8)
     b = rng.integers(0, 2, size=(pairs, length), dtype=np.uint8)
-    mask = np.asarray(crossover(a, b, np.random.default_rng(seed)))
-    if mask.shape != a.shape or mask.dtype != bool:
-        _fail(name, f"must return a bool swap mask of shape {a.shape}, got {mask.dtype} {mask.shape}")
+    a0, b0 = a.copy(), b.copy()
+    with _contract(name):
+        mask = contract.check_mask(crossover(a, b, np.random.default_rng(seed)), a.shape)
+        contract.check_mask(crossover(a[:1, :2], b[:1, :2], np.random.default_rng(seed)), (1, 2))
+    if not (np.array_equal(a, a0) and np.array_equal(b, b0)):
+        _fail(name, "changed the parents it was given; a crossover returns a mask and leaves them alone")
     if not np.array_equal(mask, np.asarray(crossover(a, b, np.random.default_rng(seed)))):
         _fail(name, "the same generator state must give the same mask")
     if not mask.any() or mask.all():
@@ -126,36 +208,152 @@ def check_crossover(crossover: Any, *, length: int = 64, pairs: int = 200, seed:
 
 
 def check_mutation(mutation: Any, *, layout: TableLayout | None = None, rate: float = 0.05, seed: int = 0) -> None:
-    """Shape and dtype kept, 0/1 bits, rate 0 changes nothing, rate > 0 changes something."""
+    """A uint8 0/1 copy of the input's shape, the input untouched, rate 0 changing nothing."""
     name = type(mutation).__name__
     layout = layout or TableLayout(6, 2, 1)
     genomes = layout.random(100, np.random.default_rng(seed))
-    out = mutation(genomes.copy(), rate, np.random.default_rng(seed), layout)
-    if out.shape != genomes.shape or out.dtype != np.uint8 or not np.isin(out, (0, 1)).all():
-        _fail(name, "must return a uint8 array of 0/1 bits of the input's shape")
+    given = genomes.copy()
+    with _contract(name):
+        out = contract.check_mutated(mutation(given, rate, np.random.default_rng(seed), layout), given)
+    if not np.array_equal(given, genomes):
+        _fail(name, "changed the genomes it was given (mutated in place); it must return a mutated copy")
     if np.array_equal(out, genomes):
         _fail(name, f"rate {rate} changed no bit of 100 genomes")
     if not np.array_equal(mutation(genomes.copy(), 0.0, np.random.default_rng(seed), layout), genomes):
         _fail(name, "rate 0 must change nothing")
+    if not np.array_equal(out, mutation(genomes.copy(), rate, np.random.default_rng(seed), layout)):
+        _fail(name, "the same generator state must give the same mutants")
 
 
-def check_plugin(kind: str, name: str, **options: Any) -> None:
-    """Build the registered component ``name`` of ``kind`` as a run would, and check it."""
+def check_engine(build: Any, *, layout: TableLayout | None = None, population: int = 20, seed: int = 0) -> None:
+    """ask/tell by the contract, deterministic per seed, and state() -> restore() continuing exactly.
+
+    ``build(setup)`` makes an engine from a ``gaframe.EngineSetup`` (an engine class
+    that takes ``setup`` is such a callable).
+    """
+    from gaframe.protocols import EngineSetup
+
+    layout = layout or TableLayout(4, 2, 2)
+
+    def setup(rng_seed: int) -> EngineSetup:
+        return EngineSetup(layout=layout, population=population, selection=_uniform_selection,
+                           crossover=_one_point, mutation=_bitflip, crossover_rate=0.9, mutation_rate=0.05,
+                           elitism=1, rng=np.random.default_rng(rng_seed))
+
+    def play(engine: Any, generations: int) -> list[np.ndarray]:
+        seen = []
+        for g in range(generations):
+            with _contract(name):
+                genomes = contract.check_genomes(engine.ask(), population, layout.genome_length)
+            seen.append(genomes.copy())
+            engine.tell(np.linspace(0, 1, population)[::-1] if g % 2 else np.linspace(0, 1, population))
+        return seen
+
+    first = build(setup(seed))
+    name = type(first).__name__
+    if getattr(first, "generation", None) != 0:
+        _fail(name, f"a new engine's generation must be 0, got {getattr(first, 'generation', None)!r}")
+    a = play(first, 3)
+    if first.generation != 3:
+        _fail(name, f"after 3 tell() calls generation must be 3, got {first.generation!r}")
+    b = play(build(setup(seed)), 3)
+    if not all(np.array_equal(x, y) for x, y in zip(a, b)):
+        _fail(name, "the same setup and seed must give the same populations")
+    state = first.state()
+    arrays = {k: v for k, v in state.items() if isinstance(v, np.ndarray)}
+    try:
+        json.dumps({k: v for k, v in state.items() if k not in arrays})
+    except TypeError as exc:
+        _fail(name, f"state() must hold numpy arrays and JSON values only, so a checkpoint needs no pickle ({exc})")
+    other = build(setup(seed + 1))
+    other.restore(json.loads(json.dumps({k: v for k, v in state.items() if k not in arrays})) | arrays)
+    if other.generation != first.generation or not np.array_equal(other.ask(), first.ask()):
+        _fail(name, "restore(state()) must continue exactly: same generation and population")
+    if not np.array_equal(play(other, 2)[-1], play(first, 2)[-1]):
+        _fail(name, "an engine restored from state() must breed the same populations as the original")
+
+
+def _uniform_selection(fitness: np.ndarray, count: int, rng: np.random.Generator) -> np.ndarray:
+    entrants = rng.integers(0, len(fitness), size=(count, 2))
+    return entrants[np.arange(count), np.argmax(fitness[entrants], axis=1)]
+
+
+def _one_point(a: np.ndarray, b: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+    return np.arange(a.shape[1]) >= rng.integers(1, max(a.shape[1], 2), size=len(a))[:, None]
+
+
+def _bitflip(genomes: np.ndarray, rate: float, rng: np.random.Generator, layout: Any = None) -> np.ndarray:
+    return genomes ^ (rng.random(genomes.shape) < rate).astype(np.uint8)
+
+
+def check_evaluator(evaluator: Any, problem: Any, *, population: int = 12, seed: int = 0) -> None:
+    """The same fitness as the kernel's serial evaluation, however the population is split."""
+    name = type(evaluator).__name__
+    task = problem.build()
+    genomes = task.layout.random(population, np.random.default_rng(seed))
+    want = task.evaluate(genomes, 7)
+    got = np.asarray(evaluator.evaluate(genomes, 7))
+    with _contract(name):
+        contract.check_fitness(got, population)
+    if not np.array_equal(got, want):
+        _fail(name, "evaluate(genomes, seed) differs from the serial evaluation of the same genomes and seed")
+    part = np.asarray(evaluator.evaluate(genomes[:5], 7))
+    if not np.array_equal(part, want[:5]):
+        _fail(name, "a genome's fitness must not depend on which other genomes are evaluated with it")
+
+
+def check_plugin(kind: str, name: str, *, env: str | None = None, **options: Any) -> None:
+    """Build the registered component ``name`` of ``kind`` as a run would, and check it.
+
+    ``options`` are the component's options. A fitness or an evaluator is checked on
+    a game: ``env`` (default: the first game a fitness declares, or the first installed).
+    """
+    from gaframe.config import RunConfig
+    from gaframe.evaluation import Problem
     from gaframe.registry import get_registry
+    from gaframe.run import create_engine
 
     registry = get_registry()
     if kind == "environment":
-        spec = registry.spec("environment", name)
-        env = registry.create("environment", name, {**spec.options, **options})
-        check_environment(env, registry.create("perception", spec.perception),
-                          registry.create("codec", spec.codec))
+        config = RunConfig(env=name, evaluator="serial", options={"env": options}).resolved(registry)
+        task = Problem.of(config, registry).build()
+        check_environment(task.env, task.perception, task.codec, deterministic=task.deterministic,
+                          series_length=task.layout.m)
         return
-    component = registry.create(kind, name, options)
-    checks = {"perception": check_perception, "codec": check_codec, "selection": check_selection,
-              "crossover": check_crossover, "mutation": check_mutation}
-    if kind not in checks:
-        raise ValueError(f"no conformance check for kind {kind!r}; kinds: {', '.join(checks)}")
-    checks[kind](component)
+    if kind in ("perception", "codec", "selection", "crossover", "mutation"):
+        component = registry.create(kind, name, options)
+        checks = {"perception": check_perception, "codec": check_codec, "selection": check_selection,
+                  "crossover": check_crossover, "mutation": check_mutation}
+        checks[kind](component)
+        return
+    if kind == "engine":
+        check_engine(lambda setup: create_engine(registry, name, options, setup))
+        return
+    if kind in ("fitness", "evaluator"):
+        if env is None:
+            declared = registry.spec("fitness", name).environments if kind == "fitness" else ()
+            installed = registry.names("environment")
+            if not (declared or installed):
+                raise AssertionError(f"no environment installed to check {kind} {name!r} on")
+            env = declared[0] if declared else installed[0]
+        settings = {"fitness": name} if kind == "fitness" else {}
+        config = RunConfig(env=env, evaluator="serial", **settings).resolved(registry)
+        problem = Problem.of(config, registry)
+        task = problem.build()
+        if kind == "fitness":
+            tables = task.layout.decode(task.layout.random(8, np.random.default_rng(0)))
+            for scenario, seed in task.seeds(0):
+                with _contract(name):
+                    episodes = task.episodes(tables, seed, scenario)
+                check_fitness(task.fitness, episodes)
+            return
+        evaluator = registry.create("evaluator", name, options, problem=problem)
+        try:
+            check_evaluator(evaluator, problem)
+        finally:
+            evaluator.close()
+        return
+    raise ValueError(f"no conformance check for kind {kind!r}")
 
 
 @dataclass

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import importlib
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -21,37 +22,61 @@ def pip(*args: str) -> None:
                    capture_output=True, text=True)
 
 
-def install(name: str) -> None:
-    pip("install", "--no-deps", "--no-build-isolation", str(TEST_PLUGINS / name))
-    importlib.invalidate_caches()
-    get_registry(refresh=True)
+@pytest.fixture(scope="session")
+def site(tmp_path_factory):
+    """Where the test distributions are installed: a folder of this session's, not the venv.
+
+    Each distribution is pip-installed (a real wheel, with its entry points) into a
+    folder of its own; putting that folder on ``sys.path`` (and ``PYTHONPATH``, for
+    the console script and worker processes) installs it, taking it off uninstalls
+    it. So the tests never change the venv, and two test sessions can run at once.
+    """
+    return tmp_path_factory.mktemp("site")
+
+
+_installed: dict[str, str] = {}
+
+
+def install(site_root: Path, name: str) -> None:
+    target = site_root / name
+    if not target.exists():
+        pip("install", "--no-deps", "--no-build-isolation", "--target", str(target), str(TEST_PLUGINS / name))
+    _installed[name] = str(target)
+    sys.path.insert(0, str(target))
+    _sync()
 
 
 def uninstall(name: str) -> None:
-    pip("uninstall", "--yes", name)
+    target = _installed.pop(name, None)
+    if target in sys.path:
+        sys.path.remove(target)
+    package = name.replace("-", "_")
+    for module in [m for m in sys.modules if m == package or m.startswith(package + ".")]:
+        del sys.modules[module]
+    _sync()
+
+
+def _sync() -> None:
+    os.environ["PYTHONPATH"] = os.pathsep.join([*_installed.values(), *_base_pythonpath])
     importlib.invalidate_caches()
     get_registry(refresh=True)
 
 
-@pytest.fixture(scope="session", autouse=True)
-def _no_leftover_troubles():
-    """A crashed earlier session may have left the clashing plugin installed."""
-    pip("uninstall", "--yes", "gaframe-troubles")
-    get_registry(refresh=True)
+_base_pythonpath = [p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p]
 
 
 @pytest.fixture(scope="session")
-def echo_plugin():
+def echo_plugin(site):
     """The third-party distribution tests/plugins/gaframe-echo, installed as a user would."""
-    install("gaframe-echo")
+    install(site, "gaframe-echo")
     yield "echo"
     uninstall("gaframe-echo")
 
 
 @pytest.fixture
-def troubles_plugin():
-    with pytest.warns(UserWarning, match=r"gaframe-troubles:broken \(gaframe-troubles 0.0.1\) failed"):
-        install("gaframe-troubles")
+def troubles_plugin(site):
+    with pytest.warns(UserWarning, match=r"gaframe-troubles:broken \(gaframe-troubles 0.0.1\): cannot load"):
+        install(site, "gaframe-troubles")
     yield
     uninstall("gaframe-troubles")
 

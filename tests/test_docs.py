@@ -12,7 +12,7 @@ HOOKS = {name: fn for name, fn in vars(hookspecs).items()
 
 
 def test_there_are_hooks_to_check():
-    assert len(HOOKS) == 11
+    assert len(HOOKS) == 13
 
 
 def test_every_hook_is_documented_with_exactly_its_arguments():

@@ -1,5 +1,7 @@
+import os
 import subprocess
 import sys
+import tomllib
 
 import pytest
 
@@ -41,17 +43,38 @@ def test_a_broken_plugin_is_named_and_the_others_keep_working(troubles_plugin, g
     assert "roulette" in result.out  # gaframe-selection still works
 
 
-def test_a_name_registered_twice_names_both_distributions(echo_plugin, troubles_plugin, gaframe):
-    result = gaframe("run", "--env", "echo", "--selection", "tournament", "--out", "never")
-    assert result.code == 2
+def test_a_name_registered_twice_asks_the_user_to_choose(echo_plugin, troubles_plugin, gaframe, tmp_path):
+    result = gaframe("run", "--env", "echo", "--selection", "tournament", "--out", tmp_path / "never")
+    assert result.code == 2 and not (tmp_path / "never").exists()
     assert "gaframe-selection 0.1.0" in result.err and "gaframe-troubles 0.0.1" in result.err
+    assert "choose one: gaframe-selection:tournament or gaframe-troubles:tournament" in result.err
     assert len(result.err.strip().splitlines()) == 1
     assert "clash: selection 'tournament'" in gaframe("plugins").out
+
+
+def test_a_clash_does_not_break_default_runs_and_qualified_names_always_work(echo_plugin, troubles_plugin,
+                                                                             gaframe, tmp_path):
+    fast = ("--env", "echo", "--evaluator", "serial", "--population", "20", "--generations", "2", "--quiet")
+    assert gaframe("run", *fast, "--seed", "1", "--out", tmp_path / "default").code == 0
+    config = tomllib.loads((tmp_path / "default" / "config.toml").read_text())
+    assert config["selection"] == "gaframe-selection:tournament"  # the default names its distribution
+    for qualified in ("gaframe-selection:tournament", "gaframe-troubles:tournament"):
+        out = tmp_path / qualified.split(":")[0]
+        result = gaframe("run", *fast, "--seed", "1", "--selection", qualified, "--out", out)
+        assert result.code == 0, result.err
+    a, b = ((tmp_path / d / "history.csv").read_text().splitlines() for d in ("default", "gaframe-selection"))
+    assert [r.rsplit(",", 1)[0] for r in a] == [r.rsplit(",", 1)[0] for r in b]
+
+
+def test_a_qualified_name_from_the_wrong_distribution_says_who_has_it(gaframe, tmp_path):
+    result = gaframe("run", "--env", "maze", "--selection", "gaframe-ga:tournament", "--out", tmp_path / "x")
+    assert result.code == 2
+    assert "selection 'tournament' is not provided by 'gaframe-ga'; it is provided by gaframe-selection" in result.err
 
 
 def test_strict_mode_reraises_a_broken_plugin(troubles_plugin):
     code = "from gaframe.registry import get_registry; get_registry()"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                         env={"GAFRAME_STRICT_PLUGINS": "1", "PATH": ""})
+                         env={"GAFRAME_STRICT_PLUGINS": "1", "PATH": "", "PYTHONPATH": os.environ["PYTHONPATH"]})
     assert out.returncode != 0
     assert "gaframe_dependency_that_is_not_installed" in out.stderr

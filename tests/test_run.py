@@ -46,7 +46,7 @@ def test_the_resolved_config_repeats_the_run_exactly(echo_plugin, gaframe, tmp_p
     first, second = tmp_path / "a", tmp_path / "b"
     assert gaframe("run", *FAST, "--generations", "8", "--target", "0.99", "--out", first).code == 0
     config = tomllib.loads((first / "config.toml").read_text())
-    assert config["seed"] >= 0 and config["perception"] == "echo-code"  # drawn and recorded
+    assert config["seed"] >= 0 and config["perception"] == "gaframe-echo:echo-code"  # drawn, recorded, qualified
     assert gaframe("run", "--config", first / "config.toml", "--out", second, "--quiet").code == 0
     strip = lambda p: [line.rsplit(",", 1)[0] for line in (p / "history.csv").read_text().splitlines()]
     assert strip(first) == strip(second)
@@ -99,7 +99,7 @@ def test_plugins_lists_components_with_their_distributions(echo_plugin, gaframe)
     out = gaframe("plugins").out
     assert "boltzmann   gaframe-echo 0.3.0" in out
     assert "tournament  gaframe-selection 0.1.0" in out
-    assert "serial     gaframe 0.1.0" in out
+    assert "serial     gaframe 0.2.0" in out
 
 
 def test_a_third_party_selection_is_used_without_touching_the_kernel(echo_plugin, tmp_path):

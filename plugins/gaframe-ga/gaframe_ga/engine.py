@@ -19,39 +19,29 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from gaframe import GaframeError, TableLayout
+from gaframe import EngineSetup, GaframeError
 
 
 class GenerationalGA:
-    def __init__(
-        self,
-        *,
-        layout: TableLayout,
-        population: int,
-        selection: Any,
-        crossover: Any,
-        mutation: Any,
-        crossover_rate: float = 0.9,
-        mutation_rate: float = 0.05,
-        elitism: int = 1,
-        rng: np.random.Generator | None = None,
-        initial: np.ndarray | None = None,
-    ) -> None:
+    """Built from one ``gaframe.EngineSetup``; it has no options of its own."""
+
+    def __init__(self, setup: EngineSetup) -> None:
+        population, layout, elitism = setup.population, setup.layout, setup.elitism
         if population < 2:
             raise GaframeError(f"population must be >= 2, got {population}")
         if not 0 <= elitism < population:
             raise GaframeError(f"elitism must be in [0, {population}), got {elitism}")
         self.layout = layout
         self.size = population
-        self.selection = selection
-        self.crossover = crossover
-        self.mutation = mutation
-        self.crossover_rate = crossover_rate
-        self.mutation_rate = mutation_rate
+        self.selection = setup.selection
+        self.crossover = setup.crossover
+        self.mutation = setup.mutation
+        self.crossover_rate = setup.crossover_rate
+        self.mutation_rate = setup.mutation_rate
         self.elitism = elitism
-        self.rng = rng if rng is not None else np.random.default_rng()
-        if initial is not None:
-            initial = np.asarray(initial, dtype=np.uint8)
+        self.rng = setup.rng
+        if setup.initial is not None:
+            initial = np.asarray(setup.initial, dtype=np.uint8)
             if initial.shape != (population, layout.genome_length):
                 raise GaframeError(
                     f"initial population must have shape ({population}, {layout.genome_length}), "
@@ -78,8 +68,7 @@ class GenerationalGA:
         parents = np.asarray(self.selection(fitness, 2 * pairs, rng))
         a, b = pop[parents[:pairs]], pop[parents[pairs:]]
         cross = rng.random(pairs) < self.crossover_rate
-        swap = np.asarray(self.crossover(a, b, rng), dtype=bool)
-        np.logical_and(swap, cross[:, None], out=swap)
+        swap = np.asarray(self.crossover(a, b, rng), dtype=bool) & cross[:, None]
         diff = np.bitwise_and(a ^ b, swap.view(np.uint8))
         nxt = np.empty_like(pop)
         nxt[:e] = pop[np.argsort(-fitness, kind="stable")[:e]]

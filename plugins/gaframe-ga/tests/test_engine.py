@@ -5,7 +5,7 @@ import json
 import numpy as np
 import pytest
 
-from gaframe import GaframeError, TableLayout
+from gaframe import EngineSetup, GaframeError, TableLayout
 from gaframe_ga.engine import GenerationalGA
 from gaframe_ga.operators import BitFlip, OnePoint
 from gaframe_selection.schemes import Tournament
@@ -16,9 +16,9 @@ LAYOUT = TableLayout(6, 2, 1)
 
 def engine(seed=0, **kw):
     args = dict(layout=LAYOUT, population=40, selection=Tournament(3), crossover=OnePoint(), mutation=BitFlip(),
-                rng=np.random.default_rng(seed))
+                crossover_rate=0.9, mutation_rate=0.05, elitism=1, rng=np.random.default_rng(seed))
     args.update(kw)
-    return GenerationalGA(**args)
+    return GenerationalGA(EngineSetup(**args))
 
 
 def onemax(pop):
