@@ -28,6 +28,7 @@ import pymunk
 
 from gaframe import Episode, Episodes, GaframeError, scenario_names
 from gaframe_vehicle import course as courses
+from gaframe_vehicle.components import RangeSensors, Steering
 from gaframe_vehicle.course import Course
 from gaframe_vehicle.fast import crosses
 
@@ -139,6 +140,20 @@ class VehicleEnv:
                 "crashed": self.crashed, "finished": self.finished}
 
     # -- fast path and pictures -------------------------------------------------------------
+    def supports_batch(self, perception: Any, codec: Any) -> bool:
+        """Does ``rollout_batch`` play exactly this perception with this codec?
+
+        The compiled kernel computes the five range-sensor bits itself (``RangeSensors``:
+        leftmost sensor most significant) and turns by ``TURNS`` (``Steering``), so it
+        answers True only for those two classes themselves: ``type(...) is``, not
+        ``isinstance``, because a subclass may perceive or decode differently and is then
+        played by the reference path. Neither class has options; the codec's turns are
+        compared too, in case an instance was given other ones. The kernel asks once,
+        when it builds the problem.
+        """
+        return (type(perception) is RangeSensors and type(codec) is Steering
+                and tuple(codec.decode(c) for c in range(len(TURNS))) == TURNS)
+
     def rollout_batch(self, tables: np.ndarray, *, seed: int | None = None, scenario: int = 0,
                       record_codes: bool = False) -> Episodes:
         from gaframe_vehicle.fast import WallGrid, simulate, wall_normals
@@ -156,12 +171,13 @@ class VehicleEnv:
             np.array(SENSOR_OFFSETS, dtype=np.int64), np.array(TURNS, dtype=np.int64),
             self.required(c), cap, cap if record_codes else 0,
         )
-        steps, progress, crashed, finished, xy, visited, codes = out
+        steps, progress, crashed, finished, xy, heading, visited, codes = out
         episodes = Episodes(
             steps=steps, reward=progress.astype(np.float64), terminated=crashed | finished,
             truncated=~(crashed | finished),
-            info={"x": xy[:, 0], "y": xy[:, 1], "progress": progress,
-                  "required": np.full(n, self.required(c)), "crashed": crashed, "finished": finished},
+            info={"x": xy[:, 0], "y": xy[:, 1], "heading": (c.start[2] + 30 * heading) % 360,
+                  "progress": progress, "required": np.full(n, self.required(c)), "crashed": crashed,
+                  "finished": finished},
             visited=visited,
         )
         if record_codes:

@@ -138,6 +138,7 @@ def simulate(tables, walls, normals, grid, gates, forward, dirs, x0, y0, speed, 
     crashed = np.zeros(n, np.bool_)
     finished = np.zeros(n, np.bool_)
     xy = np.zeros((n, 2))
+    heading = np.zeros(n, np.int64)  # the final heading index j: heading = start + 30 j degrees
     visited = np.zeros((n, tables.shape[1]), np.bool_)
     codes = np.full((n, max(record, 1)), -1, np.int64)
     for i in range(n):
@@ -170,4 +171,5 @@ def simulate(tables, walls, normals, grid, gates, forward, dirs, x0, y0, speed, 
                     break
         steps[i], progress[i] = t, p
         xy[i, 0], xy[i, 1] = x, y
-    return steps, progress, crashed, finished, xy, visited, codes
+        heading[i] = j
+    return steps, progress, crashed, finished, xy, heading, visited, codes

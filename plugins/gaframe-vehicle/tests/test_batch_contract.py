@@ -1,0 +1,105 @@
+"""The batch path is the reference path, faster: the same columns with the same values.
+
+On every built-in course, 50 random tables are played by ``rollout_batch`` and by
+``gaframe.rollout`` (stacked with ``Episodes.stack``): the same info keys, and equal
+steps, reward, terminated, truncated, visited and info values. ``supports_batch``
+claims exactly the perception and codec the compiled kernel implements.
+"""
+
+import warnings
+
+import numpy as np
+import pytest
+
+from gaframe import Episodes, GaframeDeprecationWarning, Problem, rollout
+from gaframe_vehicle.components import RangeSensors, Steering
+from gaframe_vehicle.course import BUILTIN
+from gaframe_vehicle.env import VehicleEnv
+
+TABLES = 50
+
+
+def random_tables(seed: int, m: int) -> np.ndarray:
+    return np.random.default_rng(seed).integers(0, 1 << Steering.k, size=(TABLES, 1 << RangeSensors.n, m))
+
+
+def assert_same_episodes(batch: Episodes, reference: Episodes) -> None:
+    assert set(batch.info) == set(reference.info)
+    for column in ("steps", "terminated", "truncated", "visited"):
+        assert np.array_equal(getattr(batch, column), getattr(reference, column)), column
+    assert np.allclose(batch.reward, reference.reward, rtol=1e-9, atol=1e-9)
+    for key in reference.info:
+        a, b = np.asarray(batch.info[key]), np.asarray(reference.info[key])
+        assert a.shape == b.shape, key
+        if a.dtype.kind == "f" or b.dtype.kind == "f":
+            assert np.allclose(a.astype(float), b.astype(float), rtol=1e-9, atol=1e-9), key
+        else:
+            assert a.dtype.kind == b.dtype.kind, f"{key}: {a.dtype} vs {b.dtype}"
+            assert np.array_equal(a, b), key
+
+
+@pytest.mark.parametrize("m", [1, 3])
+@pytest.mark.parametrize("course", BUILTIN)
+def test_batch_path_gives_the_reference_paths_columns_and_values(course, m):
+    env = VehicleEnv(course=course)
+    perception, codec = RangeSensors(), Steering()
+    tables = random_tables(seed=BUILTIN.index(course) * 10 + m, m=m)
+    batch = env.rollout_batch(tables, seed=0, scenario=0)
+    reference = Episodes.stack([rollout(env, perception, t, codec, seed=0, options={"scenario": 0}) for t in tables])
+    assert_same_episodes(batch, reference)
+
+
+def test_every_course_of_one_env_is_played_alike():
+    env = VehicleEnv(course=",".join(BUILTIN))
+    perception, codec = RangeSensors(), Steering()
+    for s in range(env.scenarios):
+        tables = random_tables(seed=100 + s, m=1)
+        batch = env.rollout_batch(tables, seed=s, scenario=s)
+        reference = Episodes.stack([rollout(env, perception, t, codec, seed=s, options={"scenario": s})
+                                    for t in tables])
+        assert_same_episodes(batch, reference)
+
+
+def test_the_heading_is_the_reference_paths():
+    env = VehicleEnv(course="oval")
+    always_left = np.ones((1, 32, 1), dtype=np.int64)  # turns on the spot until it touches a wall
+    batch = env.rollout_batch(always_left)
+    reference = rollout(env, RangeSensors(), always_left[0], Steering())
+    assert batch.info["heading"][0] == reference.info["heading"] == (env.course.start[2] + 30 * env.j) % 360
+
+
+def test_record_codes_still_adds_the_codes():
+    env = VehicleEnv(course="oval")
+    tables = random_tables(seed=7, m=1)[:5]
+    batch = env.rollout_batch(tables, record_codes=True)
+    assert batch.info["codes"].shape == (5, env.max_steps_for(env.course))
+    assert set(batch.info) - {"codes"} == set(env.rollout_batch(tables).info)
+
+
+class Inverted(RangeSensors):
+    """The same bits read the other way round: a behaviour the kernel does not implement."""
+
+    def __call__(self, observation) -> int:
+        return 31 - super().__call__(observation)
+
+
+class Reversed(Steering):
+    _turns = (0, -1, 1, 0)
+
+
+def test_supports_batch_claims_exactly_its_own_perception_and_codec():
+    env = VehicleEnv()
+    assert env.supports_batch(RangeSensors(), Steering()) is True
+    assert env.supports_batch(Inverted(), Steering()) is False
+    assert env.supports_batch(RangeSensors(), Reversed()) is False
+    maze = pytest.importorskip("gaframe_maze.components")
+    assert env.supports_batch(maze.ItemDirection(), Steering()) is False
+    assert env.supports_batch(RangeSensors(), maze.Moves()) is False
+
+
+def test_the_kernel_plays_the_defaults_on_the_batch_path_without_a_deprecation():
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", GaframeDeprecationWarning)
+        task = Problem(env="vehicle", perception="range5", codec="steering", fitness="progress",
+                       series_length=1).build()
+    assert task.fast
