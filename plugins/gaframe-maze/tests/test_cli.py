@@ -75,7 +75,8 @@ def test_a_run_interrupted_with_ctrl_c_resumes_to_the_same_result(gaframe, tmp_p
     _, err = proc.communicate(timeout=60)
     rows = len(history.read_text().splitlines()) - 1
     assert proc.returncode == 130, err
-    assert "gaframe resume" in err and "Traceback" not in err and len(err.strip().splitlines()) == 1
+    last = err.strip().splitlines()[-1]  # warnings may come before it
+    assert last.startswith("interrupted: ") and "gaframe resume" in last and "Traceback" not in err
     assert 5 <= rows < 100 and not (cut / "result.json").exists()
     assert gaframe("resume", cut, "--quiet").code == 0
     assert gaframe(*args, "--out", tmp_path / "whole", "--quiet").code == 0
