@@ -59,6 +59,11 @@ def cli() -> None:
       default_text="the environment's")
 @_opt("--target", type=float, help="Stop when the elitist reaches this fitness.")
 @_opt("--seed", type=int, help="Master seed.", default_text="random, recorded in config.toml")
+@_opt("--episodes", type=int, help="Episodes per scenario in one evaluation, each with its own seed.")
+@_opt("--validation", type=int,
+      help="Held-out evaluations re-scoring the elitist of a game that is not deterministic.")
+@_opt("--rollout", type=click.Choice(["auto", "batch", "reference"]),
+      help="auto: the game's batch path where it plays these components; reference: one episode at a time.")
 @_opt("--out", type=click.Path(file_okay=False), help="Run directory (must not exist).",
       default_text="runs/<env>-<timestamp>")
 @_opt("--from", "seed_from", type=click.Path(file_okay=False),
@@ -172,7 +177,11 @@ def show(run_dir: str) -> None:
     status = (f"solved at generation {result['generation_solved']}" if result["solved"]
               else f"not solved in {result['generations']} generations")
     click.echo(f"result     best fitness {result['best_fitness']:.4f}, {status}, "
-               f"{result['evaluations']} evaluations, {result['wall_seconds']:.1f} s")
+               f"{result['evaluations']} evaluations, {result['wall_seconds']:.1f} s, "
+               f"{result.get('evaluation_path', 'reference')} path")
+    if result.get("validation_fitness") is not None:
+        click.echo(f"validation fitness {result['validation_fitness']:.4f} on {result['validation_evaluations']} "
+                   f"held-out evaluations (the training best overstates a game that is not deterministic)")
     elitist = directory.read_json("elitist.json")
     click.echo(f"elitist    {elitist['used_entries']} of {elitist['entries']} entries used:")
     for rule in elitist["rules"][:16]:
@@ -278,6 +287,11 @@ def plugins() -> None:
         click.echo("failed to load:")
         for failure in registry.failures:
             click.echo(f"  {failure.provider}: {failure.reason}")
+    deprecated = [m for messages in registry.deprecations.values() for m in messages]
+    if deprecated:
+        click.echo("deprecated (still working):")
+        for message in deprecated:
+            click.echo(f"  {message}")
 
 
 class Progress:
@@ -315,8 +329,11 @@ def sparkline(values: list[float]) -> str:
 def _summary(result: Any, target: float) -> None:
     status = (f"solved (fitness >= {target}) at generation {result.generation_solved}"
               if result.solved else f"not solved in {result.generations} generations")
+    held_out = ("" if result.validation_fitness is None else
+                f"; validation fitness {result.validation_fitness:.4f} on {result.validation_evaluations} "
+                f"held-out evaluations")
     click.echo(f"best fitness {result.best_fitness:.4f}: {status}; "
-               f"{result.evaluations} evaluations in {result.wall_seconds:.1f} s")
+               f"{result.evaluations} evaluations in {result.wall_seconds:.1f} s{held_out}")
     click.echo(f"run directory: {result.directory}")
 
 

@@ -92,21 +92,28 @@ class Problem:
 
     def _batch(self, env: Any, perception: Any, codec: Any, spec: Any, labels: dict[str, str]) -> bool:
         """Whether the game's batch path plays these components: its own declaration decides."""
-        if self.rollout == "reference" or not hasattr(env, "rollout_batch"):
+        if not hasattr(env, "rollout_batch"):
             if self.rollout == "batch":
                 raise GaframeError(f"{labels['environment']} has no batch path (rollout_batch); "
-                                   f"use rollout = \"auto\" or \"reference\"")
+                                   f"use --rollout auto or reference")
             return False
         supports = getattr(env, "supports_batch", None)
+        if self.rollout == "reference":
+            if supports is not None and supports(perception, codec):
+                from gaframe.registry import say_once
+
+                say_once(f"{labels['environment']}: playing one episode at a time (--rollout reference); "
+                         f"its batch path plays these components and is used otherwise")
+            return False
         if supports is not None:
             try:
                 fast = bool(supports(perception, codec))
             except Exception as exc:  # noqa: BLE001
                 raise raised("environment", exc, " in supports_batch").named(labels["environment"]) from exc
         else:  # 0.1: the batch path was used with the game's own default perception and codec
-            from gaframe.registry import _deprecated
+            from gaframe.registry import deprecated
 
-            _deprecated(f"{labels['environment']}: rollout_batch without supports_batch(perception, codec) is "
+            deprecated(f"{labels['environment']}: rollout_batch without supports_batch(perception, codec) is "
                         f"deprecated since gaframe 0.2; the batch path is used only with the game's default "
                         f"perception and codec, without options")
             bare = lambda name: name.rpartition(":")[2]  # noqa: E731
@@ -114,7 +121,7 @@ class Problem:
                     and not self.component_options("perception") and not self.component_options("codec"))
         if self.rollout == "batch" and not fast:
             raise GaframeError(f"{labels['environment']}: its batch path does not play {labels['perception']} "
-                               f"with {labels['codec']}; use rollout = \"auto\" or \"reference\"")
+                               f"with {labels['codec']}; use --rollout auto or reference")
         return fast
 
 

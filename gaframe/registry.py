@@ -43,6 +43,7 @@ class Provider:
 class Registered:
     spec: ComponentSpec
     provider: Provider
+    plugin: str = ""
 
 
 @dataclass(frozen=True)
@@ -63,11 +64,16 @@ def _kind_of(spec: ComponentSpec) -> str:
 _shown: set[str] = set()
 
 
-def _deprecated(message: str) -> None:
-    """A 0.1 contract still in use: said once per process, then it keeps working."""
+def say_once(message: str, category: type[Warning] = UserWarning) -> None:
+    """A warning said once per process, however often the code that says it runs."""
     if message not in _shown:
         _shown.add(message)
-        warnings.warn(message, GaframeDeprecationWarning, stacklevel=3)
+        warnings.warn(message, category, stacklevel=3)
+
+
+def deprecated(message: str) -> None:
+    """A 0.1 contract still in use: said once per process, then it keeps working."""
+    say_once(message, GaframeDeprecationWarning)
 
 
 warnings.filterwarnings("default", category=GaframeDeprecationWarning)
@@ -91,6 +97,7 @@ class Registry:
         self.manager.add_hookspecs(hookspecs)
         self._providers: dict[str, Provider] = {}
         self.failures: list[LoadFailure] = []
+        self.deprecations: dict[str, list[str]] = {}
         self._components: dict[str, dict[str, list[Registered]]] = {kind: {} for kind in KINDS}
         self._collected = False
 
@@ -109,7 +116,8 @@ class Registry:
             self.manager.register(plugin, name=name)
         for warning in caught:
             if issubclass(warning.category, GaframeDeprecationWarning):
-                _deprecated(f"{name} ({provider}): {warning.message}")
+                # said when one of its components is used, and by `gaframe plugins`; not on every run
+                self.deprecations.setdefault(name, []).append(f"{name} ({provider}): {warning.message}")
             else:  # pragma: no cover - pluggy's own warnings pass through
                 warnings.warn_explicit(warning.message, warning.category, warning.filename, warning.lineno)
         self._collected = False
@@ -175,7 +183,7 @@ class Registry:
                     self._fail(impl.plugin_name, provider, f"{hook_name}: {type(exc).__name__}: {exc}")
                     continue
                 for spec in specs:
-                    self._add(Registered(spec, provider))
+                    self._add(Registered(spec, provider, impl.plugin_name))
         self._collected = True
 
     def _add(self, item: Registered) -> None:
@@ -257,7 +265,10 @@ class Registry:
         exception raised inside the factory after that is the plugin's, and is reported
         as the plugin's (a :class:`~gaframe.errors.PluginError`).
         """
-        spec = self.spec(kind, name)
+        item = self.get(kind, name)
+        spec = item.spec
+        for message in self.deprecations.get(item.plugin, ()):
+            deprecated(message)
         factory = spec.load()
         options = dict(options or {})
         who = self.label(kind, name)

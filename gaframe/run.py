@@ -26,7 +26,7 @@ from gaframe.contract import Checked, check_fitness, check_genomes, raised
 from gaframe.errors import GaframeError, PluginError
 from gaframe.evaluation import Problem, Task
 from gaframe.protocols import EngineSetup
-from gaframe.registry import Registry, _deprecated, check_options, get_registry
+from gaframe.registry import Registry, deprecated, check_options, get_registry
 from gaframe.store import RunDirectory, default_run_path
 from gaframe.table import genome_keys
 
@@ -107,9 +107,9 @@ class RunView:
     @property
     def task(self) -> Task:
         """Deprecated (0.1): the live task. Read ``config``, ``layout`` and ``evaluation_path`` instead."""
-        from gaframe.registry import _deprecated
+        from gaframe.registry import deprecated
 
-        _deprecated("observer hooks: run.task is deprecated since gaframe 0.2; the run is a read-only view")
+        deprecated("observer hooks: run.task is deprecated since gaframe 0.2; the run is a read-only view")
         return self._run.task
 
 
@@ -452,7 +452,7 @@ def create_engine(registry: Registry, name: str, options: Any, setup: EngineSetu
         params = {}
     if "setup" in params:
         return registry.create("engine", name, options, setup=setup)
-    _deprecated(f"{registry.label('engine', name)}: an engine factory taking layout=, population=, ... is "
+    deprecated(f"{registry.label('engine', name)}: an engine factory taking layout=, population=, ... is "
                 f"deprecated since gaframe 0.2; take one argument, setup (gaframe.EngineSetup)")
     return registry.create("engine", name, options, **setup.as_kwargs())
 
