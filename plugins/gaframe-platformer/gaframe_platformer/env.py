@@ -22,6 +22,7 @@ import numpy as np
 from gaframe import Episode, Episodes, GaframeError, scenario_names
 from gaframe_platformer import level as levels
 from gaframe_platformer import physics as P
+from gaframe_platformer.components import Controls, GridSensors
 from gaframe_platformer.level import Level
 
 
@@ -136,6 +137,21 @@ class PlatformerEnv:
                 "flag": self.flag, "died": self.died, "dead": bool(self.died), "ticks": self.t}
 
     # -- fast path and pictures -------------------------------------------------------------
+    def supports_batch(self, perception: Any, codec: Any) -> bool:
+        """Does ``rollout_batch`` play exactly this perception with this codec?
+
+        The compiled ``simulate`` computes the 12-bit grid code itself (``physics.sense``,
+        which ``GridSensors`` passes on unchanged) and plays an action code as
+        ``ACTION_VX`` and ``ACTION_JUMP`` (``Controls``, whose decode is the identity), so it
+        answers True only for those two classes themselves: ``type(...) is``, not
+        ``isinstance``, because a subclass may perceive or decode differently and is then
+        played by the reference path. Neither class has options; the codec's decoding is
+        compared too, in case an instance was given another. The kernel asks once, when it
+        builds the problem.
+        """
+        return (type(perception) is GridSensors and type(codec) is Controls
+                and [codec.decode(c) for c in range(len(P.ACTION_VX))] == list(range(len(P.ACTION_VX))))
+
     def rollout_batch(self, tables: np.ndarray, *, seed: int | None = None, scenario: int = 0,
                       record_codes: bool = False) -> Episodes:
         from gaframe_platformer.fast import simulate
@@ -143,13 +159,14 @@ class PlatformerEnv:
         self.select(scenario)
         lv = self.level
         n = len(tables)
-        steps, xs, max_x, flag, died, visited, codes = simulate(
+        steps, xs, ys, max_x, flag, died, visited, codes = simulate(
             np.ascontiguousarray(tables, dtype=np.int64), lv.solid, self.holes, self.ex, self.ey, self.ealive,
             self.enemy_x0, self.x0, (lv.start[0] + 1) * P.TILE - P.CH, self.goal, self.cap,
             self.cap if record_codes else 0)
         progress = np.where(flag, 1.0, np.minimum((max_x - self.x0) / (self.goal - self.x0), 1.0))
         names = np.array(["", "hole", "enemy"])
-        info = {"x": xs, "progress": progress, "flag": flag, "died": names[died], "dead": died > 0, "ticks": steps}
+        info = {"x": xs, "y": ys, "progress": progress, "flag": flag, "died": names[died], "dead": died > 0,
+                "ticks": steps}
         if record_codes:
             info["codes"] = codes
         return Episodes(steps=steps, reward=np.zeros(n), terminated=flag | (died > 0),

@@ -3,9 +3,10 @@
 The same functions serve the reference game (``env.PlatformerEnv``, run as
 Python) and the training path (``fast.py`` compiles these very functions,
 ``simulate`` included, with numba), so the two cannot drift apart;
-``tests/test_fast_path.py`` checks that they agree anyway. Everything the
-compiled code uses lives in this one file, so numba's cache, which is keyed
-by the file, is never stale.
+``tests/test_batch_contract.py`` checks that they agree anyway, column for
+column (``simulate`` returns the final x and y, as the reference's last info
+does). Everything the compiled code uses lives in this one file, so numba's
+cache, which is keyed by the file, is never stale.
 
 Units: a tile is 16 units; y grows downwards. The character is a 12 x 14
 box and walks 3 units a tick. A jump starts with an upward speed of 11;
@@ -114,6 +115,7 @@ def simulate(tables, solid, holes, ex, ey, ealive, enemy_x0, x0, y0, goal, cap, 
     bottom = solid.shape[0] * TILE
     steps = np.zeros(n, np.int64)
     xs = np.zeros(n, np.int64)
+    ys = np.zeros(n, np.int64)
     max_xs = np.zeros(n, np.int64)
     flags = np.zeros(n, np.bool_)
     died = np.zeros(n, np.int64)  # 0 alive, 1 hole, 2 enemy
@@ -163,5 +165,5 @@ def simulate(tables, solid, holes, ex, ey, ealive, enemy_x0, x0, y0, goal, cap, 
                 if died[i] > 0 or flags[i] or t >= cap:
                     done = True
                     break
-        steps[i], xs[i], max_xs[i] = t, x, max_x
-    return steps, xs, max_xs, flags, died, visited, codes
+        steps[i], xs[i], ys[i], max_xs[i] = t, x, y, max_x
+    return steps, xs, ys, max_xs, flags, died, visited, codes

@@ -1,0 +1,110 @@
+"""The batch path is the reference path, faster: the same columns with the same values.
+
+On every built-in level (and a generated one), 50 random tables are played by
+``rollout_batch`` and by ``gaframe.rollout`` (stacked with ``Episodes.stack``): the
+same info keys, and equal steps, reward, terminated, truncated, visited and info
+values. ``supports_batch`` claims exactly the perception and codec ``simulate``
+implements.
+"""
+
+import warnings
+
+import numpy as np
+import pytest
+
+from gaframe import Episodes, GaframeDeprecationWarning, Problem, rollout
+from gaframe_platformer.components import Controls, GridSensors
+from gaframe_platformer.env import PlatformerEnv
+from gaframe_platformer.level import BUILTIN
+
+TABLES = 50
+LEVELS = [*BUILTIN, "generated"]
+
+
+def random_tables(seed: int, m: int) -> np.ndarray:
+    return np.random.default_rng(seed).integers(0, 1 << Controls.k, size=(TABLES, 1 << GridSensors.n, m))
+
+
+def assert_same_episodes(batch: Episodes, reference: Episodes) -> None:
+    assert set(batch.info) == set(reference.info)
+    for column in ("steps", "terminated", "truncated", "visited"):
+        assert np.array_equal(getattr(batch, column), getattr(reference, column)), column
+    assert np.allclose(batch.reward, reference.reward, rtol=1e-9, atol=1e-9)
+    for key in reference.info:
+        a, b = np.asarray(batch.info[key]), np.asarray(reference.info[key])
+        assert a.shape == b.shape, key
+        if a.dtype.kind == "f" or b.dtype.kind == "f":
+            assert np.allclose(a.astype(float), b.astype(float), rtol=1e-9, atol=1e-9), key
+        else:
+            assert a.dtype.kind == b.dtype.kind, f"{key}: {a.dtype} vs {b.dtype}"
+            assert np.array_equal(a, b), key
+
+
+@pytest.mark.parametrize("m", [1, 3])
+@pytest.mark.parametrize("level", LEVELS)
+def test_batch_path_gives_the_reference_paths_columns_and_values(level, m):
+    env = PlatformerEnv(level=level, difficulty=4)
+    perception, codec = GridSensors(), Controls()
+    tables = random_tables(seed=LEVELS.index(level) * 10 + m, m=m)
+    batch = env.rollout_batch(tables, seed=0, scenario=0)
+    reference = Episodes.stack([rollout(env, perception, t, codec, seed=0, options={"scenario": 0}) for t in tables])
+    assert_same_episodes(batch, reference)
+
+
+def test_every_level_of_one_env_is_played_alike():
+    env = PlatformerEnv(level=",".join(BUILTIN))
+    perception, codec = GridSensors(), Controls()
+    for s in range(env.scenarios):
+        tables = random_tables(seed=100 + s, m=1)
+        tables[:10] = np.where(np.random.default_rng(s).random((10, 4096, 1)) < 0.8, 1, 3)  # runners that go far
+        batch = env.rollout_batch(tables, seed=s, scenario=s)
+        reference = Episodes.stack([rollout(env, perception, t, codec, seed=s, options={"scenario": s})
+                                    for t in tables])
+        assert_same_episodes(batch, reference)
+
+
+def test_the_final_height_is_the_reference_paths():
+    env = PlatformerEnv()
+    jumper = np.full((1, 4096, 1), 2, dtype=np.int64)  # jumps on the spot until the step cap
+    batch = env.rollout_batch(jumper)
+    reference = rollout(env, GridSensors(), jumper[0], Controls())
+    assert batch.info["y"][0] == reference.info["y"] == env.y
+    assert batch.truncated[0] and reference.truncated
+
+
+def test_record_codes_still_adds_the_codes():
+    env = PlatformerEnv()
+    tables = random_tables(seed=7, m=1)[:5]
+    batch = env.rollout_batch(tables, record_codes=True)
+    assert batch.info["codes"].shape == (5, env.cap)
+    assert set(batch.info) - {"codes"} == set(env.rollout_batch(tables).info)
+
+
+class Flipped(GridSensors):
+    """Every bit the other way round: a behaviour ``simulate`` does not implement."""
+
+    def __call__(self, observation) -> int:
+        return 4095 - int(observation)
+
+
+class Mirrored(Controls):
+    def decode(self, code: int) -> int:
+        return (1, 0, 2, 3)[code]  # left and right swapped
+
+
+def test_supports_batch_claims_exactly_its_own_perception_and_codec():
+    env = PlatformerEnv()
+    assert env.supports_batch(GridSensors(), Controls()) is True
+    assert env.supports_batch(Flipped(), Controls()) is False
+    assert env.supports_batch(GridSensors(), Mirrored()) is False
+    vehicle = pytest.importorskip("gaframe_vehicle.components")
+    assert env.supports_batch(vehicle.RangeSensors(), Controls()) is False
+    assert env.supports_batch(GridSensors(), vehicle.Steering()) is False
+
+
+def test_the_kernel_plays_the_defaults_on_the_batch_path_without_a_deprecation():
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", GaframeDeprecationWarning)
+        task = Problem(env="platformer", perception="grid12", codec="controls", fitness="paper-progress",
+                       series_length=1).build()
+    assert task.fast
