@@ -25,15 +25,15 @@ SIZES = {64: 60, 8192: 10, 131072: 2}  # genome bits -> generations per timed ru
 
 
 def run_gaframe(bits: int, generations: int, seed: int) -> float:
-    from gaframe import TableLayout
+    from gaframe import EngineSetup, TableLayout
     from gaframe_ga.engine import GenerationalGA
     from gaframe_ga.operators import BitFlip, OnePoint
     from gaframe_selection.schemes import Tournament
 
     layout = TableLayout(n=int(np.log2(bits)), k=1, m=1)
-    engine = GenerationalGA(layout=layout, population=POP, selection=Tournament(TOURNAMENT), crossover=OnePoint(),
-                            mutation=BitFlip(), crossover_rate=CX, mutation_rate=MUT, elitism=ELITES,
-                            rng=np.random.default_rng(seed))
+    engine = GenerationalGA(EngineSetup(layout=layout, population=POP, selection=Tournament(TOURNAMENT),
+                                        crossover=OnePoint(), mutation=BitFlip(), crossover_rate=CX,
+                                        mutation_rate=MUT, elitism=ELITES, rng=np.random.default_rng(seed)))
     start = time.perf_counter()
     for _ in range(generations):
         pop = engine.ask()
