@@ -23,6 +23,7 @@ import numpy as np
 
 from gaframe import Episode, Episodes, GaframeError, scenario_names
 from gaframe_maze import maze_map
+from gaframe_maze.components import ItemDirection, Moves
 from gaframe_maze.maze_map import MOVES, MazeMap
 
 
@@ -103,6 +104,20 @@ class MazeEnv:
                 "collected": self.collected, "closeness": self.closeness, "interrupt": interrupt}
 
     # -- fast path and pictures -------------------------------------------------------------
+    def supports_batch(self, perception: Any, codec: Any) -> bool:
+        """Does ``rollout_batch`` play exactly this perception with this codec?
+
+        The lockstep numpy code computes the item-direction code itself (``ItemDirection``:
+        the sign bits of dx, then of dy) and moves by ``MOVES[code]`` (``Moves``, whose
+        decode is the identity), so it answers True only for those two classes themselves:
+        ``type(...) is``, not ``isinstance``, because a subclass may perceive or decode
+        differently and is then played by the reference path. Neither class has options;
+        the codec's decoding is compared too, in case an instance was given another. The
+        kernel asks once, when it builds the problem.
+        """
+        return (type(perception) is ItemDirection and type(codec) is Moves
+                and [codec.decode(c) for c in range(len(MOVES))] == list(range(len(MOVES))))
+
     def rollout_batch(self, tables: np.ndarray, *, seed: int | None = None, scenario: int = 0) -> Episodes:
         self.select(scenario)
         mp, cap = self.map, self.cap
@@ -118,6 +133,8 @@ class MazeEnv:
         t_item = np.zeros(n, np.int64)
         steps = np.zeros(n, np.int64)
         collected = np.zeros(n, np.int64)
+        reward = np.zeros(n)  # items collected by a step; not those stood on when their leg begins
+        interrupt = np.zeros(n, bool)  # the last step's: an item collected or missed
         closeness = np.zeros(n)
         visited = np.zeros((n, tables.shape[1]), bool)
         d0 = np.full(n, mp.dist[0][mp.start], np.int64)
@@ -143,6 +160,8 @@ class MazeEnv:
             hit = (r[i] == mp.items[k[i], 0]) & (c[i] == mp.items[k[i], 1])
             missed = ~hit & (t_item[i] >= cap)
             collected[i[hit]] += 1
+            reward[i[hit]] += 1.0
+            interrupt[i] = hit | missed
             gone = i[missed]
             closeness[gone] += (d0[gone] - best[gone]) / d0[gone]
             switched = i[hit | missed]
@@ -158,10 +177,10 @@ class MazeEnv:
                 switched = on
             active = i[k[i] < count]
         return Episodes(
-            steps=steps, reward=collected.astype(np.float64), terminated=np.ones(n, bool),
+            steps=steps, reward=reward, terminated=np.ones(n, bool),
             truncated=np.zeros(n, bool),
             info={"row": r, "col": c, "item": k, "items": np.full(n, count), "collected": collected,
-                  "closeness": closeness, "interrupt": np.zeros(n, bool)},
+                  "closeness": closeness, "interrupt": interrupt},
             visited=visited,
         )
 
