@@ -1,5 +1,6 @@
 """Meta-tests that keep the contract honest (after datasette's)."""
 
+import ast
 import inspect
 import re
 from pathlib import Path
@@ -24,13 +25,21 @@ def test_every_hook_is_documented_with_exactly_its_arguments():
         assert args == list(inspect.signature(fn).parameters), name
 
 
-def test_every_hook_has_a_test():
-    tests = "".join(p.read_text() for p in [*ROOT.glob("tests/**/*.py"), *ROOT.glob("plugins/*/tests/*.py")])
-    for name in HOOKS:
-        if name.startswith("gaframe_run") or name == "gaframe_generation_done":
-            assert f"def {name}(" in tests, name
-        else:
-            assert f"def {name}(" in tests or name.removeprefix("gaframe_") in tests, name
+def hook_implementations(paths) -> set[str]:
+    """Names of functions decorated with ``hookimpl`` (any spelling) in these files."""
+    found = set()
+    for path in paths:
+        for node in ast.walk(ast.parse(path.read_text(), str(path))):
+            if isinstance(node, ast.FunctionDef) and any("hookimpl" in ast.unparse(d) for d in node.decorator_list):
+                found.add(node.name)
+    return found
+
+
+def test_every_hook_is_implemented_by_something_the_tests_install_or_register():
+    """Each hook has a real implementation in a test module or a test distribution, so a test calls it."""
+    files = [*ROOT.glob("tests/*.py"), *ROOT.glob("tests/plugins/*/*/*.py"), *ROOT.glob("plugins/*/tests/*.py")]
+    missing = set(HOOKS) - hook_implementations(files)
+    assert not missing, f"no test implements {sorted(missing)}"
 
 
 def test_every_hook_docstring_carries_an_example():
