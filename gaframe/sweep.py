@@ -1,6 +1,6 @@
 """Many runs of one setup: seeds x settings, and a table of how often each solved.
 
-``gaframe sweep --env maze --seeds 20 --vary series_length=1,2,3,4,5,6`` runs
+``gaframe sweep --env maze --seeds 20 --vary "series_length=1|2|3|4|5|6"`` runs
 every combination in its own run directory under ``--out`` and writes
 ``summary.csv``: per setting, runs solved, median generations and seconds to
 solve (over the solved runs), and the median best fitness.

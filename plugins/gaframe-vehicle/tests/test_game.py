@@ -211,5 +211,5 @@ def test_both_fitness_functions_pass_the_conformance_check_and_a_bad_one_fails()
     episodes = env.rollout_batch(np.random.default_rng(0).integers(0, 4, size=(30, 32, 1)))
     check_fitness(ShapedProgress(), episodes)
     check_fitness(PaperFitness(), episodes)
-    with pytest.raises(AssertionError, match="must lie in"):
+    with pytest.raises(AssertionError, match=r"gave \d+\.0 for episode \d+ of 30; values must be finite numbers in \[0, 1\]"):
         check_fitness(lambda e: np.asarray(e.info["progress"], dtype=float), episodes)  # gates, not a fraction
