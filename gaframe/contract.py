@@ -96,7 +96,7 @@ def check_fitness(values: Any, count: int) -> np.ndarray:
     bad = ~((out >= 0.0) & (out <= 1.0))  # NaN fails both comparisons
     if bad.any():
         i = int(np.argmax(bad))
-        raise PluginError("fitness", f"gave {out[i]!r} for episode {i} of {count}; "
+        raise PluginError("fitness", f"gave {float(out[i])!r} for episode {i} of {count}; "
                                      f"values must be finite numbers in [0, 1]")
     return out
 
