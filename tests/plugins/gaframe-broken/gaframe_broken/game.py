@@ -1,0 +1,107 @@
+"""The nibble game, played correctly, and the broken variants of it.
+
+Each step the game shows a 4-bit code (0..15); the right answer is the code mod 4.
+An episode opens on code 0 (so a perception that mishandles 0 fails on its first
+decision), then the codes are random, drawn from reset's seed: an episode depends on
+its seed (``deterministic=False``) and is repeatable per seed.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from gaframe import Episodes, rollout
+
+
+class Nibble:
+    """The game as it should be."""
+
+    def __init__(self, length: int = 8):
+        self.length = length
+
+    def reset(self, *, seed=None, options=None):
+        self.rng = np.random.default_rng(seed)
+        self.t = 0
+        self.code = 0
+        return self.code, {"t": 0}
+
+    def step(self, action):
+        reward = float(action == self.code % 4)
+        self.t += 1
+        self.code = int(self.rng.integers(0, 16))
+        return self.code, reward, self.t >= self.length, False, {"t": self.t}
+
+
+class NibbleCode:
+    """The code shown is the perception's code: n = 4."""
+
+    n = 4
+
+    def __call__(self, observation):
+        return int(observation)
+
+    def describe(self, code):
+        return f"code {code}"
+
+
+class NibbleAnswers:
+    k = 2
+    names = ("zero", "one", "two", "three")
+
+    def decode(self, code):
+        return int(code)
+
+
+class NibbleScore:
+    """The share of right answers."""
+
+    def __call__(self, episodes):
+        return episodes.reward / np.maximum(episodes.steps, 1)
+
+
+# -- broken games ---------------------------------------------------------------------------
+class OldGymStep(Nibble):
+    """Mistake: step returns old gym's 4-tuple (obs, reward, done, info)."""
+
+    def step(self, action):
+        obs, reward, terminated, truncated, info = super().step(action)
+        return obs, reward, terminated or truncated, info
+
+
+class OldGymReset(Nibble):
+    """Mistake: reset returns only the observation, as old gym did."""
+
+    def reset(self, *, seed=None, options=None):
+        obs, _info = super().reset(seed=seed, options=options)
+        return obs
+
+
+class FalselyDeterministic(Nibble):
+    """Mistake: registered with ``deterministic=True``, but its episodes come from the seed."""
+
+
+class _Batched(Nibble):
+    """A batch path that plays each table through the reference path (then breaks it)."""
+
+    def supports_batch(self, perception, codec):
+        return True
+
+    def _played(self, tables, seed, scenario):
+        return Episodes.stack([rollout(self, NibbleCode(), table, NibbleAnswers(), seed=seed,
+                                       options={"scenario": scenario}) for table in tables])
+
+
+class BatchInfoColumns(_Batched):
+    """Mistake: rollout_batch names its info column ``time``; the reference path's is ``t``."""
+
+    def rollout_batch(self, tables, *, seed, scenario):
+        episodes = self._played(tables, seed, scenario)
+        episodes.info = {"time": episodes.info["t"]}
+        return episodes
+
+
+class BatchShortRows(_Batched):
+    """Mistake: rollout_batch drops the last table: one row fewer than the tables given."""
+
+    def rollout_batch(self, tables, *, seed, scenario):
+        return self._played(tables[:-1], seed, scenario)

@@ -1,0 +1,90 @@
+"""Registers the nibble game and every broken component, with the gaframe 0.2 hooks."""
+
+from gaframe import (ActionCodecSpec, CrossoverSpec, EngineSpec, EnvironmentSpec, EvaluatorSpec, FitnessSpec,
+                     MutationSpec, PerceptionSpec, SelectionSpec, hookimpl)
+
+G = "gaframe_broken.game"
+C = "gaframe_broken.components"
+
+#: The games the nibble components are made for: nibble and its broken variants.
+BROKEN_GAMES = {
+    "old-gym-step": ("OldGymStep", "step returns old gym's 4-tuple (obs, reward, done, info)", False),
+    "old-gym-reset": ("OldGymReset", "reset returns only the observation", False),
+    "falsely-deterministic": ("FalselyDeterministic", "declared deterministic; its episodes depend on the seed",
+                              True),
+    "batch-info-columns": ("BatchInfoColumns", "rollout_batch names an info column unlike the reference path",
+                           False),
+    "batch-short-rows": ("BatchShortRows", "rollout_batch returns one row fewer than the tables", False),
+}
+NIBBLE = ("nibble", *BROKEN_GAMES)
+
+
+@hookimpl
+def gaframe_environments():
+    yield EnvironmentSpec(name="nibble", factory=f"{G}:Nibble", summary="answer each random 4-bit code with it mod 4",
+                          perception="nibble-code", codec="nibble-answers", fitness="nibble-score",
+                          deterministic=False)
+    for name, (factory, summary, deterministic) in BROKEN_GAMES.items():
+        yield EnvironmentSpec(name=name, factory=f"{G}:{factory}", summary=f"nibble, but {summary}",
+                              perception="nibble-code", codec="nibble-answers", fitness="nibble-score",
+                              deterministic=deterministic)
+
+
+@hookimpl
+def gaframe_perceptions():
+    yield PerceptionSpec(name="nibble-code", factory=f"{G}:NibbleCode", summary="the code shown (n=4)",
+                         environments=NIBBLE)
+    yield PerceptionSpec(name="off-by-one", factory=f"{C}:OffByOne", summary="16 - code: code 0 gives 16 = 2**n",
+                         environments=("nibble",))
+    yield PerceptionSpec(name="float-code", factory=f"{C}:FloatCode", summary="float codes", environments=("nibble",))
+    yield PerceptionSpec(name="minus-one", factory=f"{C}:MinusOne", summary="codes -1..14: -1 is out",
+                         environments=("nibble",))
+    yield PerceptionSpec(name="int-observation", factory=f"{C}:IntObservation",
+                         summary="declares no game; reads the observation as one int")
+
+
+@hookimpl
+def gaframe_action_codecs():
+    yield ActionCodecSpec(name="nibble-answers", factory=f"{G}:NibbleAnswers", summary="answers 0..3 (k=2)",
+                          environments=NIBBLE)
+
+
+@hookimpl
+def gaframe_fitness_functions():
+    yield FitnessSpec(name="nibble-score", factory=f"{G}:NibbleScore", summary="share of right answers",
+                      environments=NIBBLE)
+    yield FitnessSpec(name="two-columns", factory=f"{C}:TwoColumns", summary="shape (N, 2)",
+                      environments=("nibble",))
+    yield FitnessSpec(name="finish-bonus", factory=f"{C}:FinishBonus", summary="1.5 for a finished episode",
+                      environments=("nibble",))
+    yield FitnessSpec(name="zero-over-zero", factory=f"{C}:ZeroOverZero", summary="0 / 0 = NaN",
+                      environments=("nibble",))
+
+
+@hookimpl
+def gaframe_selection_schemes():
+    yield SelectionSpec(name="past-the-end", factory=f"{C}:PastTheEnd", summary="index len(fitness)")
+    yield SelectionSpec(name="breaks-in-generation-3", factory=f"{C}:BreaksInGeneration3",
+                        summary="a tournament for two generations, then index len(fitness)")
+    yield SelectionSpec(name="bug-in-init", factory=f"{C}:BugInInit", summary="raises TypeError in __init__")
+
+
+@hookimpl
+def gaframe_crossovers():
+    yield CrossoverSpec(name="int-mask", factory=f"{C}:IntMask", summary="an int64 swap mask")
+
+
+@hookimpl
+def gaframe_mutations():
+    yield MutationSpec(name="float-bits", factory=f"{C}:FloatBits", summary="returns float64 bits")
+    yield MutationSpec(name="in-place", factory=f"{C}:InPlace", summary="mutates and returns its input")
+
+
+@hookimpl
+def gaframe_engines():
+    yield EngineSpec(name="float-genomes", factory=f"{C}:FloatGenomes", summary="ask() returns float64")
+
+
+@hookimpl
+def gaframe_evaluators():
+    yield EvaluatorSpec(name="drops-the-last", factory=f"{C}:DropsTheLast", summary="one fitness too few")
