@@ -85,3 +85,16 @@ def troubles_plugin(site):
 def gaframe():
     """Call the `gaframe` command in this process: gaframe("run", "--env", "echo")."""
     return invoke
+
+
+@pytest.fixture(scope="session")
+def broken_plugin(site):
+    """tests/plugins/gaframe-broken: one component per way of breaking the 0.2 contract.
+
+    Loading it warns: two of its modules define hooks gaframe never calls (a misspelled
+    name, a missing ``@gaframe.hookimpl``).
+    """
+    with pytest.warns(UserWarning, match=r"gaframe-broken 0\.0\.1"):
+        install(site, "gaframe-broken")
+    yield "gaframe-broken"
+    uninstall("gaframe-broken")
