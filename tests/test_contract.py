@@ -1,0 +1,217 @@
+"""Kernel 0.2's contract, mistake by mistake, with the real broken distribution tests/plugins/gaframe-broken.
+
+Every value a plugin hands the kernel is checked where it enters. Each mistake gives
+one line on stderr, ``error: ...``, naming the component, its distribution and version,
+what was wrong and the offending value; exit status 2; no traceback; a run that fails in
+its first generation leaves no run directory, a later failure keeps the last checkpoint
+and says how to resume. The conformance kit (``gaframe.testing.check_plugin``) catches
+each mistake too, as an AssertionError.
+"""
+
+import os
+import subprocess
+import sys
+
+import pytest
+
+from gaframe.registry import get_registry
+from gaframe.store import RunDirectory
+from gaframe.testing import check_plugin
+
+pytestmark = pytest.mark.usefixtures("broken_plugin")
+
+DIST = "gaframe-broken 0.0.1"
+FAST = ("--population", "10", "--generations", "3", "--seed", "1", "--quiet")
+SERIAL = ("--evaluator", "serial", *FAST)
+
+
+def refused(result, *expected):
+    """Exit 2, no traceback, and stderr exactly one line ``error: ...`` holding each of ``expected``."""
+    code, _out, err = result
+    assert code == 2, err
+    assert "Traceback" not in err
+    errors = [line for line in err.splitlines() if line.startswith("error: ")]
+    assert len(errors) == 1, err
+    line = errors[0]
+    for text in expected:
+        assert text in line, f"{text!r} not in {line!r}"
+    assert err.strip().splitlines() == [line], f"stderr holds more than the error line:\n{err}"
+    return line
+
+
+def who(kind, name, dist=DIST):
+    return f"{kind} {name!r} ({dist})"
+
+
+# A mistake a run meets: the `gaframe run` arguments, and what its one line must hold.
+RUN_MISTAKES = [
+    pytest.param(("--env", "nibble", "--perception", "off-by-one"),
+                 [who("perception", "off-by-one"), "returned code 16", "[0, 16)"], id="1-code-2**n"),
+    pytest.param(("--env", "nibble", "--perception", "float-code"),
+                 [who("perception", "float-code"), "int code", "got 0.0"], id="2-float-code"),
+    pytest.param(("--env", "nibble", "--perception", "minus-one"),
+                 [who("perception", "minus-one"), "returned code -1", "[0, 16)"], id="3-code-minus-one"),
+    pytest.param(("--env", "old-gym-step"),
+                 [who("environment", "old-gym-step"), "(observation, reward, terminated, truncated, info dict)",
+                  "old gym's (obs, reward, done, info)", "{'t': 1}) (tuple)"], id="4-step-4-tuple"),
+    pytest.param(("--env", "old-gym-reset"),
+                 [who("environment", "old-gym-reset"), "(observation, info dict)", "got 0 (",
+                  "returns only the observation"], id="5-reset-observation-only"),
+    pytest.param(("--env", "nibble", "--fitness", "two-columns"),
+                 [who("fitness", "two-columns"), "one value per episode", "shape (10,)", "got shape (10, 2)"],
+                 id="6-fitness-shape"),
+    pytest.param(("--env", "nibble", "--fitness", "finish-bonus"),
+                 [who("fitness", "finish-bonus"), "1.5", "[0, 1]"], id="7-fitness-1.5"),
+    pytest.param(("--env", "nibble", "--fitness", "zero-over-zero"),
+                 [who("fitness", "zero-over-zero"), "nan", "[0, 1]"], id="8-fitness-nan"),
+    pytest.param(("--env", "nibble", "--selection", "past-the-end"),
+                 [who("selection", "past-the-end"), "index 10 outside the population [0, 10)"],
+                 id="9-selection-index"),
+    pytest.param(("--env", "nibble", "--crossover", "int-mask"),
+                 [who("crossover", "int-mask"), "bool swap mask", "int64"], id="10-crossover-int-mask"),
+    pytest.param(("--env", "nibble", "--mutation", "float-bits"),
+                 [who("mutation", "float-bits"), "uint8", "float64"], id="11-mutation-float"),
+    pytest.param(("--env", "nibble", "--mutation", "in-place"),
+                 [who("mutation", "in-place"), "returned its input", "in place"], id="12-mutation-in-place"),
+    pytest.param(("--env", "nibble", "--engine", "float-genomes"),
+                 [who("engine", "float-genomes"), "ask()", "uint8", "float64"], id="13-engine-float"),
+    pytest.param(("--env", "vehicle", "--perception", "item-direction"),
+                 ["perception 'item-direction' (gaframe-maze ", "made for maze, not for 'vehicle'"],
+                 id="14-declared-for-another-game"),
+    pytest.param(("--env", "vehicle", "--perception", "int-observation"),
+                 [who("perception", "int-observation"), "TypeError", "on observation (", "made for this game"],
+                 id="14-raises-on-another-game"),
+    pytest.param(("--env", "nibble", "--selection", "bug-in-init", "--set", "selection.size=4"),
+                 [who("selection", "bug-in-init"), "raised TypeError", "_ranks()", "while being built"],
+                 id="16-typeerror-in-init"),
+    pytest.param(("--env", "batch-short-rows"),
+                 [who("environment", "batch-short-rows"), "rollout_batch", "shape (10,)", "shape (9,)"],
+                 id="18-batch-rows"),
+]
+
+
+@pytest.mark.parametrize("args, expected", RUN_MISTAKES)
+def test_a_run_meets_the_mistake_and_says_it_in_one_line(gaframe, tmp_path, args, expected):
+    out = tmp_path / "run"
+    line = refused(gaframe("run", *args, *SERIAL, "--out", out), *expected)
+    assert not out.exists(), f"a run that fails in its first generation left {out}"
+    assert "has no option" not in line and "unknown" not in line
+
+
+def test_a_nan_fitness_prints_no_numpy_warning(gaframe, tmp_path):
+    code, _out, err = gaframe("run", "--env", "nibble", "--fitness", "zero-over-zero", *SERIAL,
+                              "--out", tmp_path / "run")
+    assert code == 2
+    for text in ("All-NaN slice", "RuntimeWarning", "invalid value encountered"):
+        assert text not in err, err
+
+
+def test_an_evaluator_that_returns_too_few_values(gaframe, tmp_path):
+    out = tmp_path / "run"
+    refused(gaframe("run", "--env", "nibble", "--evaluator", "drops-the-last", *FAST, "--out", out),
+            who("evaluator", "drops-the-last"), "shape (10,)", "got shape (9,)")
+    assert not out.exists()
+
+
+def test_a_failure_in_generation_3_keeps_the_checkpoint_and_says_how_to_resume(gaframe, tmp_path):
+    out = tmp_path / "run"
+    line = refused(gaframe("run", "--env", "nibble", "--selection", "breaks-in-generation-3", *SERIAL,
+                           "--generations", "4", "--out", out),
+                   who("selection", "breaks-in-generation-3"), "index 10 outside the population",
+                   f"gaframe resume {out}")
+    assert (out / "checkpoint.npz").is_file()
+    _arrays, meta = RunDirectory.open(out).read_checkpoint()
+    assert meta["engine"]["generation"] == 2 and [row["generation"] for row in meta["history"]] == [1, 2]
+    assert "generation 2" in line
+    assert not (out / "result.json").exists()
+    # as the message says: a new selection object works for two more generations, so resuming finishes
+    code, _out, err = gaframe("resume", out, "--quiet")
+    assert code == 0, err
+    assert RunDirectory.open(out).read_json("result.json")["generations"] == 4
+
+
+def test_a_misspelled_or_undecorated_hook_is_reported_at_load_time(gaframe, tmp_path):
+    with pytest.warns(UserWarning) as record:
+        get_registry(refresh=True)
+    warned = [str(w.message) for w in record]
+    assert any("gaframe-broken:misspelled (gaframe-broken 0.0.1)" in m and "gaframe_selection_scheme is not a "
+               "gaframe hook" in m and "did you mean gaframe_selection_schemes?" in m for m in warned), warned
+    assert any("gaframe-broken:undecorated (gaframe-broken 0.0.1)" in m and "gaframe_selection_schemes lacks "
+               "the @gaframe.hookimpl decorator" in m for m in warned), warned
+
+    listing = gaframe("plugins")
+    assert listing.code == 0
+    failed = listing.out.split("failed to load:\n", 1)[1]
+    assert f"{DIST}: gaframe_selection_scheme is not a gaframe hook" in failed
+    assert "did you mean gaframe_selection_schemes?" in failed
+    assert f"{DIST}: gaframe_selection_schemes lacks the @gaframe.hookimpl decorator" in failed
+    assert "misspelled-hook" not in listing.out and "undecorated-hook" not in listing.out
+
+    out = tmp_path / "run"
+    refused(gaframe("run", "--env", "nibble", "--selection", "misspelled-hook", *SERIAL, "--out", out),
+            "unknown selection 'misspelled-hook'", "reported at load time", "gaframe plugins")
+    assert not out.exists()
+
+
+def test_a_fresh_gaframe_warns_about_the_hooks_in_one_line_each():
+    code = "from gaframe.cli import main; main(['plugins'])"
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=dict(os.environ))
+    assert done.returncode == 0, done.stderr
+    assert "Traceback" not in done.stderr
+    assert all(line.startswith("warning: ") for line in done.stderr.splitlines()), done.stderr
+    assert [line for line in done.stderr.splitlines() if DIST in line] == [
+        "warning: gaframe plugin gaframe-broken:misspelled (gaframe-broken 0.0.1): gaframe_selection_scheme is "
+        "not a gaframe hook, so gaframe never calls it; did you mean gaframe_selection_schemes?",
+        "warning: gaframe plugin gaframe-broken:undecorated (gaframe-broken 0.0.1): gaframe_selection_schemes "
+        "lacks the @gaframe.hookimpl decorator, so gaframe never calls it",
+    ]
+
+
+# What the conformance kit must say about each mistake: check_plugin(kind, name, **options).
+KIT_MISTAKES = [
+    pytest.param("perception", "off-by-one", {}, "code 16", id="1-code-2**n"),
+    pytest.param("perception", "float-code", {}, "int code", id="2-float-code"),
+    pytest.param("perception", "minus-one", {}, "code -1", id="3-code-minus-one"),
+    pytest.param("environment", "old-gym-step", {}, "old gym's (obs, reward, done, info)", id="4-step-4-tuple"),
+    pytest.param("environment", "old-gym-reset", {}, "returns only the observation", id="5-reset-observation-only"),
+    pytest.param("fitness", "two-columns", {}, "one value per episode", id="6-fitness-shape"),
+    pytest.param("fitness", "finish-bonus", {}, "1.5", id="7-fitness-1.5"),
+    pytest.param("fitness", "zero-over-zero", {}, "nan", id="8-fitness-nan"),
+    pytest.param("selection", "past-the-end", {}, "outside the population", id="9-selection-index"),
+    pytest.param("crossover", "int-mask", {}, "bool swap mask", id="10-crossover-int-mask"),
+    pytest.param("mutation", "float-bits", {}, "uint8", id="11-mutation-float"),
+    pytest.param("mutation", "in-place", {}, "in place", id="12-mutation-in-place"),
+    pytest.param("engine", "float-genomes", {}, "uint8", id="13-engine-float"),
+    pytest.param("perception", "item-direction", {"env": "vehicle"}, "made for maze",
+                 id="14-declared-for-another-game"),
+    pytest.param("perception", "int-observation", {"env": "vehicle"}, "TypeError", id="14-raises-on-another-game"),
+    pytest.param("selection", "misspelled-hook", {}, "gaframe_selection_schemes", id="15-misspelled-hook"),
+    pytest.param("selection", "undecorated-hook", {}, "@gaframe.hookimpl", id="15-undecorated-hook"),
+    pytest.param("selection", "bug-in-init", {}, "TypeError", id="16-typeerror-in-init"),
+    pytest.param("environment", "falsely-deterministic", {}, "declared deterministic",
+                 id="17-deterministic-depends-on-seed"),
+    pytest.param("environment", "batch-info-columns", {}, "info columns", id="18-batch-info-columns"),
+    pytest.param("environment", "batch-short-rows", {}, "Episodes.steps must have shape", id="18-batch-rows"),
+    pytest.param("selection", "breaks-in-generation-3", {}, "outside the population", id="19-breaks-later"),
+    pytest.param("evaluator", "drops-the-last", {"env": "nibble"}, "one value per", id="20-evaluator-count"),
+]
+
+
+@pytest.mark.filterwarnings("ignore:invalid value encountered:RuntimeWarning")
+@pytest.mark.parametrize("kind, name, options, message", KIT_MISTAKES)
+def test_the_conformance_kit_catches_the_mistake(kind, name, options, message):
+    with pytest.raises(AssertionError) as info:
+        check_plugin(kind, name, **options)
+    assert message in str(info.value)
+
+
+@pytest.mark.parametrize("kind, name", [("environment", "nibble"), ("perception", "nibble-code"),
+                                        ("codec", "nibble-answers"), ("fitness", "nibble-score")])
+def test_the_game_the_mistakes_are_made_on_conforms(kind, name):
+    check_plugin(kind, name)
+
+
+def test_the_game_the_mistakes_are_made_on_runs(gaframe, tmp_path):
+    code, _out, err = gaframe("run", "--env", "nibble", *SERIAL, "--out", tmp_path / "run")
+    assert code == 0 and err == ""
+    assert (tmp_path / "run" / "result.json").is_file()
