@@ -1,0 +1,1 @@
+"""A third-party plugin frozen as written for gaframe 0.1 (see plugin.py)."""
