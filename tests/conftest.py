@@ -98,3 +98,15 @@ def broken_plugin(site):
         install(site, "gaframe-broken")
     yield "gaframe-broken"
     uninstall("gaframe-broken")
+
+
+@pytest.fixture(scope="session")
+def classic_plugin(site):
+    """tests/plugins/gaframe-classic: a plugin written as gaframe 0.1 documented one.
+
+    Loading it does not warn (its deprecations are said when its components are used);
+    the fixture gives the folder it is installed in, for a fresh ``gaframe`` process.
+    """
+    install(site, "gaframe-classic")
+    yield site / "gaframe-classic"
+    uninstall("gaframe-classic")
