@@ -137,15 +137,11 @@ def eval_(run_dir: str, sets: tuple[str, ...], png: str | None) -> None:
     episodes = task.play(genome, int(directory.read_json("result.json").get("elitist_seed", 0)))
     per = task.episodes_per_scenario
     for i, fit in enumerate(task.scenario_fitness(episodes)):
-        label = getattr(task.env, "scenario_name", lambda s: f"scenario {s}")(i)
+        label = task.scenario_name(i)
         click.echo(f"{label}: fitness {fit:.4f} in {episodes[i * per].steps} steps")
     click.echo(f"fitness {task.fitness_of(episodes):.4f}")
-    episodes = episodes[::per]
-    if png:
-        draw = getattr(task.env, "draw", None)
-        if draw is None:
-            raise GaframeError(f"environment {config.env!r} cannot draw episodes")
-        draw(episodes, Path(png))
+    if png and not task.draw(episodes[::per], Path(png)):
+        raise GaframeError(f"environment {config.env!r} cannot draw episodes (it has no draw method)")
 
 
 @cli.command()

@@ -22,6 +22,7 @@ import numpy as np
 
 from gaframe.contract import check_episodes, check_fitness, raised
 from gaframe.errors import GaframeError, PluginError
+from gaframe.gamedata import scenario_names as names_of
 from gaframe.rollout import Episode, Episodes, rollout
 from gaframe.table import TableLayout
 
@@ -77,7 +78,8 @@ class Problem:
             ("environment", self.env), ("perception", self.perception), ("codec", self.codec),
             ("fitness", self.fitness))}
         env_item = registry.get("environment", self.env)
-        env = registry.create("environment", self.env, self.component_options("env"))
+        envs, scenario_names, aggregate = self._environments(registry, env_item)
+        env = envs[0]
         perception = registry.create("perception", self.perception, self.component_options("perception"))
         codec = registry.create("codec", self.codec, self.component_options("codec"))
         fitness = registry.create("fitness", self.fitness, self.component_options("fitness"))
@@ -88,7 +90,27 @@ class Problem:
                  for kind, dist in foreign.items() if dist != env_item.provider.distribution}
         deterministic = bool(getattr(env, "deterministic", env_item.spec.deterministic))
         return Task(self, env, perception, codec, fitness, labels=labels, hints=hints,
-                    deterministic=deterministic, fast=self._batch(env, perception, codec, env_item.spec, labels))
+                    deterministic=deterministic, fast=self._batch(env, perception, codec, env_item.spec, labels),
+                    envs=envs, scenario_names=scenario_names, kernel_aggregate=aggregate)
+
+    def _environments(self, registry: Any, item: Any) -> tuple[list[Any], list[str], str]:
+        """The game, built once per scenario where its spec names a scenario option."""
+        options = self.component_options("env")
+        option = item.spec.scenario_option
+        if not option:
+            return [registry.create("environment", self.env, options)], [], ""
+        aggregate = options.pop("aggregate", "mean")
+        if aggregate not in ("mean", "min"):
+            raise GaframeError(f"aggregate must be 'mean' or 'min', got {aggregate!r}")
+        if option not in options:
+            return [registry.create("environment", self.env, options)], [], aggregate
+        value = options[option]
+        names = ([str(v) for v in value] if isinstance(value, (list, tuple))
+                 else names_of(value, option))
+        if not names:
+            raise GaframeError(f"{option} must name at least one, e.g. {option}=NAME or {option}=A,B")
+        return ([registry.create("environment", self.env, {**options, option: name}) for name in names],
+                [f"{option} {name}" for name in names], aggregate)
 
     def _batch(self, env: Any, perception: Any, codec: Any, spec: Any, labels: dict[str, str]) -> bool:
         """Whether the game's batch path plays these components: its own declaration decides."""
@@ -144,6 +166,9 @@ class Task:
     labels: dict[str, str] = field(default_factory=dict)
     hints: dict[str, str] = field(default_factory=dict)
     deterministic: bool = True
+    envs: list[Any] = field(default_factory=list)
+    scenario_names: list[str] = field(default_factory=list)
+    kernel_aggregate: str = ""
 
     def __post_init__(self) -> None:
         n, k = getattr(self.perception, "n", None), getattr(self.codec, "k", None)
@@ -159,15 +184,21 @@ class Task:
         if len(names) != 1 << self.layout.k:
             raise PluginError("codec", f"names {len(names)} actions; a {self.layout.k}-bit codec must name all "
                                        f"{1 << self.layout.k} codes", self.who("codec"))
-        self.scenarios = getattr(self.env, "scenarios", 1)
-        if isinstance(self.scenarios, bool) or not isinstance(self.scenarios, (int, np.integer)) or self.scenarios < 1:
-            raise PluginError("environment", f"scenarios must be an integer >= 1, got {self.scenarios!r}",
-                              self.who("environment"))
-        self.scenarios = int(self.scenarios)
-        self.aggregate = getattr(self.env, "aggregate", "mean")
-        if self.aggregate not in ("mean", "min"):
-            raise PluginError("environment", f"aggregate must be 'mean' or 'min', got {self.aggregate!r}",
-                              self.who("environment"))
+        self.envs = self.envs or [self.env]
+        self.kernel_scenarios = bool(self.kernel_aggregate)  # the spec names a scenario option
+        if self.kernel_scenarios:
+            self.scenarios, self.aggregate = len(self.envs), self.kernel_aggregate
+        else:  # 0.1: the game holds its scenarios and says how to combine them
+            self.scenarios = getattr(self.env, "scenarios", 1)
+            if (isinstance(self.scenarios, bool) or not isinstance(self.scenarios, (int, np.integer))
+                    or self.scenarios < 1):
+                raise PluginError("environment", f"scenarios must be an integer >= 1, got {self.scenarios!r}",
+                                  self.who("environment"))
+            self.scenarios = int(self.scenarios)
+            self.aggregate = getattr(self.env, "aggregate", "mean")
+            if self.aggregate not in ("mean", "min"):
+                raise PluginError("environment", f"aggregate must be 'mean' or 'min', got {self.aggregate!r}",
+                                  self.who("environment"))
         self.episodes_per_scenario = int(self.problem.episodes)
         self.path = "batch" if self.fast else "reference"
 
@@ -181,27 +212,51 @@ class Task:
         """(scenario, episode seed) of every episode one evaluation plays, scenario-major."""
         return [(s, episode_seed(seed, s, e)) for s in range(self.scenarios) for e in range(self.episodes_per_scenario)]
 
+    def _on(self, scenario: int) -> tuple[Any, dict[str, Any] | None, dict[str, Any]]:
+        """The environment that plays ``scenario``, its reset options and its batch keywords."""
+        if self.kernel_scenarios:
+            return self.envs[scenario], None, {}
+        return self.env, {"scenario": scenario}, {"scenario": scenario}
+
+    def scenario_name(self, scenario: int) -> str:
+        if self.scenario_names:
+            return self.scenario_names[scenario]
+        name = getattr(self.env, "scenario_name", None)
+        return name(scenario) if name is not None else f"scenario {scenario}"
+
     def episodes(self, tables: np.ndarray, seed: int, scenario: int) -> Episodes:
+        env, options, batch = self._on(scenario)
         try:
             if self.fast:
                 try:
-                    episodes = self.env.rollout_batch(tables, seed=seed, scenario=scenario)
+                    episodes = env.rollout_batch(tables, seed=seed, **batch)
                 except GaframeError:
                     raise
                 except Exception as exc:  # noqa: BLE001
                     raise raised("environment", exc, " in rollout_batch") from exc
                 check_episodes(episodes, len(tables), self.layout.entries)
                 return episodes
-            options = {"scenario": scenario}
             return Episodes.stack(
-                [rollout(self.env, self.perception, t, self.codec, seed=seed, options=options) for t in tables]
+                [rollout(env, self.perception, t, self.codec, seed=seed, options=options) for t in tables]
             )
         except PluginError as exc:
             raise self._named(exc) from exc.__cause__
 
+    def draw(self, episodes: list[Episode], path: Any) -> bool:
+        """Draw one episode per scenario with the game's ``draw``; False when it has none."""
+        draw = getattr(self.env, "draw", None)
+        if draw is None:
+            return False
+        if self.kernel_scenarios:
+            draw(episodes, path, envs=self.envs)
+        else:
+            draw(episodes, path)
+        return True
+
     def score(self, episodes: Episodes) -> np.ndarray:
         try:
-            values = self.fitness(episodes)
+            with np.errstate(all="ignore"):  # a 0/0 is reported below as the fitness's NaN, not as numpy's warning
+                values = self.fitness(episodes)
         except GaframeError:
             raise
         except Exception as exc:  # noqa: BLE001
@@ -227,8 +282,8 @@ class Task:
         """Replay one genome on every episode of an evaluation, recording each step (for plots and reports)."""
         table = self.layout.decode(genome)
         try:
-            return [rollout(self.env, self.perception, table, self.codec, seed=s_seed,
-                            options={"scenario": s}, record=True)
+            return [rollout(self._on(s)[0], self.perception, table, self.codec, seed=s_seed,
+                            options=self._on(s)[1], record=True)
                     for s, s_seed in self.seeds(seed)]
         except PluginError as exc:
             raise self._named(exc) from exc.__cause__

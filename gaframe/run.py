@@ -387,10 +387,8 @@ class Run:
         self.directory.write_json("result.json", asdict(result))
         self.directory.write_json("elitist.json", describe_elitist(self.task, self.best_genome,
                                                                      self.best_fitness, episodes))
-        draw = getattr(self.task.env, "draw", None)
-        if draw is not None:
-            per = self.task.episodes_per_scenario
-            draw(episodes[::per], self.directory.path / "trajectory.png")  # the first episode of each scenario
+        # the first episode of each scenario
+        self.task.draw(episodes[::self.task.episodes_per_scenario], self.directory.path / "trajectory.png")
         return result
 
     # -- resume -----------------------------------------------------------------------------

@@ -58,6 +58,11 @@ class EnvironmentSpec(ComponentSpec):
     says an episode does not depend on its seed, so a genome's fitness may be
     cached and re-used (a game whose determinism depends on its options says
     so with a ``deterministic`` attribute on the built environment, which wins).
+
+    ``scenario_option`` names the option that picks a scenario (``"course"``): the
+    kernel splits its value (``"oval,pillars"`` or a TOML list) into scenarios, builds
+    the game once per scenario, and combines their fitness by the kernel's own
+    ``aggregate`` option (``mean`` or ``min``). The game itself knows one scenario.
     """
 
     perception: str = ""
@@ -66,6 +71,7 @@ class EnvironmentSpec(ComponentSpec):
     series_length: int = 1
     deterministic: bool = True
     options: Mapping[str, Any] = field(default_factory=dict)
+    scenario_option: str = ""
 
     kind = "environment"
 

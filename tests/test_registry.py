@@ -25,10 +25,10 @@ def test_import_gaframe_imports_no_plugin():
 
 def test_listing_plugins_imports_no_component_module():
     code = (
-        "import sys; from gaframe.registry import get_registry; r = get_registry();"
-        "[r.entries(k) for k in ('environment', 'selection', 'engine')];"
-        "print(sorted(m for m in sys.modules if m.startswith('gaframe_') and not m.endswith('.plugin')"
-        " and '.' in m))"
+        "import sys; from importlib import metadata; from gaframe.registry import get_registry;"
+        "r = get_registry(); [r.entries(k) for k in ('environment', 'selection', 'engine')];"
+        "registered = {ep.value.split(':')[0] for ep in metadata.entry_points(group='gaframe')};"
+        "print(sorted(m for m in sys.modules if m.startswith('gaframe_') and m not in registered and '.' in m))"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "[]"
