@@ -26,7 +26,7 @@ def test_run_writes_the_run_directory(echo_plugin, gaframe, tmp_path):
                 "wall_seconds", "versions"):
         assert key in res
     assert res["seed"] == 3
-    assert res["versions"]["gaframe-echo"] == "0.3.0" and "gaframe-ga" in res["versions"]
+    assert res["versions"]["gaframe-echo"] == "0.4.0" and "gaframe-ga" in res["versions"]
     history = (out / "history.csv").read_text().splitlines()
     assert history[0] == "generation,best,mean,std,evaluations,seconds"
     assert len(history) - 1 == res["generations"]
@@ -97,7 +97,7 @@ def test_show_and_eval_read_a_finished_run(echo_plugin, gaframe, tmp_path):
 
 def test_plugins_lists_components_with_their_distributions(echo_plugin, gaframe):
     out = gaframe("plugins").out
-    assert "boltzmann   gaframe-echo 0.3.0" in out
+    assert "boltzmann   gaframe-echo 0.4.0" in out
     assert "tournament  gaframe-selection 0.1.0" in out
     assert "serial     gaframe 0.2.0" in out
 
@@ -215,7 +215,7 @@ def test_a_third_party_engine_and_crossover_plug_in(echo_plugin, gaframe, tmp_pa
     result = gaframe("run", *FAST, "--engine", "random-search", "--seed", "1", "--generations", "5",
                      "--out", out)
     assert result.code == 0, result.err
-    assert json.loads((out / "result.json").read_text())["versions"]["gaframe-echo"] == "0.3.0"
+    assert json.loads((out / "result.json").read_text())["versions"]["gaframe-echo"] == "0.4.0"
     result = gaframe("run", *FAST, "--crossover", "hux", "--seed", "1", "--out", tmp_path / "h")
     assert result.code == 0 and json.loads((tmp_path / "h" / "result.json").read_text())["solved"]
 
@@ -237,3 +237,39 @@ def test_resuming_a_solved_run_changes_nothing(echo_plugin, gaframe, tmp_path):
     result = gaframe("resume", out, "--generations", "200")
     assert result.code == 0 and "already solved" in result.out
     assert {p.name: p.read_bytes() for p in out.iterdir()} == before
+
+
+@pytest.mark.parametrize("kind, name", [
+    ("environment", "echo"), ("perception", "echo-code"), ("codec", "echo-actions"), ("fitness", "echo-score"),
+    ("selection", "boltzmann"), ("engine", "random-search"), ("crossover", "hux"),
+])
+def test_every_component_of_the_tutorial_plugin_passes_the_kit(echo_plugin, kind, name):
+    from gaframe.testing import check_plugin
+
+    check_plugin(kind, name)
+
+
+def test_the_kit_checks_the_kernels_own_evaluators_and_the_ga(echo_plugin):
+    from gaframe.testing import check_plugin
+
+    for kind, name in (("evaluator", "serial"), ("engine", "generational"), ("mutation", "bitflip"),
+                       ("mutation", "entry"), ("crossover", "uniform"), ("selection", "tournament")):
+        check_plugin(kind, name, **({"env": "echo"} if kind == "evaluator" else {}))
+    check_plugin("evaluator", "processes", env="echo", workers=2)
+
+
+def test_a_noisy_game_reports_validation_fitness_and_a_fixed_one_is_cached(echo_plugin, gaframe, tmp_path):
+    noisy = gaframe("run", *FAST, "--seed", "2", "--generations", "4", "--target", "1.0", "--validation", "50",
+                    "--out", tmp_path / "noisy")
+    assert noisy.code == 0, noisy.err
+    res = json.loads((tmp_path / "noisy" / "result.json").read_text())
+    assert res["validation_evaluations"] == 50 and 0 <= res["validation_fitness"] <= 1
+    assert not res["deterministic"] and res["evaluations"] == 30 * res["generations"]
+    shown = gaframe("show", tmp_path / "noisy").out
+    assert f"validation fitness {res['validation_fitness']:.4f} on 50 held-out evaluations" in shown
+    fixed = gaframe("run", *FAST, "--seed", "2", "--generations", "6", "--set", "fixed=true",
+                    "--out", tmp_path / "fixed")
+    assert fixed.code == 0, fixed.err
+    res = json.loads((tmp_path / "fixed" / "result.json").read_text())
+    assert res["deterministic"] and res["validation_fitness"] is None
+    assert res["evaluations"] < 30 * res["generations"]  # the elite and unchanged children are not replayed

@@ -1,7 +1,7 @@
 import numpy as np
 
 import gaframe
-from gaframe import (ActionCodecSpec, EngineSpec, EnvironmentSpec, FitnessSpec, OperatorSpec,
+from gaframe import (ActionCodecSpec, CrossoverSpec, EngineSpec, EnvironmentSpec, FitnessSpec,
                      PerceptionSpec, SelectionSpec)
 
 
@@ -17,17 +17,17 @@ def gaframe_environments():
 
 @gaframe.hookimpl
 def gaframe_perceptions():
-    yield PerceptionSpec(name="echo-code", factory="gaframe_echo.plugin:EchoPerception")
+    yield PerceptionSpec(name="echo-code", factory="gaframe_echo.plugin:EchoPerception", environments=("echo",))
 
 
 @gaframe.hookimpl
 def gaframe_action_codecs():
-    yield ActionCodecSpec(name="echo-actions", factory="gaframe_echo.plugin:EchoCodec")
+    yield ActionCodecSpec(name="echo-actions", factory="gaframe_echo.plugin:EchoCodec", environments=("echo",))
 
 
 @gaframe.hookimpl
 def gaframe_fitness_functions():
-    yield FitnessSpec(name="echo-score", factory="gaframe_echo.plugin:EchoScore")
+    yield FitnessSpec(name="echo-score", factory="gaframe_echo.plugin:EchoScore", environments=("echo",))
 
 
 @gaframe.hookimpl
@@ -43,19 +43,25 @@ def gaframe_engines():
 
 
 @gaframe.hookimpl
-def gaframe_variation_operators():
-    yield OperatorSpec(name="hux", operator="crossover", factory="gaframe_echo.plugin:HalfUniform",
-                       summary="swap exactly half of the bits in which the parents differ (CHC)")
+def gaframe_crossovers():
+    yield CrossoverSpec(name="hux", factory="gaframe_echo.plugin:HalfUniform",
+                        summary="swap exactly half of the bits in which the parents differ (CHC)")
 
 
 class EchoEnv:
-    """Shows a random 3-bit code each step; the right answer is code % 4."""
+    """Shows a random 3-bit code each step; the right answer is code % 4.
 
-    def __init__(self, length: int = 16):
+    With ``fixed=True`` every episode shows the same codes, whatever the seed: the game
+    is then deterministic, and says so, so the kernel caches fitness.
+    """
+
+    def __init__(self, length: int = 16, fixed: bool = False):
         self.length = length
+        self.fixed = fixed
+        self.deterministic = fixed
 
     def reset(self, *, seed=None, options=None):
-        self.rng = np.random.default_rng(seed)
+        self.rng = np.random.default_rng(0 if self.fixed else seed)
         self.t = 0
         self.code = int(self.rng.integers(0, 8))
         return self.code, {"t": 0}
@@ -102,9 +108,9 @@ class Boltzmann:
 class RandomSearch:
     """A baseline engine: every generation is new random genomes, plus the best so far."""
 
-    def __init__(self, *, layout, population, rng, elitism=1, initial=None, **unused):
-        self.layout, self.size, self.rng, self.elitism = layout, population, rng, elitism
-        self.population = initial if initial is not None else layout.random(population, rng)
+    def __init__(self, setup):
+        self.layout, self.size, self.rng, self.elitism = setup.layout, setup.population, setup.rng, setup.elitism
+        self.population = setup.initial if setup.initial is not None else self.layout.random(self.size, self.rng)
         self.generation = 0
 
     def ask(self):
