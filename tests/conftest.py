@@ -87,12 +87,15 @@ def gaframe():
     return invoke
 
 
-@pytest.fixture(scope="session")
+@pytest.fixture(scope="module")
 def broken_plugin(site):
     """tests/plugins/gaframe-broken: one component per way of breaking the 0.2 contract.
 
     Loading it warns: two of its modules define hooks gaframe never calls (a misspelled
-    name, a missing ``@gaframe.hookimpl``).
+    name, a missing ``@gaframe.hookimpl``). Installed for one test module at a time, not
+    the session: its load problems would make every strict-mode load fail, and its names
+    would change what `gaframe plugins` lists for the other tests (the site folder keeps
+    the built distribution, so installing it again is only a sys.path entry).
     """
     with pytest.warns(UserWarning, match=r"gaframe-broken 0\.0\.1"):
         install(site, "gaframe-broken")
@@ -100,12 +103,14 @@ def broken_plugin(site):
     uninstall("gaframe-broken")
 
 
-@pytest.fixture(scope="session")
+@pytest.fixture(scope="module")
 def classic_plugin(site):
     """tests/plugins/gaframe-classic: a plugin written as gaframe 0.1 documented one.
 
     Loading it does not warn (its deprecations are said when its components are used);
     the fixture gives the folder it is installed in, for a fresh ``gaframe`` process.
+    Installed for one test module at a time, as ``broken_plugin``: its names would change
+    what `gaframe plugins` lists for the other tests.
     """
     install(site, "gaframe-classic")
     yield site / "gaframe-classic"
