@@ -237,8 +237,12 @@ class Registry:
         hint = f" Did you mean {close[0]!r}?" if close else ""
         listing = ", ".join(available) if available else "none installed"
         where = f" from {dist!r}" if sep else ""
-        failed = (f" ({len(self.failures)} plugin problem(s) reported at load time: see `gaframe plugins`)"
-                  if self.failures else "")
+        failed = ""
+        if self.failures:
+            first = self.failures[0]
+            more = f" and {len(self.failures) - 1} more" if len(self.failures) > 1 else ""
+            failed = (f" (plugin problems at load time: {first.plugin} ({first.provider}): {first.reason}{more}; "
+                      f"see `gaframe plugins`)")
         raise GaframeError(f"unknown {kind} {bare!r}{where}.{hint} Available: {listing}{failed}")
 
     @staticmethod

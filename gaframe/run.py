@@ -238,7 +238,8 @@ class Run:
         try:
             return check_fitness(values, count)
         except PluginError as exc:
-            raise PluginError("evaluator", "evaluate() " + exc.message.removeprefix("must return "),
+            message = exc.message.removeprefix("must return ").replace("per episode", "per genome")
+            raise PluginError("evaluator", f"evaluate() must return {message}",
                               self.registry.label("evaluator", self.config.evaluator)) from None
 
     def _ask(self) -> np.ndarray:

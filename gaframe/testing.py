@@ -305,20 +305,66 @@ def check_evaluator(evaluator: Any, problem: Any, *, population: int = 12, seed:
 def check_plugin(kind: str, name: str, *, env: str | None = None, **options: Any) -> None:
     """Build the registered component ``name`` of ``kind`` as a run would, and check it.
 
-    ``options`` are the component's options. A fitness or an evaluator is checked on
-    a game: ``env`` (default: the first game a fitness declares, or the first installed).
+    ``options`` are the component's options. A perception, codec or fitness is also
+    played on a game: ``env``, by default the first game it declares it is made for
+    (else the first installed game, for a fitness or an evaluator). Every failure is an
+    ``AssertionError`` that names the component as a run would: name, distribution,
+    version, and, for a name that is not registered, the problems its plugin had loading.
     """
-    from gaframe.config import RunConfig
-    from gaframe.evaluation import Problem
+    from gaframe.errors import GaframeError
     from gaframe.registry import get_registry
-    from gaframe.run import create_engine
 
     registry = get_registry()
+    try:
+        label = registry.label(kind, name)
+        _check_plugin(registry, kind, name, env, options)
+    except AssertionError as exc:
+        message = str(exc)
+        head, sep, rest = message.partition(": ")
+        if sep and " " not in head:  # "ClassName: ..." -> the registered name and distribution
+            message = rest
+        raise AssertionError(f"{label}: {message}") from None
+    except GaframeError as exc:  # PluginError included: what a run would print, as a test failure
+        problems = "; ".join(f"{f.plugin} ({f.provider}): {f.reason}" for f in registry.failures)
+        extra = f" [load problems: {problems}]" if problems and "unknown" in str(exc) else ""
+        raise AssertionError(f"{exc}{extra}") from None
+
+
+def _check_plugin(registry: Any, kind: str, name: str, env: str | None, options: dict[str, Any]) -> None:
+    from gaframe.config import RunConfig
+    from gaframe.evaluation import Problem
+    from gaframe.run import check_pairing, create_engine
+
+    spec = registry.spec(kind, name)
     if kind == "environment":
         config = RunConfig(env=name, evaluator="serial", options={"env": options}).resolved(registry)
         task = Problem.of(config, registry).build()
-        check_environment(task.env, task.perception, task.codec, deterministic=task.deterministic,
-                          series_length=task.layout.m)
+        for scenario_env in task.envs:
+            check_environment(scenario_env, task.perception, task.codec, deterministic=task.deterministic,
+                              series_length=task.layout.m)
+        return
+    if kind in ("perception", "codec", "fitness", "evaluator"):
+        declared = getattr(spec, "environments", ())
+        installed = registry.names("environment")
+        env = env or (declared[0] if declared else (installed[0] if installed and kind in ("fitness", "evaluator")
+                                                    else None))
+    if kind in ("perception", "codec", "fitness") and env is not None:
+        settings = {kind: name, "options": {kind: options}}
+        config = RunConfig(env=env, evaluator="serial", **settings).resolved(registry)
+        check_pairing(config, registry)
+        task = Problem.of(config, registry).build()
+        (check_perception if kind == "perception" else check_codec if kind == "codec" else lambda _: None)(
+            getattr(task, kind))
+        if kind == "fitness":
+            tables = task.layout.decode(task.layout.random(8, np.random.default_rng(0)))
+            for scenario, seed in task.seeds(0):
+                with _contract(name):
+                    episodes = task.episodes(tables, seed, scenario)
+                check_fitness(task.fitness, episodes)
+            return
+        for scenario_env in task.envs:  # whole episodes: every code the perception gives is checked
+            check_environment(scenario_env, task.perception, task.codec, deterministic=False,
+                              series_length=task.layout.m, seeds=(0, 1))
         return
     if kind in ("perception", "codec", "selection", "crossover", "mutation"):
         component = registry.create(kind, name, options)
@@ -329,24 +375,10 @@ def check_plugin(kind: str, name: str, *, env: str | None = None, **options: Any
     if kind == "engine":
         check_engine(lambda setup: create_engine(registry, name, options, setup))
         return
-    if kind in ("fitness", "evaluator"):
+    if kind == "evaluator":
         if env is None:
-            declared = registry.spec("fitness", name).environments if kind == "fitness" else ()
-            installed = registry.names("environment")
-            if not (declared or installed):
-                raise AssertionError(f"no environment installed to check {kind} {name!r} on")
-            env = declared[0] if declared else installed[0]
-        settings = {"fitness": name} if kind == "fitness" else {}
-        config = RunConfig(env=env, evaluator="serial", **settings).resolved(registry)
-        problem = Problem.of(config, registry)
-        task = problem.build()
-        if kind == "fitness":
-            tables = task.layout.decode(task.layout.random(8, np.random.default_rng(0)))
-            for scenario, seed in task.seeds(0):
-                with _contract(name):
-                    episodes = task.episodes(tables, seed, scenario)
-                check_fitness(task.fitness, episodes)
-            return
+            raise AssertionError(f"no environment installed to check evaluator {name!r} on")
+        problem = Problem.of(RunConfig(env=env, evaluator="serial").resolved(registry), registry)
         evaluator = registry.create("evaluator", name, options, problem=problem)
         try:
             check_evaluator(evaluator, problem)

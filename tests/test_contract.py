@@ -149,7 +149,8 @@ def test_a_misspelled_or_undecorated_hook_is_reported_at_load_time(gaframe, tmp_
 
     out = tmp_path / "run"
     refused(gaframe("run", "--env", "nibble", "--selection", "misspelled-hook", *SERIAL, "--out", out),
-            "unknown selection 'misspelled-hook'", "reported at load time", "gaframe plugins")
+            "unknown selection 'misspelled-hook'", "plugin problems at load time: gaframe-broken:misspelled "
+            "(gaframe-broken 0.0.1): gaframe_selection_scheme is not a gaframe hook", "gaframe plugins")
     assert not out.exists()
 
 
