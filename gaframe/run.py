@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import inspect
 import shutil
+import sys
 import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -109,7 +110,9 @@ class RunView:
         """Deprecated (0.1): the live task. Read ``config``, ``layout`` and ``evaluation_path`` instead."""
         from gaframe.registry import deprecated
 
-        deprecated("observer hooks: run.task is deprecated since gaframe 0.2; the run is a read-only view")
+        caller = sys._getframe(1).f_globals.get("__name__", "an observer")
+        deprecated(f"{caller}: run.task in an observer hook is deprecated since gaframe 0.2; read run.config, "
+                   f"run.layout, run.path and run.evaluation_path of the read-only view instead")
         return self._run.task
 
 

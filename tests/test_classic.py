@@ -26,7 +26,7 @@ BATCH = ("environment 'classic-echo' (gaframe-classic 0.1.0): rollout_batch with
          "codec) is deprecated since gaframe 0.2")
 ENGINE = ("engine 'classic-random-search' (gaframe-classic 0.1.0): an engine factory taking layout=, population=, "
           "... is deprecated since gaframe 0.2")
-TASK = "run.task is deprecated since gaframe 0.2"
+TASK = "run.task in an observer hook is deprecated since gaframe 0.2"
 
 RUNS = {
     "random-search": (("--engine", "classic-random-search", "--crossover", "classic-hux"), [HOOK, BATCH, ENGINE, TASK]),

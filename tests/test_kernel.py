@@ -227,4 +227,4 @@ def test_an_old_observer_reading_run_task_still_works_with_a_deprecation(registr
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         Run(config(), tmp_path / "r", registry=registry).execute()
-    assert any("run.task is deprecated" in str(w.message) for w in caught)
+    assert any("test_kernel: run.task in an observer hook is deprecated" in str(w.message) for w in caught)
