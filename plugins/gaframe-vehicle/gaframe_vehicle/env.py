@@ -12,6 +12,10 @@ ends the episode. Progress is counted by gates (see ``course.py``); the
 task is ``laps`` laps (2); a step cap of ``3 * laps * lap length / speed``
 ends an episode that goes nowhere.
 
+A ``VehicleEnv`` drives one course. Several courses (``--set course=oval,pillars``) are
+the kernel's: the spec names ``course`` as the scenario option, so the kernel builds one
+env per course and combines their fitness by its own ``aggregate`` (mean or min).
+
 ``rollout_batch`` plays a whole population with the compiled kernel in
 ``fast.py``; ``tests/test_fast_path.py`` shows both give the same sensor
 codes, crash step and progress.
@@ -29,7 +33,6 @@ import pymunk
 from gaframe import Episode, Episodes, GaframeError, scenario_names
 from gaframe_vehicle import course as courses
 from gaframe_vehicle.components import RangeSensors, Steering
-from gaframe_vehicle.course import Course
 from gaframe_vehicle.fast import crosses
 
 SENSOR_OFFSETS = (2, 1, 0, -1, -2)  # in 30-degree steps from the heading: left to right
@@ -37,9 +40,21 @@ TURNS = (0, 1, -1, 0)               # action code -> heading change in 30-degree
 WALL, VEHICLE = 0b01, 0b10
 
 
+def one_course(course: Any) -> str:
+    """The one course a game is built for; a comma list is the kernel's to split."""
+    names = scenario_names(course, "course")
+    if len(names) != 1:
+        raise GaframeError(f"vehicle: course {str(course)!r} names {len(names)} courses; a VehicleEnv drives one. "
+                           f"The kernel splits scenarios and builds one game per course: --set course=A,B "
+                           f"(or options {{'env': {{'course': 'A,B'}}}} of a gaframe.Problem)")
+    return names[0]
+
+
 class VehicleEnv:
+    """One course, by built-in name or ``.course`` path. Several courses: the kernel builds one each."""
+
     def __init__(self, course: str = "oval", laps: int = 2, speed: float = 0.3, radius: float = 0.4,
-                 sensor_range: float = 2.0, aggregate: str = "mean", max_steps: int = 0) -> None:
+                 sensor_range: float = 2.0, max_steps: int = 0) -> None:
         if isinstance(laps, bool) or not isinstance(laps, int) or laps < 1:
             raise GaframeError(f"vehicle: laps must be an integer >= 1, got {laps!r}")
         if not 0 < speed < radius:
@@ -47,52 +62,27 @@ class VehicleEnv:
                                f"through a wall, got {speed!r}")
         if not sensor_range > radius:
             raise GaframeError(f"vehicle: sensor_range must exceed the radius {radius}, got {sensor_range!r}")
-        names = scenario_names(course, "course")
-        self.courses = [courses.load(name) for name in names]
-        for c in self.courses:
-            courses.validate(c, c.name, radius)
+        self.course = c = courses.load(one_course(course))
+        courses.validate(c, c.name, radius)
         self.laps, self.speed, self.radius, self.sensor_range = laps, float(speed), float(radius), float(sensor_range)
-        self.aggregate = aggregate
-        self.scenarios = len(self.courses)
-        self._max_steps = max_steps
-        self._spaces: dict[int, tuple[pymunk.Space, pymunk.Body, pymunk.Shape]] = {}
-        self._grids: dict[int, Any] = {}
-        self.select(0)
-
-    # -- scenario -------------------------------------------------------------------------
-    def scenario_name(self, scenario: int) -> str:
-        return f"course {self.courses[scenario].name}"
-
-    def max_steps_for(self, c: Course) -> int:
-        return self._max_steps or math.ceil(3 * self.laps * c.lap_length / self.speed)
-
-    def required(self, c: Course) -> int:
-        return self.laps * len(c.gates)
-
-    def select(self, scenario: int) -> None:
-        if not 0 <= scenario < self.scenarios:
-            raise GaframeError(f"vehicle: scenario {scenario} out of range [0, {self.scenarios})")
-        self.scenario = scenario
-        self.course = self.courses[scenario]
-        self.dirs = self.course.directions()
-        self.forward = self.course.gate_forward
-        if scenario not in self._spaces:
-            space = pymunk.Space()
-            for w in self.course.walls:
-                seg = pymunk.Segment(space.static_body, (w[0], w[1]), (w[2], w[3]), 0.0)
-                seg.filter = pymunk.ShapeFilter(categories=WALL)
-                space.add(seg)
-            body = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
-            shape = pymunk.Circle(body, self.radius)
-            shape.filter = pymunk.ShapeFilter(categories=VEHICLE, mask=WALL)
-            space.add(body, shape)
-            self._spaces[scenario] = (space, body, shape)
-        self.space, self.body, self.shape = self._spaces[scenario]
+        self.cap = max_steps or math.ceil(3 * laps * c.lap_length / self.speed)
+        self.required = laps * len(c.gates)
+        self.dirs = c.directions()
+        self.forward = c.gate_forward
+        self.space = pymunk.Space()
+        for w in c.walls:
+            seg = pymunk.Segment(self.space.static_body, (w[0], w[1]), (w[2], w[3]), 0.0)
+            seg.filter = pymunk.ShapeFilter(categories=WALL)
+            self.space.add(seg)
+        self.body = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
+        self.shape = pymunk.Circle(self.body, self.radius)
+        self.shape.filter = pymunk.ShapeFilter(categories=VEHICLE, mask=WALL)
+        self.space.add(self.body, self.shape)
         self._ray_filter = pymunk.ShapeFilter(mask=pymunk.ShapeFilter.ALL_MASKS() ^ VEHICLE)
+        self._grid: Any = None  # the batch path's wall grid and normals, built when first needed
 
     # -- Gymnasium-style API ----------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: Mapping[str, Any] | None = None):
-        self.select(int((options or {}).get("scenario", 0)))
         x, y, _ = self.course.start
         self.body.position = (x, y)
         self.body.velocity = (0.0, 0.0)
@@ -101,7 +91,6 @@ class VehicleEnv:
         self.t = 0
         self.progress = 0
         self.crashed = self.finished = False
-        self.cap = self.max_steps_for(self.course)
         return self._sense(), self._info()
 
     def step(self, action: int):
@@ -119,7 +108,7 @@ class VehicleEnv:
             self.progress += 1
             reward = 1.0
         self.crashed = bool(self.space.shape_query(self.shape))
-        self.finished = not self.crashed and self.progress >= self.required(self.course)
+        self.finished = not self.crashed and self.progress >= self.required
         terminated = self.crashed or self.finished
         truncated = not terminated and self.t >= self.cap
         return self._sense(), reward, terminated, truncated, self._info()
@@ -136,7 +125,7 @@ class VehicleEnv:
     def _info(self) -> dict[str, Any]:
         x, y = self.body.position
         return {"x": float(x), "y": float(y), "heading": (self.course.start[2] + 30 * self.j) % 360,
-                "progress": self.progress, "required": self.required(self.course),
+                "progress": self.progress, "required": self.required,
                 "crashed": self.crashed, "finished": self.finished}
 
     # -- fast path and pictures -------------------------------------------------------------
@@ -154,29 +143,27 @@ class VehicleEnv:
         return (type(perception) is RangeSensors and type(codec) is Steering
                 and tuple(codec.decode(c) for c in range(len(TURNS))) == TURNS)
 
-    def rollout_batch(self, tables: np.ndarray, *, seed: int | None = None, scenario: int = 0,
+    def rollout_batch(self, tables: np.ndarray, *, seed: int | None = None,
                       record_codes: bool = False) -> Episodes:
         from gaframe_vehicle.fast import WallGrid, simulate, wall_normals
 
-        self.select(scenario)
         c = self.course
-        if scenario not in self._grids:
-            self._grids[scenario] = (WallGrid(c.walls, self.sensor_range), wall_normals(c.walls))
-        grid, normals = self._grids[scenario]
-        cap = self.max_steps_for(c)
+        if self._grid is None:
+            self._grid = (WallGrid(c.walls, self.sensor_range).arrays(), wall_normals(c.walls))
+        grid, normals = self._grid
         n = len(tables)
         out = simulate(
-            np.ascontiguousarray(tables, dtype=np.int64), c.walls, normals, grid.arrays(), c.gates, self.forward, self.dirs,
+            np.ascontiguousarray(tables, dtype=np.int64), c.walls, normals, grid, c.gates, self.forward, self.dirs,
             float(c.start[0]), float(c.start[1]), self.speed, self.radius, self.sensor_range,
             np.array(SENSOR_OFFSETS, dtype=np.int64), np.array(TURNS, dtype=np.int64),
-            self.required(c), cap, cap if record_codes else 0,
+            self.required, self.cap, self.cap if record_codes else 0,
         )
         steps, progress, crashed, finished, xy, heading, visited, codes = out
         episodes = Episodes(
             steps=steps, reward=progress.astype(np.float64), terminated=crashed | finished,
             truncated=~(crashed | finished),
             info={"x": xy[:, 0], "y": xy[:, 1], "heading": (c.start[2] + 30 * heading) % 360,
-                  "progress": progress, "required": np.full(n, self.required(c)), "crashed": crashed,
+                  "progress": progress, "required": np.full(n, self.required), "crashed": crashed,
                   "finished": finished},
             visited=visited,
         )
@@ -184,7 +171,8 @@ class VehicleEnv:
             episodes.info["codes"] = codes  # type: ignore[assignment]
         return episodes
 
-    def draw(self, episodes: list[Episode], path: Path) -> None:
+    def draw(self, episodes: list[Episode], path: Path, envs: list[VehicleEnv] | None = None) -> None:
+        """One panel per episode, on the course of its own env (``envs[i]`` played ``episodes[i]``)."""
         from gaframe_vehicle.picture import draw_trajectories
 
-        draw_trajectories(self, episodes, Path(path))
+        draw_trajectories(episodes, Path(path), [self] * len(episodes) if envs is None else list(envs))

@@ -11,15 +11,18 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 
-def draw_trajectories(env, episodes, path: Path) -> None:
+def draw_trajectories(episodes, path: Path, envs) -> None:
+    """One panel per episode, two to a row; ``envs[i]`` is the env (the course) that played ``episodes[i]``."""
     count = len(episodes)
+    if len(envs) != count:
+        raise ValueError(f"draw: {count} episodes but {len(envs)} environments; give one env per episode")
     cols = min(count, 2)
     rows = (count + cols - 1) // cols
     fig, axes = plt.subplots(rows, cols, figsize=(7 * cols, 5 * rows), squeeze=False)
     for ax in axes.flat[count:]:
         ax.axis("off")
-    for ax, (scenario, episode) in zip(axes.flat, enumerate(episodes)):
-        course = env.courses[scenario]
+    for ax, episode, env in zip(axes.flat, episodes, envs):
+        course = env.course
         for w in course.walls:
             ax.plot([w[0], w[2]], [w[1], w[3]], color="black", lw=1.5)
         for g in course.gates:

@@ -9,9 +9,10 @@ def gaframe_environments():
         name="vehicle",
         factory="gaframe_vehicle.env:VehicleEnv",
         summary="drive laps without touching a wall; five range sensors, pymunk (options: course, laps, "
-                "aggregate, sensor_range)",
+                "sensor_range; course=A,B: several courses, with aggregate=mean|min)",
         perception="range5", codec="steering", fitness="progress", series_length=1,
-        deterministic=True,
+        deterministic=True, scenario_option="course",
+        options={"course": "oval"},  # the default course, named here so the kernel names its scenario
     )
 
 
