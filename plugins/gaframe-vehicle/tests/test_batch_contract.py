@@ -44,20 +44,26 @@ def test_batch_path_gives_the_reference_paths_columns_and_values(course, m):
     env = VehicleEnv(course=course)
     perception, codec = RangeSensors(), Steering()
     tables = random_tables(seed=BUILTIN.index(course) * 10 + m, m=m)
-    batch = env.rollout_batch(tables, seed=0, scenario=0)
-    reference = Episodes.stack([rollout(env, perception, t, codec, seed=0, options={"scenario": 0}) for t in tables])
+    batch = env.rollout_batch(tables, seed=0)
+    reference = Episodes.stack([rollout(env, perception, t, codec, seed=0) for t in tables])
     assert_same_episodes(batch, reference)
 
 
-def test_every_course_of_one_env_is_played_alike():
-    env = VehicleEnv(course=",".join(BUILTIN))
-    perception, codec = RangeSensors(), Steering()
-    for s in range(env.scenarios):
+def problem(rollout_path: str, **env_options) -> Problem:
+    return Problem(env="vehicle", perception="range5", codec="steering", fitness="progress", series_length=1,
+                   options={"env": env_options}, rollout=rollout_path)
+
+
+@pytest.mark.filterwarnings("ignore:.*playing one episode at a time")
+def test_every_course_of_one_evaluation_is_played_alike():
+    """All built-ins in one evaluation: the kernel builds one env per course, both paths agree on each."""
+    fast = problem("batch", course=",".join(BUILTIN)).build()
+    reference = problem("reference", course=",".join(BUILTIN)).build()
+    assert [env.course.name for env in fast.envs] == list(BUILTIN)
+    assert [fast.scenario_name(s) for s in range(fast.scenarios)] == [f"course {c}" for c in BUILTIN]
+    for s in range(fast.scenarios):
         tables = random_tables(seed=100 + s, m=1)
-        batch = env.rollout_batch(tables, seed=s, scenario=s)
-        reference = Episodes.stack([rollout(env, perception, t, codec, seed=s, options={"scenario": s})
-                                    for t in tables])
-        assert_same_episodes(batch, reference)
+        assert_same_episodes(fast.episodes(tables, s, s), reference.episodes(tables, s, s))
 
 
 def test_the_heading_is_the_reference_paths():
@@ -72,7 +78,7 @@ def test_record_codes_still_adds_the_codes():
     env = VehicleEnv(course="oval")
     tables = random_tables(seed=7, m=1)[:5]
     batch = env.rollout_batch(tables, record_codes=True)
-    assert batch.info["codes"].shape == (5, env.max_steps_for(env.course))
+    assert batch.info["codes"].shape == (5, env.cap)
     assert set(batch.info) - {"codes"} == set(env.rollout_batch(tables).info)
 
 

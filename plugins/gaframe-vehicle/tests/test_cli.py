@@ -28,6 +28,13 @@ def test_the_paper_fitness_solves_harder_courses(gaframe, tmp_path, course):
     assert json.loads((tmp_path / "run" / "result.json").read_text())["solved"]
 
 
+def png_size(path) -> tuple[int, int]:
+    """Width and height from a PNG's IHDR chunk."""
+    data = path.read_bytes()
+    assert data[:8] == b"\x89PNG\r\n\x1a\n"
+    return int.from_bytes(data[16:20], "big"), int.from_bytes(data[20:24], "big")
+
+
 def test_train_on_two_courses_then_eval_on_an_unseen_one(gaframe, tmp_path):
     out = tmp_path / "run"
     code, _, err = gaframe("run", "--env", "vehicle", "--seed", "4", "--set", "course=oval,chicane",
@@ -39,7 +46,31 @@ def test_train_on_two_courses_then_eval_on_an_unseen_one(gaframe, tmp_path):
     assert code == 0, err
     lines = printed.strip().splitlines()
     assert lines[0].startswith("course hairpin: fitness ") and lines[-1].startswith("fitness ")
-    assert (tmp_path / "hairpin.png").exists()
+    code, printed, err = gaframe("eval", out)
+    assert code == 0, err
+    assert [line.split(":")[0] for line in printed.strip().splitlines()[:2]] == ["course oval", "course chicane"]
+    # the run's picture has a panel per course, side by side: twice as wide as the one-course picture
+    (width, height), (one_width, one_height) = png_size(out / "trajectory.png"), png_size(tmp_path / "hairpin.png")
+    assert height == one_height and width == 2 * one_width
+
+
+def test_aggregate_min_is_the_least_course_fitness(gaframe, tmp_path):
+    out = tmp_path / "run"
+    code, _, err = gaframe("run", "--env", "vehicle", "--seed", "0", "--generations", "1", "--population", "20",
+                           "--set", "course=oval,pillars", "--set", "aggregate=min", "--evaluator", "serial",
+                           "--out", out, "--quiet")
+    assert code == 0, err
+    result = json.loads((out / "result.json").read_text())
+    fitness = result["scenario_fitness"]
+    assert len(fitness) == 2 and min(fitness) < max(fitness)  # so the min is not the mean
+    assert result["best_fitness"] == pytest.approx(min(fitness))
+
+
+def test_aggregate_max_is_refused_in_one_line(gaframe, tmp_path):
+    code, _, err = gaframe("run", "--env", "vehicle", "--set", "course=oval,pillars", "--set", "aggregate=max",
+                           "--out", tmp_path / "never")
+    assert code == 2 and err.startswith("error: ") and "aggregate must be 'mean' or 'min', got 'max'" in err
+    assert len(err.strip().splitlines()) == 1 and not (tmp_path / "never").exists()
 
 
 def test_same_seed_same_run_with_any_number_of_workers(gaframe, tmp_path):
@@ -69,7 +100,6 @@ def test_a_bad_course_file_is_a_one_line_error(gaframe, tmp_path, box):
 @pytest.mark.parametrize("setting, message", [
     ("laps=0", "laps must be an integer >= 1"),
     ("speed=0.5", "speed must be in (0, radius=0.4)"),
-    ("aggregate=max", "aggregate must be 'mean' or 'min'"),
     ("colour=red", "has no option 'colour'"),
 ])
 def test_bad_vehicle_options_are_one_line_errors(gaframe, tmp_path, setting, message):

@@ -33,7 +33,7 @@ def test_fast_path_matches_pymunk_step_for_step(course, m):
         series[:, :, 0] = tables[:, :, 0]
         series[6:] = np.random.default_rng(m).integers(0, 4, size=(18, 32, m))
         tables = series
-    fast = env.rollout_batch(tables, scenario=0, record_codes=True)
+    fast = env.rollout_batch(tables, record_codes=True)
     for i, table in enumerate(tables):
         slow = rollout(env, perception, table, codec, record=True)
         assert fast.steps[i] == slow.steps, f"table {i}: crash/stop step differs"

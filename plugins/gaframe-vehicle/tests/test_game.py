@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from gaframe import GaframeError, TableLayout, rollout
+from gaframe import GaframeError, Problem, TableLayout, rollout
 from gaframe.testing import check_codec, check_environment, check_perception, check_plugin
 from gaframe_vehicle.components import RangeSensors, Steering
 from gaframe_vehicle.course import BUILTIN
@@ -128,7 +128,7 @@ def test_a_circling_vehicle_earns_nothing():
     always_left = np.ones((32, 1), dtype=np.int64)
     episode = env.rollout_batch(always_left[None])
     assert not episode.info["crashed"][0] and episode.info["progress"][0] == 0
-    assert episode.truncated[0] and episode.steps[0] == env.max_steps_for(env.course)
+    assert episode.truncated[0] and episode.steps[0] == env.cap
 
 
 def test_a_lap_is_counted_by_a_controller_that_follows_the_corridor():
@@ -167,11 +167,37 @@ def test_registered_components_pass_the_conformance_check():
     check_plugin("codec", "steering")
 
 
+def test_an_env_drives_one_course_and_refuses_a_list():
+    with pytest.raises(GaframeError, match=r"names 2 courses; a VehicleEnv drives one\. The kernel splits "
+                                           r"scenarios .*--set course=A,B"):
+        VehicleEnv(course="oval,pillars")
+    with pytest.raises(TypeError):
+        VehicleEnv(aggregate="min")  # the kernel's option now, taken out before the game is built
+
+
 def test_several_courses_are_scenarios_of_one_evaluation():
-    env = VehicleEnv(course="oval,pillars", aggregate="min")
-    assert env.scenarios == 2 and env.aggregate == "min"
-    env.reset(options={"scenario": 1})
-    assert env.course.name == "pillars"
+    task = Problem(env="vehicle", perception="range5", codec="steering", fitness="progress", series_length=1,
+                   options={"env": {"course": "oval,pillars", "aggregate": "min", "laps": 1}}).build()
+    assert task.scenarios == 2 and task.aggregate == "min"
+    assert [env.course.name for env in task.envs] == ["oval", "pillars"]
+    assert all(env.laps == 1 for env in task.envs)
+    assert [task.scenario_name(s) for s in range(2)] == ["course oval", "course pillars"]
+
+
+def test_each_episode_is_drawn_on_its_own_course(tmp_path, monkeypatch):
+    from gaframe_vehicle import picture
+
+    figures = []
+    monkeypatch.setattr(picture.plt, "close", figures.append)
+    envs = [VehicleEnv(course="oval"), VehicleEnv(course="pillars")]
+    table = np.zeros((32, 1), dtype=np.int64)  # straight on until a wall
+    episodes = [rollout(env, RangeSensors(), table, Steering(), record=True) for env in envs]
+    envs[0].draw(episodes, tmp_path / "two.png", envs=envs)
+    envs[1].draw(episodes[1:], tmp_path / "one.png")  # without envs: its own course
+    two, one = figures
+    assert [ax.get_title().split(":")[0] for ax in two.axes] == ["oval", "pillars"]
+    assert [ax.get_title().split(":")[0] for ax in one.axes] == ["pillars"]
+    assert (tmp_path / "two.png").exists() and (tmp_path / "one.png").exists()
 
 
 @pytest.mark.parametrize("lines, message", [
