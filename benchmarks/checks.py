@@ -5,8 +5,10 @@ path, as a run does it (``Task.evaluate``: decode, ``rollout_batch`` per scenari
 episode, ``check_episodes``, fitness, ``check_fitness``, combine) against the same work
 with the checks left out (the peer, in the same process, interleaved). And one engine
 ``tell`` at 8192 bits with the selection, crossover and mutation wrapped in
-``gaframe.contract.Checked`` as a run wraps them, against the bare operators. Median of
-``--rounds`` rounds. Prints a table, then ``RESULT check_overhead_max_pct=<worst case>``.
+``gaframe.contract.Checked`` as a run wraps them, against the bare operators. And the
+reference path (``gaframe.rollout``, one episode at a time, checking every step) against
+gaframe 0.1's unchecked loop, on the maze, whose steps are cheapest. Median of
+``--rounds`` rounds. Prints a table, then ``RESULT check_overhead_max_pct=<worst fast-path case>`` (the batch-path rows).
 
     .venv/bin/python benchmarks/checks.py [--rounds 31]
 """
@@ -33,9 +35,32 @@ GAMES = {"vehicle": {}, "maze": {}, "platformer": {}}
 def unchecked(task, genomes: np.ndarray, seed: int) -> np.ndarray:
     """Task.evaluate without its checks: what a run would cost if it trusted every plugin."""
     tables = task.layout.decode(genomes)
-    scores = [np.asarray(task.fitness(task.env.rollout_batch(tables, seed=s_seed, scenario=s)), dtype=float)
-              for s, s_seed in task.seeds(seed)]
+    scores = []
+    for s, s_seed in task.seeds(seed):
+        env, _, batch = task._on(s)  # the scenario's environment, as Task.episodes picks it
+        scores.append(np.asarray(task.fitness(env.rollout_batch(tables, seed=s_seed, **batch)), dtype=float))
     return task.combine(np.stack(scores))
+
+
+def plain_rollout(env, perception, table, codec, *, seed=None, options=None, max_steps=1_000_000):
+    """gaframe 0.1's rollout loop, without the 0.2 checks: the peer of ``gaframe.rollout``."""
+    actions = [codec.decode(c) for c in range(1 << codec.k)]
+    series = [[actions[c] for c in row] for row in np.asarray(table).tolist()]
+    visited = np.zeros(len(series), dtype=bool)
+    obs, info = env.reset(seed=seed, options=options)
+    steps = 0
+    total = 0.0
+    terminated = truncated = False
+    while not (terminated or truncated) and steps < max_steps:
+        s = perception(obs)
+        visited[s] = True
+        for action in series[s]:
+            obs, reward, terminated, truncated, info = env.step(action)
+            total += reward
+            steps += 1
+            if terminated or truncated or info.get("interrupt"):
+                break
+    return steps
 
 
 def timed(fn, *args) -> float:
@@ -69,6 +94,19 @@ def main() -> None:
             for key, fn in order if r % 2 else order[::-1]:  # alternate which goes first
                 times[key].append(timed(fn, genomes, 3))
         rows.append((f"{game} evaluate", *(statistics.median(times[k]) for k in ("checked", "unchecked"))))
+    # the reference path, one episode at a time in Python: the per-step checks' worst case (the maze's steps are cheap)
+    from gaframe import rollout
+
+    task = Problem.of(RunConfig(env="maze", evaluator="serial", seed=0).resolved()).build()
+    tables = task.layout.decode(task.layout.random(20, np.random.default_rng(3)))
+    env, perception, codec = task.envs[0], task.perception, task.codec
+    plays = {"checked": lambda: [rollout(env, perception, t, codec, seed=1) for t in tables],
+             "unchecked": lambda: [plain_rollout(env, perception, t, codec, seed=1) for t in tables]}
+    times = {"checked": [], "unchecked": []}
+    for r in range(args.rounds):
+        for key in ("checked", "unchecked") if r % 2 else ("unchecked", "checked"):
+            times[key].append(timed(plays[key]))
+    rows.append(("maze reference rollout", *(statistics.median(times[k]) for k in ("checked", "unchecked"))))
     fitness = np.random.default_rng(2).random(100)
     times = {"checked": [], "unchecked": []}
     engines = {"checked": engine(True), "unchecked": engine(False)}
@@ -88,7 +126,8 @@ def main() -> None:
     worst = -100.0
     for name, checked, bare in rows:
         pct = 100 * (checked / bare - 1)
-        worst = max(worst, pct)
+        if name.endswith(("evaluate", "generation")):  # the built-in fast paths the goal is about
+            worst = max(worst, pct)
         print(f"{name:<24} {1000 * checked:>11.3f} {1000 * bare:>13.3f} {pct:>8.2f}%")
     print(f"RESULT check_overhead_max_pct={worst:.2f}")
 
