@@ -10,6 +10,10 @@ tick (or an action series of m ticks). The step cap is
 
 ``rollout_batch`` plays the whole population with ``fast.py``, the same rule
 functions compiled with numba.
+
+A ``PlatformerEnv`` plays one level. Several levels (``--set level=default,gaps``) are the
+kernel's: the spec names ``level`` as the scenario option, so the kernel builds one env per
+level and combines their fitness by its own ``aggregate`` (mean or min).
 """
 
 from __future__ import annotations
@@ -47,41 +51,37 @@ def enemy_paths(lv: Level, ticks: int) -> tuple[np.ndarray, np.ndarray, np.ndarr
     return xs, ys, alive
 
 
+def one_level(level: Any) -> str:
+    """The one level a game is built for; a comma list is the kernel's to split."""
+    names = scenario_names(level, "level")
+    if len(names) != 1:
+        raise GaframeError(f"platformer: level {str(level)!r} names {len(names)} levels; a PlatformerEnv plays "
+                           f"one. The kernel splits scenarios and builds one game per level: --set level=A,B "
+                           f"(or options {{'env': {{'level': 'A,B'}}}} of a gaframe.Problem)")
+    return names[0]
+
+
 class PlatformerEnv:
-    def __init__(self, level: str = "default", difficulty: int = 1, level_seed: int = 0, max_ticks: int = 0,
-                 aggregate: str = "mean") -> None:
+    """One level: built-in, ``generated`` (``difficulty``, ``level_seed``) or a ``.level`` path.
+
+    Several levels: the kernel builds one env each.
+    """
+
+    def __init__(self, level: str = "default", difficulty: int = 1, level_seed: int = 0,
+                 max_ticks: int = 0) -> None:
         if isinstance(max_ticks, bool) or not isinstance(max_ticks, int) or max_ticks < 0:
             raise GaframeError(f"platformer: max_ticks must be an integer >= 0 (0: automatic), got {max_ticks!r}")
-        names = scenario_names(level, "level")
-        self.levels = [levels.load(n, difficulty, level_seed) for n in names]
-        self._max_ticks = max_ticks
-        self.scenarios = len(self.levels)
-        self.aggregate = aggregate
-        self._cache: dict[int, Any] = {}
-        self.select(0)
-
-    def scenario_name(self, scenario: int) -> str:
-        return f"level {self.levels[scenario].name}"
-
-    def select(self, scenario: int) -> None:
-        if not 0 <= scenario < self.scenarios:
-            raise GaframeError(f"platformer: scenario {scenario} out of range [0, {self.scenarios})")
-        self.scenario = scenario
-        lv = self.level = self.levels[scenario]
-        if scenario not in self._cache:
-            x0 = lv.start[1] * P.TILE + (P.TILE - P.CW) // 2
-            goal = lv.flag * P.TILE - P.CW + 1  # the x at which the character touches the pole
-            cap = self._max_ticks or 3 * (goal - x0) // P.SPEED
-            ex, ey, alive = enemy_paths(lv, cap)
-            enemy_x0 = lv.enemies[:, 1] * P.TILE if len(lv.enemies) else np.zeros(0, np.int64)
-            self._cache[scenario] = (x0, goal, cap, ex, ey, alive, np.ascontiguousarray(lv.holes),
-                                     np.ascontiguousarray(enemy_x0, dtype=np.int64))
-        (self.x0, self.goal, self.cap, self.ex, self.ey, self.ealive, self.holes,
-         self.enemy_x0) = self._cache[scenario]
+        self.level = lv = levels.load(one_level(level), difficulty, level_seed)
+        self.x0 = lv.start[1] * P.TILE + (P.TILE - P.CW) // 2
+        self.goal = lv.flag * P.TILE - P.CW + 1  # the x at which the character touches the pole
+        self.cap = max_ticks or 3 * (self.goal - self.x0) // P.SPEED
+        self.ex, self.ey, self.ealive = enemy_paths(lv, self.cap)
+        self.holes = np.ascontiguousarray(lv.holes)
+        enemy_x0 = lv.enemies[:, 1] * P.TILE if len(lv.enemies) else np.zeros(0, np.int64)
+        self.enemy_x0 = np.ascontiguousarray(enemy_x0, dtype=np.int64)
 
     # -- Gymnasium-style API ----------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: Mapping[str, Any] | None = None):
-        self.select(int((options or {}).get("scenario", 0)))
         lv = self.level
         self.x = self.x0
         self.y = (lv.start[0] + 1) * P.TILE - P.CH
@@ -152,11 +152,10 @@ class PlatformerEnv:
         return (type(perception) is GridSensors and type(codec) is Controls
                 and [codec.decode(c) for c in range(len(P.ACTION_VX))] == list(range(len(P.ACTION_VX))))
 
-    def rollout_batch(self, tables: np.ndarray, *, seed: int | None = None, scenario: int = 0,
+    def rollout_batch(self, tables: np.ndarray, *, seed: int | None = None,
                       record_codes: bool = False) -> Episodes:
         from gaframe_platformer.fast import simulate
 
-        self.select(scenario)
         lv = self.level
         n = len(tables)
         steps, xs, ys, max_x, flag, died, visited, codes = simulate(
@@ -172,7 +171,8 @@ class PlatformerEnv:
         return Episodes(steps=steps, reward=np.zeros(n), terminated=flag | (died > 0),
                         truncated=~(flag | (died > 0)), info=info, visited=visited)
 
-    def draw(self, episodes: list[Episode], path: Path) -> None:
+    def draw(self, episodes: list[Episode], path: Path, envs: list[PlatformerEnv] | None = None) -> None:
+        """One panel per episode, on the level of its own env (``envs[i]`` played ``episodes[i]``)."""
         from gaframe_platformer.picture import draw_runs
 
-        draw_runs(self, episodes, Path(path))
+        draw_runs(episodes, Path(path), [self] * len(episodes) if envs is None else list(envs))

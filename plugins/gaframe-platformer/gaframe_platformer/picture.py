@@ -13,11 +13,13 @@ import numpy as np  # noqa: E402
 from gaframe_platformer import physics as P  # noqa: E402
 
 
-def draw_runs(env, episodes, path: Path) -> None:
+def draw_runs(episodes, path: Path, envs) -> None:
+    """One panel per episode, one under another; ``envs[i]`` is the env (the level) that played ``episodes[i]``."""
     count = len(episodes)
+    if len(envs) != count:
+        raise ValueError(f"draw: {count} episodes but {len(envs)} environments; give one env per episode")
     fig, axes = plt.subplots(count, 1, figsize=(18, 3.2 * count), squeeze=False)
-    for ax, (scenario, episode) in zip(axes[:, 0], enumerate(episodes)):
-        env.select(scenario)
+    for ax, episode, env in zip(axes[:, 0], episodes, envs):
         lv = env.level
         rows, cols = lv.shape
         ax.imshow(np.where(lv.solid, 0.35, 1.0), cmap="gray", vmin=0, vmax=1, origin="upper",

@@ -9,9 +9,11 @@ def gaframe_environments():
         name="platformer",
         factory="gaframe_platformer.env:PlatformerEnv",
         summary="reach the flag pole past enemies, holes and walls; a 3 x 3 grid sensor "
-                "(options: level, difficulty, level_seed, max_ticks)",
+                "(options: level, difficulty, level_seed, max_ticks; level=A,B: several levels, with "
+                "aggregate=mean|min)",
         perception="grid12", codec="controls", fitness="paper-progress", series_length=1,
-        deterministic=True,
+        deterministic=True, scenario_option="level",
+        options={"level": "default"},  # the default level, named here so the kernel names its scenario
     )
 
 
