@@ -46,21 +46,27 @@ def test_batch_path_gives_the_reference_paths_columns_and_values(level, m):
     env = PlatformerEnv(level=level, difficulty=4)
     perception, codec = GridSensors(), Controls()
     tables = random_tables(seed=LEVELS.index(level) * 10 + m, m=m)
-    batch = env.rollout_batch(tables, seed=0, scenario=0)
-    reference = Episodes.stack([rollout(env, perception, t, codec, seed=0, options={"scenario": 0}) for t in tables])
+    batch = env.rollout_batch(tables, seed=0)
+    reference = Episodes.stack([rollout(env, perception, t, codec, seed=0) for t in tables])
     assert_same_episodes(batch, reference)
 
 
-def test_every_level_of_one_env_is_played_alike():
-    env = PlatformerEnv(level=",".join(BUILTIN))
-    perception, codec = GridSensors(), Controls()
-    for s in range(env.scenarios):
+def problem(rollout_path: str, **env_options) -> Problem:
+    return Problem(env="platformer", perception="grid12", codec="controls", fitness="paper-progress",
+                   series_length=1, options={"env": env_options}, rollout=rollout_path)
+
+
+@pytest.mark.filterwarnings("ignore:.*playing one episode at a time")
+def test_every_level_of_one_evaluation_is_played_alike():
+    """All built-ins in one evaluation: the kernel builds one env per level, both paths agree on each."""
+    fast = problem("batch", level=",".join(BUILTIN)).build()
+    reference = problem("reference", level=",".join(BUILTIN)).build()
+    assert [env.level.name for env in fast.envs] == list(BUILTIN)
+    assert [fast.scenario_name(s) for s in range(fast.scenarios)] == [f"level {name}" for name in BUILTIN]
+    for s in range(fast.scenarios):
         tables = random_tables(seed=100 + s, m=1)
         tables[:10] = np.where(np.random.default_rng(s).random((10, 4096, 1)) < 0.8, 1, 3)  # runners that go far
-        batch = env.rollout_batch(tables, seed=s, scenario=s)
-        reference = Episodes.stack([rollout(env, perception, t, codec, seed=s, options={"scenario": s})
-                                    for t in tables])
-        assert_same_episodes(batch, reference)
+        assert_same_episodes(fast.episodes(tables, s, s), reference.episodes(tables, s, s))
 
 
 def test_the_final_height_is_the_reference_paths():

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from gaframe import Episodes, GaframeError, TableLayout, rollout
+from gaframe import Episodes, GaframeError, Problem, TableLayout, rollout
 from gaframe.testing import check_environment, check_plugin
 from gaframe_platformer import physics as P
 from gaframe_platformer.components import Controls, GridSensors, KeptProgress, PaperProgress
@@ -194,3 +194,36 @@ def test_components_pass_the_conformance_checks():
     check_environment(PlatformerEnv(), GridSensors(), Controls())
     check_plugin("environment", "platformer")
     check_plugin("codec", "controls")
+
+
+def test_an_env_plays_one_level_and_refuses_a_list():
+    with pytest.raises(GaframeError, match=r"names 2 levels; a PlatformerEnv plays one\. The kernel splits "
+                                           r"scenarios .*--set level=A,B"):
+        PlatformerEnv(level="default,gaps")
+    with pytest.raises(TypeError):
+        PlatformerEnv(aggregate="min")  # the kernel's option now, taken out before the game is built
+
+
+def test_several_levels_are_scenarios_of_one_evaluation():
+    task = Problem(env="platformer", perception="grid12", codec="controls", fitness="paper-progress",
+                   series_length=1, options={"env": {"level": ["generated", "gaps"], "aggregate": "min",
+                                                     "level_seed": 7, "difficulty": 2}}).build()
+    assert task.scenarios == 2 and task.aggregate == "min"
+    assert [env.level.name for env in task.envs] == ["generated-d2-s7", "gaps"]  # generation options reach each
+    assert [task.scenario_name(s) for s in range(2)] == ["level generated", "level gaps"]
+
+
+def test_each_episode_is_drawn_on_its_own_level(tmp_path, monkeypatch):
+    from gaframe_platformer import picture
+
+    figures = []
+    monkeypatch.setattr(picture.plt, "close", figures.append)
+    envs = [PlatformerEnv(level="default"), PlatformerEnv(level="walls")]
+    table = np.full((4096, 1), RIGHT, dtype=np.int64)
+    episodes = [rollout(env, GridSensors(), table, Controls(), record=True) for env in envs]
+    envs[0].draw(episodes, tmp_path / "two.png", envs=envs)
+    envs[1].draw(episodes[1:], tmp_path / "one.png")  # without envs: its own level
+    two, one = figures
+    assert [ax.get_title().split(":")[0] for ax in two.axes] == ["default", "walls"]
+    assert [ax.get_title().split(":")[0] for ax in one.axes] == ["walls"]
+    assert (tmp_path / "two.png").exists() and (tmp_path / "one.png").exists()
