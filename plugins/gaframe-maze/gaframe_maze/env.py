@@ -12,6 +12,10 @@ map's road distances.
 
 ``rollout_batch`` plays the whole population at once, in lockstep, with
 numpy; ``tests/test_game.py`` checks that it matches this class step for step.
+
+A ``MazeEnv`` plays one map. Several maps (``--set map=default,rooms``) are the kernel's:
+the spec names ``map`` as the scenario option, so the kernel builds one env per map and
+combines their fitness by its own ``aggregate`` (mean or min).
 """
 
 from __future__ import annotations
@@ -24,37 +28,33 @@ import numpy as np
 from gaframe import Episode, Episodes, GaframeError, scenario_names
 from gaframe_maze import maze_map
 from gaframe_maze.components import ItemDirection, Moves
-from gaframe_maze.maze_map import MOVES, MazeMap
+from gaframe_maze.maze_map import MOVES
+
+
+def one_map(name: Any) -> str:
+    """The one map a game is built for; a comma list is the kernel's to split."""
+    names = scenario_names(name, "map")
+    if len(names) != 1:
+        raise GaframeError(f"maze: map {str(name)!r} names {len(names)} maps; a MazeEnv plays one. The kernel "
+                           f"splits scenarios and builds one game per map: --set map=A,B "
+                           f"(or options {{'env': {{'map': 'A,B'}}}} of a gaframe.Problem)")
+    return names[0]
 
 
 class MazeEnv:
-    def __init__(self, map: str = "default", map_seed: int = 0, items: int = 4, steps_per_item: int = 0,
-                 aggregate: str = "mean") -> None:
+    """One map: built-in, ``generated`` (``map_seed``, ``items``) or a ``.map`` path.
+
+    Several maps: the kernel builds one env each.
+    """
+
+    def __init__(self, map: str = "default", map_seed: int = 0, items: int = 4, steps_per_item: int = 0) -> None:
         if isinstance(steps_per_item, bool) or not isinstance(steps_per_item, int) or steps_per_item < 0:
             raise GaframeError(f"maze: steps_per_item must be an integer >= 0 (0: automatic), got {steps_per_item!r}")
-        names = scenario_names(map, "map")
-        self.maps = [maze_map.load(name, map_seed, items) for name in names]
-        self._cap = steps_per_item
-        self.scenarios = len(self.maps)
-        self.aggregate = aggregate
-        self.select(0)
-
-    def scenario_name(self, scenario: int) -> str:
-        return f"map {self.maps[scenario].name}"
-
-    def cap_for(self, m: MazeMap) -> int:
-        return self._cap or max(40, 3 * max(m.legs()))
-
-    def select(self, scenario: int) -> None:
-        if not 0 <= scenario < self.scenarios:
-            raise GaframeError(f"maze: scenario {scenario} out of range [0, {self.scenarios})")
-        self.scenario = scenario
-        self.map = self.maps[scenario]
-        self.cap = self.cap_for(self.map)
+        self.map = maze_map.load(one_map(map), map_seed, items)
+        self.cap = steps_per_item or max(40, 3 * max(self.map.legs()))
 
     # -- Gymnasium-style API ----------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: Mapping[str, Any] | None = None):
-        self.select(int((options or {}).get("scenario", 0)))
         self.r, self.c = self.map.start
         self.k = 0
         self.collected = 0
@@ -118,8 +118,7 @@ class MazeEnv:
         return (type(perception) is ItemDirection and type(codec) is Moves
                 and [codec.decode(c) for c in range(len(MOVES))] == list(range(len(MOVES))))
 
-    def rollout_batch(self, tables: np.ndarray, *, seed: int | None = None, scenario: int = 0) -> Episodes:
-        self.select(scenario)
+    def rollout_batch(self, tables: np.ndarray, *, seed: int | None = None) -> Episodes:
         mp, cap = self.map, self.cap
         tables = np.asarray(tables, dtype=np.int64)
         n, _, m = tables.shape
@@ -184,7 +183,8 @@ class MazeEnv:
             visited=visited,
         )
 
-    def draw(self, episodes: list[Episode], path: Path) -> None:
+    def draw(self, episodes: list[Episode], path: Path, envs: list[MazeEnv] | None = None) -> None:
+        """One panel per episode, on the map of its own env (``envs[i]`` played ``episodes[i]``)."""
         from gaframe_maze.picture import draw_paths
 
-        draw_paths(self, episodes, Path(path))
+        draw_paths(episodes, Path(path), [self] * len(episodes) if envs is None else list(envs))

@@ -11,11 +11,14 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 
-def draw_paths(env, episodes, path: Path) -> None:
+def draw_paths(episodes, path: Path, envs) -> None:
+    """One panel per episode, one under another; ``envs[i]`` is the env (the map) that played ``episodes[i]``."""
     count = len(episodes)
+    if len(envs) != count:
+        raise ValueError(f"draw: {count} episodes but {len(envs)} environments; give one env per episode")
     fig, axes = plt.subplots(count, 1, figsize=(9, 5 * count), squeeze=False)
-    for ax, (scenario, episode) in zip(axes[:, 0], enumerate(episodes)):
-        mp = env.maps[scenario]
+    for ax, episode, env in zip(axes[:, 0], episodes, envs):
+        mp = env.map
         h, w = mp.shape
         ax.imshow(~mp.road, cmap="Greys", vmin=0, vmax=1.6, origin="upper",
                   extent=(-0.5, w - 0.5, h - 0.5, -0.5))

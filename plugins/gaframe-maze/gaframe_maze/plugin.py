@@ -9,9 +9,10 @@ def gaframe_environments():
         name="maze",
         factory="gaframe_maze.env:MazeEnv",
         summary="collect the items of a 20 x 10 map in order, seeing only the next one's direction "
-                "(options: map, map_seed, items, steps_per_item)",
+                "(options: map, map_seed, items, steps_per_item; map=A,B: several maps, with aggregate=mean|min)",
         perception="item-direction", codec="moves", fitness="items", series_length=4,
-        deterministic=True,
+        deterministic=True, scenario_option="map",
+        options={"map": "default"},  # the default map, named here so the kernel names its scenario
     )
 
 
