@@ -46,20 +46,26 @@ def test_batch_path_gives_the_reference_paths_columns_and_values(name, m):
     env = MazeEnv(map=name)
     perception, codec = ItemDirection(), Moves()
     tables = random_tables(seed=MAPS.index(name) * 10 + m, m=m)
-    batch = env.rollout_batch(tables, seed=0, scenario=0)
-    reference = Episodes.stack([rollout(env, perception, t, codec, seed=0, options={"scenario": 0}) for t in tables])
+    batch = env.rollout_batch(tables, seed=0)
+    reference = Episodes.stack([rollout(env, perception, t, codec, seed=0) for t in tables])
     assert_same_episodes(batch, reference)
 
 
-def test_every_map_of_one_env_is_played_alike():
-    env = MazeEnv(map=",".join(BUILTIN))
-    perception, codec = ItemDirection(), Moves()
-    for s in range(env.scenarios):
+def problem(rollout_path: str, **env_options) -> Problem:
+    return Problem(env="maze", perception="item-direction", codec="moves", fitness="items", series_length=4,
+                   options={"env": env_options}, rollout=rollout_path)
+
+
+@pytest.mark.filterwarnings("ignore:.*playing one episode at a time")
+def test_every_map_of_one_evaluation_is_played_alike():
+    """All built-ins in one evaluation: the kernel builds one env per map, both paths agree on each."""
+    fast = problem("batch", map=",".join(BUILTIN)).build()
+    reference = problem("reference", map=",".join(BUILTIN)).build()
+    assert [env.map.name for env in fast.envs] == list(BUILTIN)
+    assert [fast.scenario_name(s) for s in range(fast.scenarios)] == [f"map {name}" for name in BUILTIN]
+    for s in range(fast.scenarios):
         tables = random_tables(seed=100 + s, m=4)
-        batch = env.rollout_batch(tables, seed=s, scenario=s)
-        reference = Episodes.stack([rollout(env, perception, t, codec, seed=s, options={"scenario": s})
-                                    for t in tables])
-        assert_same_episodes(batch, reference)
+        assert_same_episodes(fast.episodes(tables, s, s), reference.episodes(tables, s, s))
 
 
 class Mirrored(ItemDirection):

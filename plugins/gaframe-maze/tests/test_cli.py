@@ -2,6 +2,8 @@
 
 import json
 
+import pytest
+
 PAPER = ("--population", "100", "--crossover-rate", "0.9", "--mutation-rate", "0.05", "--generations", "100")
 
 
@@ -45,6 +47,48 @@ def test_a_generated_map_and_eval_on_another(gaframe, tmp_path):
     code, printed, err = gaframe("eval", out, "--set", "map=rooms")
     assert code == 0, err
     assert printed.startswith("map rooms: fitness ")
+
+
+def png_size(path) -> tuple[int, int]:
+    """Width and height from a PNG's IHDR chunk."""
+    data = path.read_bytes()
+    assert data[:8] == b"\x89PNG\r\n\x1a\n"
+    return int.from_bytes(data[16:20], "big"), int.from_bytes(data[20:24], "big")
+
+
+def test_train_on_two_maps_then_eval_on_a_third(gaframe, tmp_path):
+    out = tmp_path / "run"
+    assert gaframe("run", "--env", "maze", "--set", "map=default,rooms", "--seed", "1", "--generations", "3",
+                   "--evaluator", "serial", "--out", out, "--quiet").code == 0
+    assert len(json.loads((out / "result.json").read_text())["scenario_fitness"]) == 2
+    code, printed, err = gaframe("eval", out)
+    assert code == 0, err
+    assert [line.split(":")[0] for line in printed.strip().splitlines()[:2]] == ["map default", "map rooms"]
+    code, printed, err = gaframe("eval", out, "--set", "map=spiral", "--png", tmp_path / "spiral.png")
+    assert code == 0, err
+    assert printed.startswith("map spiral: fitness ")
+    # the run's picture has a panel per map, one under the other: twice as high as the one-map picture
+    (width, height), (one_width, one_height) = png_size(out / "trajectory.png"), png_size(tmp_path / "spiral.png")
+    assert width == one_width and height == 2 * one_height
+
+
+def test_aggregate_min_is_the_least_map_fitness(gaframe, tmp_path):
+    out = tmp_path / "run"
+    code, _, err = gaframe("run", "--env", "maze", "--seed", "0", "--generations", "1", "--population", "20",
+                           "--set", "map=default,rooms", "--set", "aggregate=min", "--evaluator", "serial",
+                           "--out", out, "--quiet")
+    assert code == 0, err
+    result = json.loads((out / "result.json").read_text())
+    fitness = result["scenario_fitness"]
+    assert len(fitness) == 2 and min(fitness) < max(fitness)  # so the min is not the mean
+    assert result["best_fitness"] == pytest.approx(min(fitness))
+
+
+def test_aggregate_max_is_refused_in_one_line(gaframe, tmp_path):
+    code, _, err = gaframe("run", "--env", "maze", "--set", "map=default,rooms", "--set", "aggregate=max",
+                           "--out", tmp_path / "never")
+    assert code == 2 and err.startswith("error: ") and "aggregate must be 'mean' or 'min', got 'max'" in err
+    assert len(err.strip().splitlines()) == 1 and not (tmp_path / "never").exists()
 
 
 def test_a_bad_map_file_is_a_one_line_error(gaframe, tmp_path):

@@ -5,7 +5,7 @@ import itertools
 import numpy as np
 import pytest
 
-from gaframe import GaframeError, TableLayout, rollout
+from gaframe import GaframeError, Problem, TableLayout, rollout
 from gaframe.testing import check_environment, check_plugin
 from gaframe_maze.components import ItemDirection, Moves
 from gaframe_maze.env import MazeEnv
@@ -157,3 +157,37 @@ def test_components_pass_the_conformance_checks():
     check_plugin("environment", "maze")
     check_plugin("perception", "item-direction")
     check_plugin("codec", "moves")
+
+
+def test_an_env_plays_one_map_and_refuses_a_list():
+    with pytest.raises(GaframeError, match=r"names 2 maps; a MazeEnv plays one\. The kernel splits "
+                                           r"scenarios .*--set map=A,B"):
+        MazeEnv(map="default,rooms")
+    with pytest.raises(TypeError):
+        MazeEnv(aggregate="min")  # the kernel's option now, taken out before the game is built
+
+
+def test_several_maps_are_scenarios_of_one_evaluation():
+    task = Problem(env="maze", perception="item-direction", codec="moves", fitness="items", series_length=4,
+                   options={"env": {"map": "generated, rooms", "aggregate": "min", "map_seed": 3,
+                                    "items": 5}}).build()
+    assert task.scenarios == 2 and task.aggregate == "min"
+    assert [env.map.name for env in task.envs] == ["generated-3", "rooms"]
+    assert len(task.envs[0].map.items) == 5  # the generation options reach the generated map
+    assert [task.scenario_name(s) for s in range(2)] == ["map generated", "map rooms"]
+
+
+def test_each_episode_is_drawn_on_its_own_map(tmp_path, monkeypatch):
+    from gaframe_maze import picture
+
+    figures = []
+    monkeypatch.setattr(picture.plt, "close", figures.append)
+    envs = [MazeEnv(map="default"), MazeEnv(map="spiral")]
+    table = np.random.default_rng(0).integers(0, 4, size=(16, 4))
+    episodes = [rollout(env, ItemDirection(), table, Moves(), record=True) for env in envs]
+    envs[0].draw(episodes, tmp_path / "two.png", envs=envs)
+    envs[1].draw(episodes[1:], tmp_path / "one.png")  # without envs: its own map
+    two, one = figures
+    assert [ax.get_title().split(":")[0] for ax in two.axes] == ["default", "spiral"]
+    assert [ax.get_title().split(":")[0] for ax in one.axes] == ["spiral"]
+    assert (tmp_path / "two.png").exists() and (tmp_path / "one.png").exists()
