@@ -12,7 +12,6 @@ def gaframe_environments():
                 "(options: map, map_seed, items, steps_per_item; map=A,B: several maps, with aggregate=mean|min)",
         perception="item-direction", codec="moves", fitness="items", series_length=4,
         deterministic=True, scenario_option="map",
-        options={"map": "default"},  # the default map, named here so the kernel names its scenario
     )
 
 

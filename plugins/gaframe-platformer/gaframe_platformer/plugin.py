@@ -13,7 +13,6 @@ def gaframe_environments():
                 "aggregate=mean|min)",
         perception="grid12", codec="controls", fitness="paper-progress", series_length=1,
         deterministic=True, scenario_option="level",
-        options={"level": "default"},  # the default level, named here so the kernel names its scenario
     )
 
 

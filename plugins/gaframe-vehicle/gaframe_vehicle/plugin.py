@@ -12,7 +12,6 @@ def gaframe_environments():
                 "sensor_range; course=A,B: several courses, with aggregate=mean|min)",
         perception="range5", codec="steering", fitness="progress", series_length=1,
         deterministic=True, scenario_option="course",
-        options={"course": "oval"},  # the default course, named here so the kernel names its scenario
     )
 
 
