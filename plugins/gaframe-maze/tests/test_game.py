@@ -167,6 +167,11 @@ def test_an_env_plays_one_map_and_refuses_a_list():
         MazeEnv(aggregate="min")  # the kernel's option now, taken out before the game is built
 
 
+def test_without_a_map_the_default_one_is_the_one_scenario():
+    task = Problem(env="maze", perception="item-direction", codec="moves", fitness="items", series_length=4).build()
+    assert task.scenarios == 1 and task.scenario_name(0) == "map default"
+
+
 def test_several_maps_are_scenarios_of_one_evaluation():
     task = Problem(env="maze", perception="item-direction", codec="moves", fitness="items", series_length=4,
                    options={"env": {"map": "generated, rooms", "aggregate": "min", "map_seed": 3,

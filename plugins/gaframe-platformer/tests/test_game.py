@@ -204,6 +204,12 @@ def test_an_env_plays_one_level_and_refuses_a_list():
         PlatformerEnv(aggregate="min")  # the kernel's option now, taken out before the game is built
 
 
+def test_without_a_level_the_default_one_is_the_one_scenario():
+    task = Problem(env="platformer", perception="grid12", codec="controls", fitness="paper-progress",
+                   series_length=1).build()
+    assert task.scenarios == 1 and task.scenario_name(0) == "level default"
+
+
 def test_several_levels_are_scenarios_of_one_evaluation():
     task = Problem(env="platformer", perception="grid12", codec="controls", fitness="paper-progress",
                    series_length=1, options={"env": {"level": ["generated", "gaps"], "aggregate": "min",

@@ -175,6 +175,11 @@ def test_an_env_drives_one_course_and_refuses_a_list():
         VehicleEnv(aggregate="min")  # the kernel's option now, taken out before the game is built
 
 
+def test_without_a_course_the_default_one_is_the_one_scenario():
+    task = Problem(env="vehicle", perception="range5", codec="steering", fitness="progress", series_length=1).build()
+    assert task.scenarios == 1 and task.scenario_name(0) == "course oval"
+
+
 def test_several_courses_are_scenarios_of_one_evaluation():
     task = Problem(env="vehicle", perception="range5", codec="steering", fitness="progress", series_length=1,
                    options={"env": {"course": "oval,pillars", "aggregate": "min", "laps": 1}}).build()
