@@ -11,6 +11,7 @@ never on which worker evaluated it.
 
 from __future__ import annotations
 
+import inspect
 import os
 import warnings
 from concurrent.futures import ProcessPoolExecutor
@@ -102,8 +103,11 @@ class Problem:
         aggregate = options.pop("aggregate", "mean")
         if aggregate not in ("mean", "min"):
             raise GaframeError(f"aggregate must be 'mean' or 'min', got {aggregate!r}")
-        if option not in options:
-            return [registry.create("environment", self.env, options)], [], aggregate
+        if option not in options:  # the factory's own default scenario
+            default = inspect.signature(item.spec.load()).parameters.get(option)
+            if default is None or default.default is inspect.Parameter.empty:
+                return [registry.create("environment", self.env, options)], [], aggregate
+            options[option] = default.default
         value = options[option]
         names = ([str(v) for v in value] if isinstance(value, (list, tuple))
                  else names_of(value, option))
@@ -219,6 +223,11 @@ class Task:
         return self.env, {"scenario": scenario}, {"scenario": scenario}
 
     def scenario_name(self, scenario: int) -> str:
+        """How reports name a scenario: the game's ``label`` for it, else ``"<option> <value>"``."""
+        if self.kernel_scenarios:
+            label = getattr(self.envs[scenario], "label", None)
+            if isinstance(label, str) and label:
+                return label
         if self.scenario_names:
             return self.scenario_names[scenario]
         name = getattr(self.env, "scenario_name", None)

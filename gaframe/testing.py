@@ -128,9 +128,10 @@ def check_batch(env: Any, perception: Any, codec: Any, *, layout: TableLayout, s
     name = type(env).__name__
     population = layout.decode(layout.random(tables, np.random.default_rng(1)))
     for scenario in range(int(getattr(env, "scenarios", 1))):
+        keywords = {"scenario": scenario} if _takes(env.rollout_batch, "scenario") else {}
         for seed in seeds[:1] if deterministic else seeds:
             with _contract(name):
-                batch = env.rollout_batch(population, seed=seed, scenario=scenario)
+                batch = env.rollout_batch(population, seed=seed, **keywords)
                 contract.check_episodes(batch, tables, layout.entries)
                 reference = Episodes.stack([rollout(env, perception, t, codec, seed=seed,
                                                     options={"scenario": scenario}, max_steps=steps)
@@ -144,6 +145,17 @@ def check_batch(env: Any, perception: Any, codec: Any, *, layout: TableLayout, s
                 _same(name, column, getattr(batch, column), getattr(reference, column), scenario)
             for key in batch.info:
                 _same(name, f"info[{key!r}]", batch.info[key], reference.info[key], scenario)
+
+
+def _takes(function: Any, name: str) -> bool:
+    """Whether ``function`` accepts the keyword ``name`` (a 0.1 batch path takes ``scenario``)."""
+    import inspect
+
+    try:
+        params = inspect.signature(function).parameters
+    except (TypeError, ValueError):
+        return True
+    return name in params or any(p.kind is p.VAR_KEYWORD for p in params.values())
 
 
 def _same(env: str, column: str, batch: Any, reference: Any, scenario: int) -> None:

@@ -51,6 +51,7 @@ class MazeEnv:
         if isinstance(steps_per_item, bool) or not isinstance(steps_per_item, int) or steps_per_item < 0:
             raise GaframeError(f"maze: steps_per_item must be an integer >= 0 (0: automatic), got {steps_per_item!r}")
         self.map = maze_map.load(one_map(map), map_seed, items)
+        self.label = f"map {self.map.name}"  # how reports name this scenario
         self.cap = steps_per_item or max(40, 3 * max(self.map.legs()))
 
     # -- Gymnasium-style API ----------------------------------------------------------------

@@ -179,7 +179,7 @@ def test_several_maps_are_scenarios_of_one_evaluation():
     assert task.scenarios == 2 and task.aggregate == "min"
     assert [env.map.name for env in task.envs] == ["generated-3", "rooms"]
     assert len(task.envs[0].map.items) == 5  # the generation options reach the generated map
-    assert [task.scenario_name(s) for s in range(2)] == ["map generated", "map rooms"]
+    assert [task.scenario_name(s) for s in range(2)] == ["map generated-3", "map rooms"]  # the game labels a generated map with its seed
 
 
 def test_each_episode_is_drawn_on_its_own_map(tmp_path, monkeypatch):

@@ -72,6 +72,7 @@ class PlatformerEnv:
         if isinstance(max_ticks, bool) or not isinstance(max_ticks, int) or max_ticks < 0:
             raise GaframeError(f"platformer: max_ticks must be an integer >= 0 (0: automatic), got {max_ticks!r}")
         self.level = lv = levels.load(one_level(level), difficulty, level_seed)
+        self.label = f"level {lv.name}"  # how reports name this scenario
         self.x0 = lv.start[1] * P.TILE + (P.TILE - P.CW) // 2
         self.goal = lv.flag * P.TILE - P.CW + 1  # the x at which the character touches the pole
         self.cap = max_ticks or 3 * (self.goal - self.x0) // P.SPEED

@@ -36,7 +36,7 @@ def test_train_on_two_levels_and_eval_on_a_generated_one(gaframe, tmp_path):
     code, printed, err = gaframe("eval", out, "--set", "level=generated", "--set", "difficulty=2",
                                  "--set", "level_seed=7", "--png", tmp_path / "generated.png")
     assert code == 0, err
-    assert printed.startswith("level generated: fitness ")  # the kernel names a scenario by the option's value
+    assert printed.startswith("level generated-d2-s7: fitness ")  # the game labels a generated level with its parameters
     code, printed, err = gaframe("eval", out)
     assert code == 0, err
     assert [line.split(":")[0] for line in printed.strip().splitlines()[:2]] == ["level default", "level gaps"]

@@ -216,7 +216,7 @@ def test_several_levels_are_scenarios_of_one_evaluation():
                                                      "level_seed": 7, "difficulty": 2}}).build()
     assert task.scenarios == 2 and task.aggregate == "min"
     assert [env.level.name for env in task.envs] == ["generated-d2-s7", "gaps"]  # generation options reach each
-    assert [task.scenario_name(s) for s in range(2)] == ["level generated", "level gaps"]
+    assert [task.scenario_name(s) for s in range(2)] == ["level generated-d2-s7", "level gaps"]
 
 
 def test_each_episode_is_drawn_on_its_own_level(tmp_path, monkeypatch):

@@ -63,6 +63,7 @@ class VehicleEnv:
         if not sensor_range > radius:
             raise GaframeError(f"vehicle: sensor_range must exceed the radius {radius}, got {sensor_range!r}")
         self.course = c = courses.load(one_course(course))
+        self.label = f"course {c.name}"  # how reports name this scenario
         courses.validate(c, c.name, radius)
         self.laps, self.speed, self.radius, self.sensor_range = laps, float(speed), float(radius), float(sensor_range)
         self.cap = max_steps or math.ceil(3 * laps * c.lap_length / self.speed)
