@@ -136,15 +136,27 @@ def check_batch(env: Any, perception: Any, codec: Any, *, layout: TableLayout, s
                 reference = Episodes.stack([rollout(env, perception, t, codec, seed=seed,
                                                     options={"scenario": scenario}, max_steps=steps)
                                             for t in population])
-            if set(batch.info) != set(reference.info):
+            if deterministic:
+                check_same_episodes(batch, reference, name=name, scenario=scenario)
+            elif set(batch.info) != set(reference.info):
                 _fail(name, f"rollout_batch info columns {sorted(batch.info)} differ from the reference path's "
                             f"{sorted(reference.info)} (scenario {scenario})")
-            if not deterministic:
-                continue
-            for column in ("steps", "reward", "terminated", "truncated", "visited"):
-                _same(name, column, getattr(batch, column), getattr(reference, column), scenario)
-            for key in batch.info:
-                _same(name, f"info[{key!r}]", batch.info[key], reference.info[key], scenario)
+
+
+def check_same_episodes(batch: Episodes, reference: Episodes, *, name: str = "rollout_batch",
+                        scenario: int = 0) -> None:
+    """A batch path's episodes equal the reference path's: the same columns, the same values.
+
+    ``steps``, ``terminated``, ``truncated``, ``visited`` and every non-float info column
+    exactly (and of the same dtype kind), ``reward`` and float columns to within 1e-9.
+    """
+    if set(batch.info) != set(reference.info):
+        _fail(name, f"rollout_batch info columns {sorted(batch.info)} differ from the reference path's "
+                    f"{sorted(reference.info)} (scenario {scenario})")
+    for column in ("steps", "reward", "terminated", "truncated", "visited"):
+        _same(name, column, getattr(batch, column), getattr(reference, column), scenario)
+    for key in batch.info:
+        _same(name, f"info[{key!r}]", batch.info[key], reference.info[key], scenario)
 
 
 def _takes(function: Any, name: str) -> bool:
@@ -163,6 +175,8 @@ def _same(env: str, column: str, batch: Any, reference: Any, scenario: int) -> N
     if a.dtype.kind == "f" or b.dtype.kind == "f":
         equal = a.shape == b.shape and np.allclose(a.astype(float), b.astype(float), rtol=1e-9, atol=1e-9)
     else:
+        if a.dtype.kind != b.dtype.kind and {a.dtype.kind, b.dtype.kind} - {"i", "u"}:
+            _fail(env, f"rollout_batch {column} is {a.dtype}, the reference path's {b.dtype} (scenario {scenario})")
         equal = a.shape == b.shape and np.array_equal(a, b)
     if not equal:
         rows = np.flatnonzero(a != b) if a.shape == b.shape and a.ndim == 1 else []

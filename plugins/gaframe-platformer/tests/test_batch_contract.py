@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 
 from gaframe import Episodes, GaframeDeprecationWarning, Problem, rollout
+from gaframe.testing import check_same_episodes
 from gaframe_platformer.components import Controls, GridSensors
 from gaframe_platformer.env import PlatformerEnv
 from gaframe_platformer.level import BUILTIN
@@ -25,21 +26,6 @@ def random_tables(seed: int, m: int) -> np.ndarray:
     return np.random.default_rng(seed).integers(0, 1 << Controls.k, size=(TABLES, 1 << GridSensors.n, m))
 
 
-def assert_same_episodes(batch: Episodes, reference: Episodes) -> None:
-    assert set(batch.info) == set(reference.info)
-    for column in ("steps", "terminated", "truncated", "visited"):
-        assert np.array_equal(getattr(batch, column), getattr(reference, column)), column
-    assert np.allclose(batch.reward, reference.reward, rtol=1e-9, atol=1e-9)
-    for key in reference.info:
-        a, b = np.asarray(batch.info[key]), np.asarray(reference.info[key])
-        assert a.shape == b.shape, key
-        if a.dtype.kind == "f" or b.dtype.kind == "f":
-            assert np.allclose(a.astype(float), b.astype(float), rtol=1e-9, atol=1e-9), key
-        else:
-            assert a.dtype.kind == b.dtype.kind, f"{key}: {a.dtype} vs {b.dtype}"
-            assert np.array_equal(a, b), key
-
-
 @pytest.mark.parametrize("m", [1, 3])
 @pytest.mark.parametrize("level", LEVELS)
 def test_batch_path_gives_the_reference_paths_columns_and_values(level, m):
@@ -48,7 +34,7 @@ def test_batch_path_gives_the_reference_paths_columns_and_values(level, m):
     tables = random_tables(seed=LEVELS.index(level) * 10 + m, m=m)
     batch = env.rollout_batch(tables, seed=0)
     reference = Episodes.stack([rollout(env, perception, t, codec, seed=0) for t in tables])
-    assert_same_episodes(batch, reference)
+    check_same_episodes(batch, reference)
 
 
 def problem(rollout_path: str, **env_options) -> Problem:
@@ -66,7 +52,7 @@ def test_every_level_of_one_evaluation_is_played_alike():
     for s in range(fast.scenarios):
         tables = random_tables(seed=100 + s, m=1)
         tables[:10] = np.where(np.random.default_rng(s).random((10, 4096, 1)) < 0.8, 1, 3)  # runners that go far
-        assert_same_episodes(fast.episodes(tables, s, s), reference.episodes(tables, s, s))
+        check_same_episodes(fast.episodes(tables, s, s), reference.episodes(tables, s, s))
 
 
 def test_the_final_height_is_the_reference_paths():

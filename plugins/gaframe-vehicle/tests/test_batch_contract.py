@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 from gaframe import Episodes, GaframeDeprecationWarning, Problem, rollout
+from gaframe.testing import check_same_episodes
 from gaframe_vehicle.components import RangeSensors, Steering
 from gaframe_vehicle.course import BUILTIN
 from gaframe_vehicle.env import VehicleEnv
@@ -23,21 +24,6 @@ def random_tables(seed: int, m: int) -> np.ndarray:
     return np.random.default_rng(seed).integers(0, 1 << Steering.k, size=(TABLES, 1 << RangeSensors.n, m))
 
 
-def assert_same_episodes(batch: Episodes, reference: Episodes) -> None:
-    assert set(batch.info) == set(reference.info)
-    for column in ("steps", "terminated", "truncated", "visited"):
-        assert np.array_equal(getattr(batch, column), getattr(reference, column)), column
-    assert np.allclose(batch.reward, reference.reward, rtol=1e-9, atol=1e-9)
-    for key in reference.info:
-        a, b = np.asarray(batch.info[key]), np.asarray(reference.info[key])
-        assert a.shape == b.shape, key
-        if a.dtype.kind == "f" or b.dtype.kind == "f":
-            assert np.allclose(a.astype(float), b.astype(float), rtol=1e-9, atol=1e-9), key
-        else:
-            assert a.dtype.kind == b.dtype.kind, f"{key}: {a.dtype} vs {b.dtype}"
-            assert np.array_equal(a, b), key
-
-
 @pytest.mark.parametrize("m", [1, 3])
 @pytest.mark.parametrize("course", BUILTIN)
 def test_batch_path_gives_the_reference_paths_columns_and_values(course, m):
@@ -46,7 +32,7 @@ def test_batch_path_gives_the_reference_paths_columns_and_values(course, m):
     tables = random_tables(seed=BUILTIN.index(course) * 10 + m, m=m)
     batch = env.rollout_batch(tables, seed=0)
     reference = Episodes.stack([rollout(env, perception, t, codec, seed=0) for t in tables])
-    assert_same_episodes(batch, reference)
+    check_same_episodes(batch, reference)
 
 
 def problem(rollout_path: str, **env_options) -> Problem:
@@ -63,7 +49,7 @@ def test_every_course_of_one_evaluation_is_played_alike():
     assert [fast.scenario_name(s) for s in range(fast.scenarios)] == [f"course {c}" for c in BUILTIN]
     for s in range(fast.scenarios):
         tables = random_tables(seed=100 + s, m=1)
-        assert_same_episodes(fast.episodes(tables, s, s), reference.episodes(tables, s, s))
+        check_same_episodes(fast.episodes(tables, s, s), reference.episodes(tables, s, s))
 
 
 def test_the_heading_is_the_reference_paths():
