@@ -143,7 +143,7 @@ def check_batch(env: Any, perception: Any, codec: Any, *, layout: TableLayout, s
                             f"{sorted(reference.info)} (scenario {scenario})")
 
 
-def check_same_episodes(batch: Episodes, reference: Episodes, *, name: str = "rollout_batch",
+def check_same_episodes(batch: Episodes, reference: Episodes, *, name: str = "batch path",
                         scenario: int = 0) -> None:
     """A batch path's episodes equal the reference path's: the same columns, the same values.
 
@@ -180,7 +180,7 @@ def _same(env: str, column: str, batch: Any, reference: Any, scenario: int) -> N
         equal = a.shape == b.shape and np.array_equal(a, b)
     if not equal:
         rows = np.flatnonzero(a != b) if a.shape == b.shape and a.ndim == 1 else []
-        where = f" (first at table {int(rows[0])}: {a[rows[0]]!r} vs {b[rows[0]]!r})" if len(rows) else ""
+        where = f" (first at table {int(rows[0])}: {a[rows[0]].item()!r} vs {b[rows[0]].item()!r})" if len(rows) else ""
         _fail(env, f"rollout_batch {column} differs from the reference path's, scenario {scenario}{where}")
 
 
