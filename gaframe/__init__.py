@@ -9,7 +9,7 @@ object, the errors, the data-file helpers and, for evaluators, ``Problem`` and
 from typing import Any
 
 from gaframe.errors import GaframeDeprecationWarning, GaframeError, PluginError
-from gaframe.gamedata import read_data_file, scenario_names
+from gaframe.gamedata import one_scenario, read_data_file, scenario_names
 from gaframe.hookspecs import hookimpl
 from gaframe.protocols import EngineSetup
 from gaframe.rollout import Episode, Episodes, rollout
@@ -62,6 +62,7 @@ __all__ = [
     "Task",
     "free_cores",
     "hookimpl",
+    "one_scenario",
     "read_data_file",
     "rollout",
     "scenario_names",

@@ -3,7 +3,7 @@
 A game ships built-in data files (courses, maps, levels) inside its package
 and also reads a user's file by path; ``read_data_file`` does both with one
 error message shape. ``scenario_names`` splits ``"oval,pillars"`` into the
-scenarios of one evaluation.
+scenarios of one evaluation; ``one_scenario`` is what a game built for one of them reads.
 """
 
 from __future__ import annotations
@@ -42,3 +42,19 @@ def scenario_names(value: object, what: str) -> list[str]:
     if not names:
         raise GaframeError(f"{what} must name at least one, e.g. {what}=NAME or {what}=A,B")
     return names
+
+
+def one_scenario(value: object, option: str, game: str) -> str:
+    """The one scenario a game is built for (``"oval"``); a list of several is the kernel's to split.
+
+    A game whose spec names ``scenario_option`` is built once per scenario, so its
+    factory sees one name; a list reaching it directly (``VehicleEnv(course="a,b")``) is
+    refused with the way that works.
+    """
+    names = scenario_names(value, option)
+    if len(names) != 1:
+        raise GaframeError(f"{game}: {option} {str(value)!r} names {len(names)} {option}s; one game plays one. The "
+                           f"kernel splits scenarios and builds one game per {option}: --set {option}=A,B "
+                           f"(or options {{'env': {{'{option}': 'A,B'}}}} of a gaframe.Problem)")
+    return names[0]
+

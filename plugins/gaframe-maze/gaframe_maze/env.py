@@ -25,20 +25,10 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from gaframe import Episode, Episodes, GaframeError, scenario_names
+from gaframe import Episode, Episodes, GaframeError, one_scenario
 from gaframe_maze import maze_map
 from gaframe_maze.components import ItemDirection, Moves
 from gaframe_maze.maze_map import MOVES
-
-
-def one_map(name: Any) -> str:
-    """The one map a game is built for; a comma list is the kernel's to split."""
-    names = scenario_names(name, "map")
-    if len(names) != 1:
-        raise GaframeError(f"maze: map {str(name)!r} names {len(names)} maps; a MazeEnv plays one. The kernel "
-                           f"splits scenarios and builds one game per map: --set map=A,B "
-                           f"(or options {{'env': {{'map': 'A,B'}}}} of a gaframe.Problem)")
-    return names[0]
 
 
 class MazeEnv:
@@ -50,7 +40,7 @@ class MazeEnv:
     def __init__(self, map: str = "default", map_seed: int = 0, items: int = 4, steps_per_item: int = 0) -> None:
         if isinstance(steps_per_item, bool) or not isinstance(steps_per_item, int) or steps_per_item < 0:
             raise GaframeError(f"maze: steps_per_item must be an integer >= 0 (0: automatic), got {steps_per_item!r}")
-        self.map = maze_map.load(one_map(map), map_seed, items)
+        self.map = maze_map.load(one_scenario(map, "map", "maze"), map_seed, items)
         self.label = f"map {self.map.name}"  # how reports name this scenario
         self.cap = steps_per_item or max(40, 3 * max(self.map.legs()))
 

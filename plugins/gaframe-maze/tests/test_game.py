@@ -160,7 +160,7 @@ def test_components_pass_the_conformance_checks():
 
 
 def test_an_env_plays_one_map_and_refuses_a_list():
-    with pytest.raises(GaframeError, match=r"names 2 maps; a MazeEnv plays one\. The kernel splits "
+    with pytest.raises(GaframeError, match=r"names 2 maps; one game plays one\. The kernel splits "
                                            r"scenarios .*--set map=A,B"):
         MazeEnv(map="default,rooms")
     with pytest.raises(TypeError):

@@ -23,7 +23,7 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from gaframe import Episode, Episodes, GaframeError, scenario_names
+from gaframe import Episode, Episodes, GaframeError, one_scenario
 from gaframe_platformer import level as levels
 from gaframe_platformer import physics as P
 from gaframe_platformer.components import Controls, GridSensors
@@ -51,16 +51,6 @@ def enemy_paths(lv: Level, ticks: int) -> tuple[np.ndarray, np.ndarray, np.ndarr
     return xs, ys, alive
 
 
-def one_level(level: Any) -> str:
-    """The one level a game is built for; a comma list is the kernel's to split."""
-    names = scenario_names(level, "level")
-    if len(names) != 1:
-        raise GaframeError(f"platformer: level {str(level)!r} names {len(names)} levels; a PlatformerEnv plays "
-                           f"one. The kernel splits scenarios and builds one game per level: --set level=A,B "
-                           f"(or options {{'env': {{'level': 'A,B'}}}} of a gaframe.Problem)")
-    return names[0]
-
-
 class PlatformerEnv:
     """One level: built-in, ``generated`` (``difficulty``, ``level_seed``) or a ``.level`` path.
 
@@ -71,7 +61,7 @@ class PlatformerEnv:
                  max_ticks: int = 0) -> None:
         if isinstance(max_ticks, bool) or not isinstance(max_ticks, int) or max_ticks < 0:
             raise GaframeError(f"platformer: max_ticks must be an integer >= 0 (0: automatic), got {max_ticks!r}")
-        self.level = lv = levels.load(one_level(level), difficulty, level_seed)
+        self.level = lv = levels.load(one_scenario(level, "level", "platformer"), difficulty, level_seed)
         self.label = f"level {lv.name}"  # how reports name this scenario
         self.x0 = lv.start[1] * P.TILE + (P.TILE - P.CW) // 2
         self.goal = lv.flag * P.TILE - P.CW + 1  # the x at which the character touches the pole

@@ -197,7 +197,7 @@ def test_components_pass_the_conformance_checks():
 
 
 def test_an_env_plays_one_level_and_refuses_a_list():
-    with pytest.raises(GaframeError, match=r"names 2 levels; a PlatformerEnv plays one\. The kernel splits "
+    with pytest.raises(GaframeError, match=r"names 2 levels; one game plays one\. The kernel splits "
                                            r"scenarios .*--set level=A,B"):
         PlatformerEnv(level="default,gaps")
     with pytest.raises(TypeError):

@@ -30,7 +30,7 @@ from typing import Any, Mapping
 import numpy as np
 import pymunk
 
-from gaframe import Episode, Episodes, GaframeError, scenario_names
+from gaframe import Episode, Episodes, GaframeError, one_scenario
 from gaframe_vehicle import course as courses
 from gaframe_vehicle.components import RangeSensors, Steering
 from gaframe_vehicle.fast import crosses
@@ -38,16 +38,6 @@ from gaframe_vehicle.fast import crosses
 SENSOR_OFFSETS = (2, 1, 0, -1, -2)  # in 30-degree steps from the heading: left to right
 TURNS = (0, 1, -1, 0)               # action code -> heading change in 30-degree steps
 WALL, VEHICLE = 0b01, 0b10
-
-
-def one_course(course: Any) -> str:
-    """The one course a game is built for; a comma list is the kernel's to split."""
-    names = scenario_names(course, "course")
-    if len(names) != 1:
-        raise GaframeError(f"vehicle: course {str(course)!r} names {len(names)} courses; a VehicleEnv drives one. "
-                           f"The kernel splits scenarios and builds one game per course: --set course=A,B "
-                           f"(or options {{'env': {{'course': 'A,B'}}}} of a gaframe.Problem)")
-    return names[0]
 
 
 class VehicleEnv:
@@ -62,7 +52,7 @@ class VehicleEnv:
                                f"through a wall, got {speed!r}")
         if not sensor_range > radius:
             raise GaframeError(f"vehicle: sensor_range must exceed the radius {radius}, got {sensor_range!r}")
-        self.course = c = courses.load(one_course(course))
+        self.course = c = courses.load(one_scenario(course, "course", "vehicle"))
         self.label = f"course {c.name}"  # how reports name this scenario
         courses.validate(c, c.name, radius)
         self.laps, self.speed, self.radius, self.sensor_range = laps, float(speed), float(radius), float(sensor_range)

@@ -168,7 +168,7 @@ def test_registered_components_pass_the_conformance_check():
 
 
 def test_an_env_drives_one_course_and_refuses_a_list():
-    with pytest.raises(GaframeError, match=r"names 2 courses; a VehicleEnv drives one\. The kernel splits "
+    with pytest.raises(GaframeError, match=r"names 2 courses; one game plays one\. The kernel splits "
                                            r"scenarios .*--set course=A,B"):
         VehicleEnv(course="oval,pillars")
     with pytest.raises(TypeError):
