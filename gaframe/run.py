@@ -27,7 +27,7 @@ from gaframe.contract import Checked, check_fitness, check_genomes, raised
 from gaframe.errors import GaframeError, PluginError
 from gaframe.evaluation import Problem, Task
 from gaframe.protocols import EngineSetup
-from gaframe.registry import Registry, deprecated, check_options, get_registry
+from gaframe.registry import Registry, check_options, deprecated, get_registry
 from gaframe.store import RunDirectory, default_run_path
 from gaframe.table import genome_keys
 
@@ -108,8 +108,6 @@ class RunView:
     @property
     def task(self) -> Task:
         """Deprecated (0.1): the live task. Read ``config``, ``layout`` and ``evaluation_path`` instead."""
-        from gaframe.registry import deprecated
-
         caller = sys._getframe(1).f_globals.get("__name__", "an observer")
         deprecated(f"{caller}: run.task in an observer hook is deprecated since gaframe 0.2; read run.config, "
                    f"run.layout, run.path and run.evaluation_path of the read-only view instead")
@@ -307,7 +305,10 @@ class Run:
             raise self._failed(exc, created) from exc.__cause__
         finally:
             evaluator.close()
-        result = self._finish()
+        try:
+            result = self._finish()
+        except PluginError as exc:  # replaying the elitist for the files: the checkpoint stands
+            raise self._failed(exc, created=False) from exc.__cause__
         hook.gaframe_run_finished(run=self.view, result=result)
         return result
 
