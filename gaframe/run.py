@@ -274,7 +274,7 @@ class Run:
         created = self.directory is None
         try:
             if self.directory is None:
-                self.directory = RunDirectory.create(self._out or default_run_path(cfg.env))
+                self.directory = RunDirectory.create(self._out or default_run_path(cfg.env.rpartition(":")[2]))
                 self.directory.write_text("config.toml", cfg.to_toml())
             hook.gaframe_run_started(run=self.view)
             start = time.perf_counter() - self.elapsed
