@@ -4,6 +4,9 @@
 the hook marker and spec classes, the episode and table types, the engine's setup
 object, the errors, the data-file helpers and, for evaluators, ``Problem`` and
 ``free_cores`` (imported on first use, so ``import gaframe`` stays light).
+
+For scripts and notebooks: ``evolve``, ``open_run``, ``load_policy`` and ``make_engine``
+(``docs/python.md``), also imported on first use.
 """
 
 from typing import Any
@@ -29,7 +32,9 @@ from gaframe.table import TableLayout
 
 __version__ = "0.2.0"
 
-_LAZY = {"Problem": "gaframe.evaluation", "Task": "gaframe.evaluation", "free_cores": "gaframe.evaluation"}
+_LAZY = {"Problem": "gaframe.evaluation", "Task": "gaframe.evaluation", "free_cores": "gaframe.evaluation",
+         "evolve": "gaframe.api", "open_run": "gaframe.api", "load_policy": "gaframe.api",
+         "make_engine": "gaframe.api", "Result": "gaframe.api"}
 
 
 def __getattr__(name: str) -> Any:
@@ -57,12 +62,17 @@ __all__ = [
     "PerceptionSpec",
     "PluginError",
     "Problem",
+    "Result",
     "SelectionSpec",
     "TableLayout",
     "Task",
+    "evolve",
     "free_cores",
     "hookimpl",
+    "load_policy",
+    "make_engine",
     "one_scenario",
+    "open_run",
     "read_data_file",
     "rollout",
     "scenario_names",

@@ -153,8 +153,13 @@ class Run:
         registry: Registry | None = None,
         seed_from: str | Path | None = None,
         progress: Callable[[GenerationStats], None] | None = None,
+        on_generation: Callable[[GenerationStats], Any] | None = None,
+        write: bool = True,
         _directory: RunDirectory | None = None,
     ) -> None:
+        """``write=False`` keeps the run in memory: no directory, no checkpoint, no files
+        until :meth:`save`. ``on_generation(stats)`` is called after each generation and
+        stops the run by returning True."""
         self.registry = registry or get_registry()
         reg = self.registry
         self.config = cfg = config.resolved(reg)
@@ -186,6 +191,11 @@ class Run:
                       reserved={"problem"})
         self.seed_from = str(seed_from) if seed_from is not None else None
         self.progress = progress
+        self.on_generation = on_generation
+        self.write = write
+        self.result: RunResult | None = None
+        self.elitist: dict[str, Any] | None = None
+        self.episodes: list[Any] = []
         self._out = Path(out) if out is not None else None
         if self._out is not None and self._out.exists():
             raise GaframeError(f"run directory {str(self._out)!r} already exists; choose another --out")
@@ -273,7 +283,7 @@ class Run:
         stopped = False
         created = self.directory is None
         try:
-            if self.directory is None:
+            if self.directory is None and self.write:
                 self.directory = RunDirectory.create(self._out or default_run_path(cfg.env.rpartition(":")[2]))
                 self.directory.write_text("config.toml", cfg.to_toml())
             hook.gaframe_run_started(run=self.view)
@@ -297,10 +307,13 @@ class Run:
                     seconds=round(self.elapsed, 4), generations=cfg.generations,
                 )
                 self.history.append(stats.row())
-                self._checkpoint()
+                if self.directory is not None:
+                    self._checkpoint()
                 if self.progress:
                     self.progress(stats)
                 stopped = any(bool(r) for r in hook.gaframe_generation_done(run=self.view, stats=stats))
+                if self.on_generation is not None and self.on_generation(stats):
+                    stopped = True
         except PluginError as exc:
             raise self._failed(exc, created) from exc.__cause__
         finally:
@@ -363,16 +376,17 @@ class Run:
         return dict(sorted(out.items()))
 
     def _finish(self) -> RunResult:
-        assert self.directory is not None and self.best_genome is not None
+        """Replay the elitist, re-score it on held-out seeds where that means something, write the files."""
+        assert self.best_genome is not None
         episodes = self.task.play(self.best_genome, self.best_seed)
-        scenario_fitness = self.task.scenario_fitness(episodes)
         validation = None
         count = 0 if self.deterministic else self.config.validation
         if count:
             genome = self.best_genome[None, :]
             validation = float(np.mean([self.task.evaluate(genome, validation_seed(self.config.seed, i))[0]
                                         for i in range(count)]))
-        result = RunResult(
+        self.episodes = episodes
+        self.result = RunResult(
             best_fitness=self.best_fitness,
             solved=self.generation_solved is not None,
             generation_solved=self.generation_solved,
@@ -381,20 +395,37 @@ class Run:
             seed=self.config.seed,  # type: ignore[arg-type]
             wall_seconds=round(self.elapsed, 3),
             versions=self.versions(),
-            directory=str(self.directory.path),
+            directory=str(self.directory.path) if self.directory is not None else "",
             elitist_seed=self.best_seed,
-            scenario_fitness=scenario_fitness,
+            scenario_fitness=self.task.scenario_fitness(episodes),
             validation_fitness=validation,
             validation_evaluations=count,
             deterministic=self.deterministic,
             evaluation_path=self.task.path,
         )
-        self.directory.write_json("result.json", asdict(result))
-        self.directory.write_json("elitist.json", describe_elitist(self.task, self.best_genome,
-                                                                     self.best_fitness, episodes))
+        self.elitist = describe_elitist(self.task, self.best_genome, self.best_fitness, episodes)
+        if self.directory is not None:
+            self._write_final()
+        return self.result
+
+    def _write_final(self) -> None:
+        assert self.directory is not None and self.result is not None
+        self.directory.write_json("result.json", asdict(self.result))
+        self.directory.write_json("elitist.json", self.elitist)
         # the first episode of each scenario
-        self.task.draw(episodes[::self.task.episodes_per_scenario], self.directory.path / "trajectory.png")
-        return result
+        self.task.draw(self.episodes[::self.task.episodes_per_scenario], self.directory.path / "trajectory.png")
+
+    def save(self, path: str | Path) -> RunDirectory:
+        """Write the run directory ``gaframe run`` would have written (an in-memory run's, to ``path``)."""
+        if self.best_genome is None:
+            raise GaframeError("the run has no generation yet: nothing to save")
+        self.directory = RunDirectory.create(path)
+        self.directory.write_text("config.toml", self.config.to_toml())
+        self._checkpoint()
+        if self.result is not None:
+            self.result.directory = str(self.directory.path)
+            self._write_final()
+        return self.directory
 
     # -- resume -----------------------------------------------------------------------------
     @classmethod
@@ -405,12 +436,33 @@ class Run:
         *,
         progress: Callable[[GenerationStats], None] | None = None,
     ) -> Run:
+        run = cls.load(path, generations, progress=progress)
+        config, directory = run.config, run.directory
+        if run.engine.generation >= config.generations and run.generation_solved is None:
+            raise GaframeError(
+                f"{path}: the run already did {run.engine.generation} generations; "
+                f"pass --generations N with N > {run.engine.generation} to go on"
+            )
+        if generations is not None and run.generation_solved is None:
+            directory.write_text("config.toml", config.to_toml())
+        return run
+
+    @classmethod
+    def load(
+        cls,
+        path: str | Path,
+        generations: int | None = None,
+        *,
+        progress: Callable[[GenerationStats], None] | None = None,
+        on_generation: Callable[[GenerationStats], Any] | None = None,
+    ) -> Run:
+        """A run directory's run, in the state of its checkpoint (finished or not); nothing is written."""
         directory = RunDirectory.open(path)
         config = RunConfig.from_mapping(RunConfig.load(directory.config_path), where=str(directory.config_path))
         arrays, meta = directory.read_checkpoint()
         if generations is not None:
             config = config.replace(generations=generations)
-        run = cls(config, progress=progress, _directory=directory)
+        run = cls(config, progress=progress, on_generation=on_generation, _directory=directory)
         engine_state: dict[str, Any] = dict(meta["engine"])
         engine_state.update({k.removeprefix("engine."): v for k, v in arrays.items() if k.startswith("engine.")})
         if "history" not in meta:
@@ -425,13 +477,6 @@ class Run:
         run.seed_from = meta.get("seed_from")
         run.history = list(meta["history"])
         run._cache = {row.tobytes(): float(v) for row, v in zip(arrays["cache_keys"], arrays["cache_values"])}
-        if run.engine.generation >= config.generations and run.generation_solved is None:
-            raise GaframeError(
-                f"{path}: the run already did {run.engine.generation} generations; "
-                f"pass --generations N with N > {run.engine.generation} to go on"
-            )
-        if generations is not None and run.generation_solved is None:
-            directory.write_text("config.toml", config.to_toml())
         return run
 
 
