@@ -46,7 +46,8 @@ def cli() -> None:
 @_opt("--selection", help="Selection scheme.")
 @_opt("--crossover", help="Crossover operator.")
 @_opt("--mutation", help="Mutation operator.")
-@_opt("--evaluator", help="Evaluator.", default_text="processes if >1 core free, else serial")
+@_opt("--evaluator", help="Evaluator.",
+      default_text="serial where the game's batch path plays, else processes if >1 core is free")
 @_opt("--perception", help="Perception.", default_text="the environment's")
 @_opt("--codec", help="Action codec.", default_text="the environment's")
 @_opt("--fitness", help="Fitness function.", default_text="the environment's")

@@ -151,13 +151,13 @@ class RunConfig:
 
         The environment's default perception, codec and fitness are named with its own
         distribution (``gaframe-vehicle:range5``), so another plugin registering the
-        same bare name cannot change what a default run plays; the evaluator defaults
-        to ``processes`` where more than one core is free; a missing seed is drawn and
-        recorded; the environment's default options sit under the user's.
+        same bare name cannot change what a default run plays; a missing seed is drawn
+        and recorded; the environment's default options sit under the user's. The
+        evaluator is left to :class:`~gaframe.run.Run`, which picks the fastest for the
+        built task (``gaframe.evaluation.default_evaluator``) when none is named.
         """
         import secrets
 
-        from gaframe.evaluation import default_evaluator
         from gaframe.registry import get_registry
 
         registry = registry or get_registry()
@@ -175,7 +175,6 @@ class RunConfig:
             perception=self.perception or own("perception", spec.perception),
             codec=self.codec or own("codec", spec.codec),
             fitness=self.fitness or own("fitness", spec.fitness),
-            evaluator=self.evaluator or default_evaluator(),
             series_length=self.series_length or spec.series_length,
             seed=self.seed if self.seed is not None else secrets.randbelow(2**31),
             options={**self.options, "env": {**spec.options, **user_env}},

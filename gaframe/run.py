@@ -25,7 +25,7 @@ import numpy as np
 from gaframe.config import RunConfig
 from gaframe.contract import Checked, check_fitness, check_genomes, raised
 from gaframe.errors import GaframeError, PluginError
-from gaframe.evaluation import Problem, Task
+from gaframe.evaluation import Problem, Task, default_evaluator
 from gaframe.protocols import EngineSetup
 from gaframe.registry import Registry, check_options, deprecated, get_registry
 from gaframe.store import RunDirectory, default_run_path
@@ -162,12 +162,16 @@ class Run:
         stops the run by returning True."""
         self.registry = registry or get_registry()
         reg = self.registry
-        self.config = cfg = config.resolved(reg)
+        cfg = config.resolved(reg)
         for kind in ("engine", "selection", "crossover", "mutation", "evaluator"):
-            reg.get(kind, getattr(cfg, kind))
+            if getattr(cfg, kind) is not None:
+                reg.get(kind, getattr(cfg, kind))
         check_pairing(cfg, reg)
         self.problem = Problem.of(cfg, reg)
         self.task: Task = self.problem.build()
+        if cfg.evaluator is None:  # the fastest here for this task: serial where the batch path plays
+            cfg = cfg.replace(evaluator=default_evaluator(self.task))
+        self.config = cfg
         self.layout = self.task.layout
         self.layout.check_population_fits(cfg.population)
         self.deterministic = self.task.deterministic

@@ -273,3 +273,15 @@ def test_a_noisy_game_reports_validation_fitness_and_a_fixed_one_is_cached(echo_
     res = json.loads((tmp_path / "fixed" / "result.json").read_text())
     assert res["deterministic"] and res["validation_fitness"] is None
     assert res["evaluations"] < 30 * res["generations"]  # the elite and unchanged children are not replayed
+
+
+def test_the_default_evaluator_is_the_fastest_here_for_the_task(echo_plugin, tmp_path):
+    from gaframe.config import RunConfig
+    from gaframe.evaluation import free_cores
+    from gaframe.run import Run
+
+    assert Run(RunConfig(env="maze", seed=1)).config.evaluator == "serial"  # the batch path: no pool
+    assert Run(RunConfig(env="maze", seed=1, rollout="reference")).config.evaluator == (
+        "processes" if free_cores() > 1 else "serial")
+    assert Run(RunConfig(env="echo", seed=1)).config.evaluator == ("processes" if free_cores() > 1 else "serial")
+    assert Run(RunConfig(env="maze", seed=1, evaluator="processes")).config.evaluator == "processes"
