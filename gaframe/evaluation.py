@@ -373,10 +373,9 @@ def default_evaluator(task: Task | None = None) -> str:
     """The evaluator that is fastest here for this task, as measured on the built-in games.
 
     ``serial`` where the game's batch path plays the population (a process pool only adds
-    pickling: 1.6 s against 2.1 s for a whole pillars run on 2 cores) or only one core is
-    free; ``processes`` where episodes are played one at a time in Python and more than
-    one core is free (10 generations of the platformer's reference path: 30.7 s against
-    43.3 s serial). ``benchmarks/README.md`` has the table.
+    start-up and pickling) or only one core is free; ``processes`` where episodes are
+    played one at a time in Python and more than one core is free.
+    ``benchmarks/evaluators.py`` measures both and checks this choice.
     """
     if (task is not None and task.fast) or free_cores() < 2:
         return "serial"
