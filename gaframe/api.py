@@ -254,19 +254,27 @@ def _curve_svg(history: Sequence[Mapping[str, Any]], width: int = 420, height: i
             f"points='{points('mean')}'><title>mean</title></polyline></svg>")
 
 
+def _plain(value: Any) -> Any:
+    """numpy scalars (``np.int64(3)`` from an ``np.arange`` loop) as the Python values a config holds."""
+    return value.item() if isinstance(value, np.generic) else value
+
+
 def _split(settings: Mapping[str, Any], options: Mapping[str, Any] | None) -> tuple[dict, dict]:
     run: dict[str, Any] = {}
     opts: dict[str, dict[str, Any]] = {}
     for kind, values in dict(options or {}).items():
-        if kind in OPTION_KINDS and isinstance(values, Mapping):
-            opts.setdefault(kind, {}).update(values)
+        if kind in OPTION_KINDS:
+            if not isinstance(values, Mapping):
+                raise GaframeError(f"options[{kind!r}] must be a mapping of the {kind}'s options, got {values!r}"
+                                   + (f"; to pick one, pass {kind}={values!r}" if kind != "env" else ""))
+            opts.setdefault(kind, {}).update({k: _plain(v) for k, v in values.items()})
         else:  # a flat mapping: options of the environment
-            opts.setdefault("env", {})[kind] = values
+            opts.setdefault("env", {})[kind] = _plain(values)
     for key, value in settings.items():
         if key in SETTINGS:
-            run[key] = value
+            run[key] = _plain(value)
         else:
-            opts.setdefault("env", {})[key] = value
+            opts.setdefault("env", {})[key] = _plain(value)
     return run, opts
 
 
@@ -282,7 +290,7 @@ def evolve(env: str, *, seed: int | None = None, out: str | Path | None = None,
     from gaframe.run import Run
 
     run_settings, opts = _split(settings, options)
-    config = RunConfig.from_mapping({"env": env, "seed": seed, **run_settings, "options": opts},
+    config = RunConfig.from_mapping({"env": env, "seed": _plain(seed), **run_settings, "options": opts},
                                     where="gaframe.evolve")
     run = Run(config, out, registry=registry, seed_from=seed_from, on_generation=on_generation,
               write=out is not None)
@@ -347,15 +355,21 @@ def make_engine(layout: TableLayout, population: int = 100, *, engine: str | Non
     from gaframe.run import create_engine
 
     registry = registry or get_registry()
+    options = {k: dict(v) for k, v in dict(options or {}).items()}
+    unknown = set(options) - {"engine", "selection", "crossover", "mutation"}
+    if unknown:
+        raise GaframeError(f"make_engine: options are by kind (engine, selection, crossover, mutation); "
+                           f"unknown {', '.join(sorted(map(repr, unknown)))}")
+    if seed is not None and (isinstance(seed, bool) or not isinstance(_plain(seed), int) or _plain(seed) < 0):
+        raise GaframeError(f"seed must be an integer >= 0, got {seed!r}")
     defaults = RunConfig(env="-")
     chosen = {"engine": engine or defaults.engine, "selection": selection or defaults.selection,
               "crossover": crossover or defaults.crossover, "mutation": mutation or defaults.mutation}
-    config = defaults.replace(population=population, **chosen, **{k: v for k, v in (
+    config = defaults.replace(population=_plain(population), **chosen, **{k: _plain(v) for k, v in (
         ("crossover_rate", crossover_rate), ("mutation_rate", mutation_rate), ("elitism", elitism)) if v is not None})
-    options = {k: dict(v) for k, v in dict(options or {}).items()}
     ops = {kind: Checked(registry.create(kind, chosen[kind], options.get(kind)), kind,
                          registry.label(kind, chosen[kind])) for kind in ("selection", "crossover", "mutation")}
-    rng = np.random.Generator(np.random.PCG64(np.random.SeedSequence([seed] if seed is not None else None)))
+    rng = np.random.Generator(np.random.PCG64(np.random.SeedSequence([_plain(seed)] if seed is not None else None)))
     setup = EngineSetup(layout=layout, population=config.population, crossover_rate=config.crossover_rate,
                         mutation_rate=config.mutation_rate, elitism=config.elitism, rng=rng, **ops)
     return create_engine(registry, chosen["engine"], options.get("engine"), setup)

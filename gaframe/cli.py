@@ -168,6 +168,10 @@ def show(run_dir: str) -> None:
         click.echo(f"progress   {sparkline([h['best'] for h in history])}  best per generation")
     result_path = directory.path / "result.json"
     if not result_path.exists():
+        if not (directory.path / "checkpoint.npz").exists():
+            click.echo(f"status     no generation finished, nothing to resume; run it again: "
+                       f"gaframe run --config {directory.config_path} --out NEW")
+            return
         click.echo(f"status     unfinished after {len(history)} generations (gaframe resume {run_dir})")
         return
     result = directory.read_json("result.json")

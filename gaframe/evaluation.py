@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import inspect
 import os
+import signal
 import warnings
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
@@ -89,9 +90,11 @@ class Problem:
         hints = {kind: (f" ({labels[kind]} comes from {dist}, the environment from "
                         f"{env_item.provider.distribution}: is it made for this game?)")
                  for kind, dist in foreign.items() if dist != env_item.provider.distribution}
-        deterministic = bool(getattr(env, "deterministic", env_item.spec.deterministic))
+        # deterministic, and played by the batch path, only if every scenario's game says so
+        deterministic = all(bool(getattr(e, "deterministic", env_item.spec.deterministic)) for e in envs)
+        fast = all([self._batch(e, perception, codec, env_item.spec, labels) for e in envs])
         return Task(self, env, perception, codec, fitness, labels=labels, hints=hints,
-                    deterministic=deterministic, fast=self._batch(env, perception, codec, env_item.spec, labels),
+                    deterministic=deterministic, fast=fast,
                     envs=envs, scenario_names=scenario_names, kernel_aggregate=aggregate)
 
     def _environments(self, registry: Any, item: Any) -> tuple[list[Any], list[str], str]:
@@ -256,10 +259,15 @@ class Task:
         draw = getattr(self.env, "draw", None)
         if draw is None:
             return False
-        if self.kernel_scenarios:
-            draw(episodes, path, envs=self.envs)
-        else:
-            draw(episodes, path)
+        try:
+            if self.kernel_scenarios:
+                draw(episodes, path, envs=self.envs)
+            else:
+                draw(episodes, path)
+        except GaframeError:
+            raise
+        except Exception as exc:  # noqa: BLE001
+            raise raised("environment", exc, " in draw").named(self.who("environment")) from exc
         return True
 
     def score(self, episodes: Episodes) -> np.ndarray:
@@ -297,14 +305,15 @@ class Task:
         except PluginError as exc:
             raise self._named(exc) from exc.__cause__
 
-    def fitness_of(self, episodes: list[Episode]) -> float:
-        """The fitness of one evaluation's episodes (as :meth:`play` returns them)."""
-        return float(self.combine(np.array([self.score(Episodes.stack([e]))[0] for e in episodes])))
-
     def scenario_fitness(self, episodes: list[Episode]) -> list[float]:
-        """One fitness per scenario: the mean over its episodes."""
-        values = np.array([self.score(Episodes.stack([e]))[0] for e in episodes])
+        """One fitness per scenario of one evaluation's episodes (as :meth:`play` returns them): the mean over its episodes."""
+        values = self.score(Episodes.stack(episodes))
         return values.reshape(self.scenarios, self.episodes_per_scenario).mean(axis=1).tolist()
+
+    def fitness_of(self, episodes: list[Episode]) -> float:
+        """The fitness of one evaluation's episodes: its scenarios' combined by mean or min."""
+        per_scenario = self.scenario_fitness(episodes)
+        return float(np.mean(per_scenario) if self.aggregate == "mean" else np.min(per_scenario))
 
 
 class SerialEvaluator:
@@ -326,6 +335,9 @@ _worker_task: Task | None = None
 def _init_worker(problem: Problem) -> None:
     global _worker_task
     warnings.simplefilter("ignore")  # the run's own process has shown them already
+    # Ctrl-C in a terminal reaches the whole process group: the run's process decides what
+    # it means (stop at the end of the generation, or checkpoint and exit), not each worker
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
     _worker_task = problem.build()
 
 

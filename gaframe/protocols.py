@@ -21,23 +21,27 @@ if TYPE_CHECKING:
 class Environment(Protocol):
     """A game with Gymnasium's signatures (no Gymnasium dependency).
 
-    Optional attributes the kernel reads:
+    ``reset`` receives a seed of its own for every episode. Scenarios (courses,
+    levels) are the kernel's: a spec with ``scenario_option="course"`` gets one game
+    per course, and the game is written for one. Optional attributes the kernel reads:
 
-    - ``scenarios`` (int, default 1): how many different episodes make up one
-      evaluation (courses, levels); ``reset`` receives ``options={"scenario": i}``.
-    - ``aggregate`` (``"mean"`` or ``"min"``, default ``"mean"``): how the
-      fitness of the scenarios combines into one.
+    - ``label`` (str): how reports name this game's scenario (``"course oval"``).
     - ``deterministic`` (bool): overrides the spec's, for a game whose
-      determinism depends on its options.
+      determinism depends on its options (every scenario's game must say so).
     - ``supports_batch(perception, codec) -> bool`` and
-      ``rollout_batch(tables, *, seed, scenario) -> Episodes``: a fast path that
-      plays a whole population at once; the kernel asks ``supports_batch`` with
-      the run's live perception and codec and uses the batch path when it says
-      True. ``tables`` is an (N, 2**n, m) int64 array of action codes; the
-      ``Episodes`` must have N rows and the same columns (``info`` keys) as the
-      reference path's final info dicts, ``visited`` an (N, 2**n) bool array.
-    - ``draw(episodes, path)``: draw the elitist's episodes (a list of
-      ``Episode`` with ``trace``, one per scenario) to a PNG.
+      ``rollout_batch(tables, *, seed) -> Episodes``: a fast path that plays a
+      whole population at once; the kernel asks ``supports_batch`` with the run's
+      live perception and codec and uses the batch path when it says True.
+      ``tables`` is an (N, 2**n, m) int64 array of action codes; the ``Episodes``
+      must have N rows and the same columns (``info`` keys) as the reference
+      path's final info dicts, ``visited`` an (N, 2**n) bool array.
+    - ``draw(episodes, path, envs=None)``: draw the elitist's episodes (a list of
+      ``Episode`` with ``trace``, one per scenario; ``envs[i]`` played
+      ``episodes[i]``) to a PNG.
+    - 0.1, still read: ``scenarios`` (int) and ``aggregate`` (``"mean"``/``"min"``)
+      for a game that holds its scenarios itself; it then gets
+      ``options={"scenario": i}`` in ``reset``, ``scenario=i`` in ``rollout_batch``
+      and ``draw(episodes, path)``.
     """
 
     def reset(

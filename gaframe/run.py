@@ -4,8 +4,8 @@ Everything a user can get wrong is checked in :class:`Run`'s constructor,
 before the run directory exists; :meth:`Run.execute` then only runs.
 
 Random streams come from one master seed through ``numpy.random.SeedSequence``:
-``[seed, 0]`` drives the engine, ``[seed, 1, generation]`` gives the episode
-seed of a generation. Fitness therefore depends on the genome, the seed and
+``[seed, 0]`` drives the engine, ``[seed, 1, generation]`` gives the seed of a
+generation, from which every episode of an evaluation derives its own. Fitness therefore depends on the genome, the seed and
 the generation only: not on the evaluator or the number of its workers, and a
 resumed run continues exactly where it stopped.
 """
@@ -13,6 +13,7 @@ resumed run continues exactly where it stopped.
 from __future__ import annotations
 
 import inspect
+import json
 import shutil
 import sys
 import time
@@ -27,8 +28,8 @@ from gaframe.contract import Checked, check_fitness, check_genomes, raised
 from gaframe.errors import GaframeError, PluginError
 from gaframe.evaluation import Problem, Task, default_evaluator
 from gaframe.protocols import EngineSetup
-from gaframe.registry import Registry, check_options, deprecated, get_registry
-from gaframe.store import RunDirectory, default_run_path
+from gaframe.registry import Registry, check_options, deprecated, get_registry, say_once
+from gaframe.store import RunDirectory, default_run_path, json_default
 from gaframe.table import genome_keys
 
 
@@ -119,7 +120,7 @@ class _DirectoryView:
     path: Path | None
 
 
-def episode_seed(seed: int, generation: int) -> int:
+def generation_seed(seed: int, generation: int) -> int:
     """The seed a generation's evaluations derive their episode seeds from (common random numbers)."""
     return int(np.random.SeedSequence([seed, 1, generation]).generate_state(1, np.uint32)[0])
 
@@ -169,6 +170,9 @@ class Run:
         check_pairing(cfg, reg)
         self.problem = Problem.of(cfg, reg)
         self.task: Task = self.problem.build()
+        if cfg.episodes > 1 and self.task.deterministic:
+            say_once(f"{reg.label('environment', cfg.env)} is deterministic: its {cfg.episodes} episodes per "
+                     f"scenario are the same episode, played {cfg.episodes} times; use --episodes 1")
         if cfg.evaluator is None:  # the fastest here for this task: serial where the batch path plays
             cfg = cfg.replace(evaluator=default_evaluator(self.task))
         self.config = cfg
@@ -212,6 +216,7 @@ class Run:
         self.evaluations = 0
         self.elapsed = 0.0
         self._cache: dict[bytes, float] = {}
+        self._checkpointed: int | None = None  # the generation of the last checkpoint written
         self.view = RunView(self)
 
     def _seeded_population(self, elitist: np.ndarray, rng: np.random.Generator, where: str) -> np.ndarray:
@@ -232,7 +237,7 @@ class Run:
 
     # -- the loop ---------------------------------------------------------------------------
     def _evaluate(self, evaluator: Any, genomes: np.ndarray, generation: int) -> np.ndarray:
-        seed = episode_seed(self.config.seed, generation)  # type: ignore[arg-type]
+        seed = generation_seed(self.config.seed, generation)  # type: ignore[arg-type]
         if not self.deterministic:
             self.evaluations += len(genomes)
             return self._checked_fitness(evaluator.evaluate(genomes, seed), len(genomes))
@@ -270,12 +275,25 @@ class Run:
             raise exc.named(self.engine_label) from None
 
     def _tell(self, fitness: np.ndarray) -> None:
+        before = self.engine.generation
         try:
             self.engine.tell(fitness)
         except GaframeError:
             raise
         except Exception as exc:  # noqa: BLE001
             raise raised("engine", exc, " in tell()").named(self.engine_label) from exc
+        if self.engine.generation != before + 1:
+            raise PluginError("engine", f"tell() must advance generation by one: it was {before}, it is "
+                                        f"{self.engine.generation!r}", self.engine_label)
+
+    def _observe(self, hook: Any, name: str, **kwargs: Any) -> list[Any]:
+        """Call an observer hook; an observer's exception is reported as that observer's, in one line."""
+        try:
+            return getattr(hook, name)(run=self.view, **kwargs)
+        except GaframeError:
+            raise
+        except Exception as exc:  # noqa: BLE001
+            raise raised("observer", exc, f" in {name}").named(f"an observer ({name})") from exc
 
     def execute(self) -> RunResult:
         cfg = self.config
@@ -290,7 +308,7 @@ class Run:
             if self.directory is None and self.write:
                 self.directory = RunDirectory.create(self._out or default_run_path(cfg.env.rpartition(":")[2]))
                 self.directory.write_text("config.toml", cfg.to_toml())
-            hook.gaframe_run_started(run=self.view)
+            self._observe(hook, "gaframe_run_started")
             start = time.perf_counter() - self.elapsed
             while self.engine.generation < cfg.generations and self.generation_solved is None and not stopped:
                 population = self._ask()
@@ -299,7 +317,7 @@ class Run:
                 if fitness[best] > self.best_fitness:
                     self.best_fitness = float(fitness[best])
                     self.best_genome = population[best].copy()
-                    self.best_seed = episode_seed(cfg.seed, self.engine.generation)  # type: ignore[arg-type]
+                    self.best_seed = generation_seed(cfg.seed, self.engine.generation)  # type: ignore[arg-type]
                 self._tell(fitness)
                 generation = self.engine.generation
                 self.elapsed = time.perf_counter() - start
@@ -315,7 +333,7 @@ class Run:
                     self._checkpoint()
                 if self.progress:
                     self.progress(stats)
-                stopped = any(bool(r) for r in hook.gaframe_generation_done(run=self.view, stats=stats))
+                stopped = any(bool(r) for r in self._observe(hook, "gaframe_generation_done", stats=stats))
                 if self.on_generation is not None and self.on_generation(stats):
                     stopped = True
         except PluginError as exc:
@@ -326,17 +344,23 @@ class Run:
             result = self._finish()
         except PluginError as exc:  # replaying the elitist for the files: the checkpoint stands
             raise self._failed(exc, created=False) from exc.__cause__
-        hook.gaframe_run_finished(run=self.view, result=result)
+        try:
+            self._observe(hook, "gaframe_run_finished", result=result)
+        except PluginError as exc:  # the files are written: say so
+            raise exc.named("", f"; the run's files in {self.directory.path if self.directory else '(memory)'} "
+                                f"are complete") from exc.__cause__
         return result
 
     def _failed(self, exc: PluginError, created: bool) -> PluginError:
         """A component broke the contract mid-run: leave nothing, or an intact checkpoint and the way on."""
         if self.directory is None:
             return exc
-        if not self.history and created:
+        if self._checkpointed is None and created:
             shutil.rmtree(self.directory.path, ignore_errors=True)
+            self.directory = None
             return exc.named("", "; no run directory was kept")
-        done = self.history[-1]["generation"] if self.history else 0
+        done = self._checkpointed if self._checkpointed is not None else self.history[-1]["generation"] if \
+            self.history else 0
         return exc.named("", f"; the checkpoint of generation {done} in {self.directory.path} is intact: "
                              f"fix the plugin, then: gaframe resume {self.directory.path}")
 
@@ -348,7 +372,14 @@ class Run:
         episodes the uncut run would have.
         """
         assert self.directory is not None and self.best_genome is not None
-        state = self.engine.state()
+        try:
+            state = dict(self.engine.state())
+            json.dumps({k: v for k, v in state.items() if not isinstance(v, np.ndarray)}, default=json_default)
+        except GaframeError:
+            raise
+        except Exception as exc:  # noqa: BLE001
+            raise raised("engine", exc, " in state(): it must hold numpy arrays and JSON values only"
+                         ).named(self.engine_label) from exc
         arrays = {f"engine.{k}": v for k, v in state.items() if isinstance(v, np.ndarray)}
         arrays["best_genome"] = self.best_genome
         keys = list(self._cache)
@@ -367,6 +398,7 @@ class Run:
         }
         self.directory.write_checkpoint(arrays, meta)
         self.directory.write_history(self.history)
+        self._checkpointed = self.history[-1]["generation"]
 
     def versions(self) -> dict[str, str]:
         cfg = self.config
@@ -481,6 +513,7 @@ class Run:
         run.seed_from = meta.get("seed_from")
         run.history = list(meta["history"])
         run._cache = {row.tobytes(): float(v) for row, v in zip(arrays["cache_keys"], arrays["cache_values"])}
+        run._checkpointed = run.engine.generation
         return run
 
 
@@ -509,6 +542,25 @@ def create_engine(registry: Registry, name: str, options: Any, setup: EngineSetu
     return registry.create("engine", name, options, **setup.as_kwargs())
 
 
+def _reported(task: Task, kind: str, method: Any, name: str) -> Any:
+    """``method`` with anything it raises, or a non-str it returns, reported as its component's."""
+    if method is None:
+        return None
+
+    def call(value: Any) -> str:
+        try:
+            out = method(value)
+        except GaframeError:
+            raise
+        except Exception as exc:  # noqa: BLE001
+            raise raised(kind, exc, f" in {name}({value!r})").named(task.who(kind)) from exc
+        if not isinstance(out, str):
+            raise PluginError(kind, f"{name}({value!r}) must return a str, got {out!r}", task.who(kind))
+        return out
+
+    return call
+
+
 #: Tables larger than this are written slimmed: only the entries the elitist used (all are in ``bits``).
 FULL_TABLE_ENTRIES = 256
 
@@ -525,8 +577,8 @@ def describe_elitist(task: Task, genome: np.ndarray, fitness: float, episodes: l
     for episode in episodes:
         used |= episode.visited
     names = list(task.codec.names)
-    describe = getattr(task.perception, "describe", None)
-    describe_series = getattr(task.codec, "describe_series", None)
+    describe = _reported(task, "perception", getattr(task.perception, "describe", None), "describe")
+    describe_series = _reported(task, "codec", getattr(task.codec, "describe_series", None), "describe_series")
     table: dict[str, Any] = {}
     slim = layout.entries > FULL_TABLE_ENTRIES
     for s in (np.flatnonzero(used) if slim else range(layout.entries)):

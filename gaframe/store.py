@@ -74,7 +74,7 @@ class RunDirectory:
         atomic_write(self.path / name, text.encode("utf-8"))
 
     def write_json(self, name: str, data: Any) -> None:
-        self.write_text(name, json.dumps(data, indent=2, default=_json_default) + "\n")
+        self.write_text(name, json.dumps(data, indent=2, default=json_default) + "\n")
 
     def read_json(self, name: str) -> Any:
         path = self.path / name
@@ -106,7 +106,7 @@ class RunDirectory:
     # -- checkpoint ---------------------------------------------------------------------------
     def write_checkpoint(self, arrays: Mapping[str, np.ndarray], meta: Mapping[str, Any]) -> None:
         buf = io.BytesIO()
-        np.savez(buf, meta=np.array(json.dumps(meta, default=_json_default)), **arrays)
+        np.savez(buf, meta=np.array(json.dumps(meta, default=json_default)), **arrays)
         atomic_write(self.path / "checkpoint.npz", buf.getvalue())
 
     def read_checkpoint(self) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
@@ -123,7 +123,7 @@ def _csv_value(value: Any) -> Any:
     return f"{value:.6g}" if isinstance(value, float) else value
 
 
-def _json_default(value: Any) -> Any:
+def json_default(value: Any) -> Any:
     if isinstance(value, np.integer):
         return int(value)
     if isinstance(value, np.floating):

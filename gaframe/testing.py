@@ -317,12 +317,14 @@ def check_evaluator(evaluator: Any, problem: Any, *, population: int = 12, seed:
     name = type(evaluator).__name__
     task = problem.build()
     genomes = task.layout.random(population, np.random.default_rng(seed))
+    for other in (7, 8, 9):  # the seed is honoured: each gives the serial evaluation's fitness
+        got = np.asarray(evaluator.evaluate(genomes, other))
+        with _contract(name):
+            contract.check_fitness(got, population)
+        if not np.array_equal(got, task.evaluate(genomes, other)):
+            _fail(name, f"evaluate(genomes, {other}) differs from the serial evaluation of the same genomes "
+                        f"and seed")
     want = task.evaluate(genomes, 7)
-    got = np.asarray(evaluator.evaluate(genomes, 7))
-    with _contract(name):
-        contract.check_fitness(got, population)
-    if not np.array_equal(got, want):
-        _fail(name, "evaluate(genomes, seed) differs from the serial evaluation of the same genomes and seed")
     part = np.asarray(evaluator.evaluate(genomes[:5], 7))
     if not np.array_equal(part, want[:5]):
         _fail(name, "a genome's fitness must not depend on which other genomes are evaluated with it")
@@ -372,8 +374,11 @@ def _check_plugin(registry: Any, kind: str, name: str, env: str | None, options:
     if kind in ("perception", "codec", "fitness", "evaluator"):
         declared = getattr(spec, "environments", ())
         installed = registry.names("environment")
-        env = env or (declared[0] if declared else (installed[0] if installed and kind in ("fitness", "evaluator")
-                                                    else None))
+        # an evaluator is checked best on a game that is not deterministic: only there does a
+        # seed it ignores, or passes wrongly to its workers, change the fitness
+        noisy = [e for e in installed if not registry.spec("environment", e).deterministic]
+        fallback = (noisy or installed)[0] if installed and kind in ("fitness", "evaluator") else None
+        env = env or (declared[0] if declared else fallback)
     if kind in ("perception", "codec", "fitness") and env is not None:
         settings = {kind: name, "options": {kind: options}}
         config = RunConfig(env=env, evaluator="serial", **settings).resolved(registry)

@@ -91,7 +91,7 @@ class DicePlugin:
 
     @gaframe.hookimpl
     def gaframe_perceptions(self):
-        yield PerceptionSpec(name="face", factory="test_kernel:Face", environments=("dice",))
+        yield PerceptionSpec(name="face", factory="test_kernel:Face", environments=("dice", "track", "no-draw"))
 
     @gaframe.hookimpl
     def gaframe_action_codecs(self):
@@ -228,3 +228,132 @@ def test_an_old_observer_reading_run_task_still_works_with_a_deprecation(registr
         warnings.simplefilter("always")
         Run(config(), tmp_path / "r", registry=registry).execute()
     assert any("test_kernel: run.task in an observer hook is deprecated" in str(w.message) for w in caught)
+
+
+# -- a game whose scenarios the kernel owns, and components that break at the edges of a run ------------------
+class Track(Dice):
+    """Dice on one course; the ``wild`` course is noisy, every other is fixed."""
+
+    def __init__(self, course: str = "calm", rolls: int = 40):
+        super().__init__(noisy=course == "wild", rolls=rolls, courses=1)
+        del self.scenarios  # the kernel owns the scenarios
+        self.course = gaframe.one_scenario(course, "course", "track")
+        self.label = f"track {self.course}"
+
+    def rollout_batch(self, tables, *, seed):
+        return super().rollout_batch(tables, seed=seed, scenario=0)
+
+    def reset(self, *, seed=None, options=None):
+        assert options is None  # a game of the kernel's scenarios gets no scenario option
+        return super().reset(seed=seed, options=None)
+
+
+class BadDescribe(Face):
+    def describe(self, code):
+        return code  # not a str
+
+
+class NoDraw(Track):
+    def draw(self, episodes, path, envs=None):
+        raise RuntimeError("the picture broke")
+
+
+class Stuck:
+    """An engine whose tell() forgets to count the generation."""
+
+    def __init__(self, setup):
+        self.setup, self.generation = setup, 0
+        self.population = setup.layout.random(setup.population, setup.rng)
+
+    def ask(self):
+        return self.population
+
+    def tell(self, fitness):
+        pass
+
+    def state(self):
+        return {"population": self.population, "generation": self.generation}
+
+    def restore(self, state):
+        pass
+
+
+class OpaqueState(Stuck):
+    def tell(self, fitness):
+        self.generation += 1
+
+    def state(self):
+        return {"population": self.population, "generation": self.generation, "rng": object()}
+
+
+class Edges:
+    @gaframe.hookimpl
+    def gaframe_environments(self):
+        yield EnvironmentSpec(name="track", factory="test_kernel:Track", perception="face", codec="parity",
+                              fitness="share", scenario_option="course", deterministic=True)
+        yield EnvironmentSpec(name="no-draw", factory="test_kernel:NoDraw", perception="face", codec="parity",
+                              fitness="share", scenario_option="course")
+
+    @gaframe.hookimpl
+    def gaframe_perceptions(self):
+        yield PerceptionSpec(name="bad-describe", factory="test_kernel:BadDescribe")
+
+    @gaframe.hookimpl
+    def gaframe_engines(self):
+        from gaframe import EngineSpec
+
+        yield EngineSpec(name="stuck", factory="test_kernel:Stuck")
+        yield EngineSpec(name="opaque-state", factory="test_kernel:OpaqueState")
+
+
+@pytest.fixture
+def edges(registry):
+    registry.register(Edges(), "edges", Provider("edges", "2.0"))
+    return registry
+
+
+def test_kernel_scenarios_and_episodes_each_get_their_own_seed(edges):
+    task = Problem.of(config(env="track", episodes=2, options={"env": {"course": "a,b,wild"}}).resolved(edges),
+                      edges).build()
+    assert task.scenarios == 3 and [task.scenario_name(s) for s in range(3)] == ["track a", "track b", "track wild"]
+    SEEDS_SEEN.clear()
+    task.evaluate(task.layout.random(3, np.random.default_rng(0)), 11)
+    assert [seed for _, seed in SEEDS_SEEN] == [seed for _, seed in task.seeds(11)]
+    assert len({seed for _, seed in SEEDS_SEEN}) == 6
+
+
+def test_a_game_is_deterministic_only_if_every_scenario_is(edges):
+    def deterministic(courses):
+        return Problem.of(config(env="track", options={"env": {"course": courses}}).resolved(edges),
+                          edges).build().deterministic
+
+    assert deterministic("calm,other") and not deterministic("calm,wild") and not deterministic("wild,calm")
+
+
+@pytest.mark.parametrize("settings, message", [
+    (dict(env="track", perception="bad-describe"),
+     "perception 'bad-describe' (edges 2.0): describe(0) must return a str, got 0"),
+    (dict(env="no-draw"), "environment 'no-draw' (edges 2.0): raised RuntimeError: the picture broke in draw"),
+    (dict(env="track", engine="stuck"), "engine 'stuck' (edges 2.0): tell() must advance generation by one"),
+    (dict(env="track", engine="opaque-state"),
+     "engine 'opaque-state' (edges 2.0): raised TypeError: cannot write object as JSON in state()"),
+])
+def test_a_component_failing_at_the_edges_of_a_run_is_named_in_one_line(edges, tmp_path, settings, message):
+    with pytest.raises(gaframe.PluginError) as info:
+        Run(config(**settings), tmp_path / "r", registry=edges).execute()
+    assert message in str(info.value) and "\n" not in str(info.value)
+
+
+def test_an_observer_that_raises_is_named_and_a_first_generation_failure_leaves_nothing(edges, tmp_path):
+    class Broken:
+        @gaframe.hookimpl
+        def gaframe_generation_done(self, run, stats):
+            raise ValueError("observer bug")
+
+    edges.manager.register(Broken(), name="broken-observer")
+    with pytest.raises(gaframe.PluginError, match=r"observer bug in gaframe_generation_done \(at test_kernel.py"):
+        Run(config(env="track"), tmp_path / "r", registry=edges).execute()
+    assert (tmp_path / "r" / "checkpoint.npz").exists()  # it broke after generation 1's checkpoint
+    with pytest.raises(gaframe.PluginError, match="no run directory was kept"):
+        Run(config(env="track", engine="opaque-state"), tmp_path / "s", registry=edges).execute()
+    assert not (tmp_path / "s").exists()

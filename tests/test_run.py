@@ -275,6 +275,7 @@ def test_a_noisy_game_reports_validation_fitness_and_a_fixed_one_is_cached(echo_
     assert res["evaluations"] < 30 * res["generations"]  # the elite and unchanged children are not replayed
 
 
+@pytest.mark.filterwarnings("ignore:.*playing one episode at a time")
 def test_the_default_evaluator_is_the_fastest_here_for_the_task(echo_plugin, tmp_path):
     from gaframe.config import RunConfig
     from gaframe.evaluation import free_cores
@@ -285,3 +286,29 @@ def test_the_default_evaluator_is_the_fastest_here_for_the_task(echo_plugin, tmp
         "processes" if free_cores() > 1 else "serial")
     assert Run(RunConfig(env="echo", seed=1)).config.evaluator == ("processes" if free_cores() > 1 else "serial")
     assert Run(RunConfig(env="maze", seed=1, evaluator="processes")).config.evaluator == "processes"
+
+
+def test_the_kit_catches_an_evaluator_that_ignores_the_seed(echo_plugin):
+    from gaframe.config import RunConfig
+    from gaframe.evaluation import Problem, SerialEvaluator
+    from gaframe.testing import check_evaluator
+
+    class SeedZero(SerialEvaluator):
+        def evaluate(self, genomes, seed):
+            return super().evaluate(genomes, 0)
+
+    problem = Problem.of(RunConfig(env="echo", evaluator="serial").resolved())
+    check_evaluator(SerialEvaluator(problem), problem)
+    with pytest.raises(AssertionError, match=r"evaluate\(genomes, 7\) differs from the serial evaluation"):
+        check_evaluator(SeedZero(problem), problem)
+
+
+def test_show_of_a_run_stopped_before_its_first_checkpoint_says_how_to_start_again(echo_plugin, gaframe,
+                                                                                  tmp_path):
+    out = tmp_path / "run"
+    assert gaframe("run", *FAST, "--seed", "1", "--generations", "2", "--out", out).code == 0
+    for name in ("checkpoint.npz", "history.csv", "result.json", "elitist.json"):
+        (out / name).unlink(missing_ok=True)  # as a kill during generation 1 leaves it
+    shown = gaframe("show", out)
+    assert shown.code == 0 and "no generation finished, nothing to resume" in shown.out
+    assert f"gaframe run --config {out / 'config.toml'} --out NEW" in shown.out
