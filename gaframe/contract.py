@@ -21,7 +21,8 @@ from gaframe.errors import GaframeError, PluginError
 def show(value: Any, limit: int = 60) -> str:
     """A short description of a value for an error message."""
     if isinstance(value, np.ndarray):
-        return f"a {value.dtype} array of shape {value.shape}"
+        article = "an" if str(value.dtype)[0] in "aeiou" else "a"
+        return f"{article} {value.dtype} array of shape {value.shape}"
     text = repr(value)
     if len(text) > limit:
         text = text[: limit - 3] + "..."
