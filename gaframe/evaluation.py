@@ -82,9 +82,7 @@ class Problem:
         env_item = registry.get("environment", self.env)
         envs, scenario_names, aggregate = self._environments(registry, env_item)
         env = envs[0]
-        perception = registry.create("perception", self.perception, self.component_options("perception"))
-        codec = registry.create("codec", self.codec, self.component_options("codec"))
-        fitness = registry.create("fitness", self.fitness, self.component_options("fitness"))
+        perception, codec, fitness = (self._component(registry, kind, env) for kind in ("perception", "codec", "fitness"))
         foreign = {kind: registry.get(kind, getattr(self, kind)).provider.distribution
                    for kind in ("perception", "codec", "fitness")}
         hints = {kind: (f" ({labels[kind]} comes from {dist}, the environment from "
@@ -96,6 +94,17 @@ class Problem:
         return Task(self, env, perception, codec, fitness, labels=labels, hints=hints,
                     deterministic=deterministic, fast=fast,
                     envs=envs, scenario_names=scenario_names, kernel_aggregate=aggregate)
+
+    def _component(self, registry: Any, kind: str, env: Any) -> Any:
+        """A perception, codec or fitness; a factory with a parameter ``env`` gets the built game.
+
+        So a component can read what only the game knows (a Gymnasium game's observation
+        and action spaces) without a second copy of the game's options.
+        """
+        name = getattr(self, kind)
+        params = inspect.signature(registry.spec(kind, name).load()).parameters
+        fixed = {"env": env} if "env" in params else {}
+        return registry.create(kind, name, self.component_options(kind), **fixed)
 
     def _environments(self, registry: Any, item: Any) -> tuple[list[Any], list[str], str]:
         """The game, built once per scenario where its spec names a scenario option."""

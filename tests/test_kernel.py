@@ -357,3 +357,20 @@ def test_an_observer_that_raises_is_named_and_a_first_generation_failure_leaves_
     with pytest.raises(gaframe.PluginError, match="no run directory was kept"):
         Run(config(env="track", engine="opaque-state"), tmp_path / "s", registry=edges).execute()
     assert not (tmp_path / "s").exists()
+
+
+class SizedFace(Face):
+    """A perception that reads its width from the game it is built for."""
+
+    def __init__(self, env):
+        self.n = 5 if env.rolls >= 40 else 4
+
+
+def test_a_component_factory_that_takes_env_gets_the_built_game(registry):
+    registry.register(type("Sized", (), {"gaframe_perceptions": gaframe.hookimpl(
+        lambda self: [PerceptionSpec(name="sized-face", factory="test_kernel:SizedFace")])})(),
+        "sized", Provider("sized", "1"))
+    task = Problem.of(config(perception="sized-face").resolved(registry), registry).build()
+    assert task.perception.n == 5 and task.layout.n == 5
+    with pytest.raises(gaframe.GaframeError, match="has no option 'env'"):
+        Problem.of(config(options={"perception": {"env": 1}}).resolved(registry), registry).build()
