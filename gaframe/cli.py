@@ -1,4 +1,4 @@
-"""The ``gaframe`` command: run, resume, eval, show, plot, sweep, plugins.
+"""The ``gaframe`` command: run, resume, eval, show, plot, sweep, plugins, new-plugin.
 
 A user's mistake prints one line, ``error: ...``, and exits with status 2.
 """
@@ -265,6 +265,20 @@ def plot(run_dirs: tuple[str, ...], out: str | None) -> None:
     fig.savefig(target, dpi=90)
     plt.close(fig)
     click.echo(f"wrote {target}")
+
+
+@cli.command(name="new-plugin")
+@click.argument("name")
+@click.option("--kind", type=click.Choice(["game", "selection", "crossover", "mutation", "fitness", "perception"]),
+              default="game", help="What the plugin provides.")
+@click.option("--out", type=click.Path(file_okay=False), default=None,
+              help="Folder to write (must not exist).  [default: ./gaframe-NAME]")
+def new_plugin_(name: str, kind: str, out: str | None) -> None:
+    """Write a working plugin distribution to start from: pyproject, component, README, test."""
+    from gaframe.scaffold import new_plugin
+
+    folder = new_plugin(name, kind, Path(out) if out else None)
+    click.echo(f"wrote {folder}: pip install -e \"{folder}[test]\", then pytest {folder}")
 
 
 @cli.command()
