@@ -1,0 +1,282 @@
+"""Any registered Gymnasium environment as a gaframe game.
+
+``GymEnv(id=..., max_steps=0, vector="auto", **kwargs)`` makes ``gymnasium.make(id,
+**kwargs)`` and plays it with Gymnasium's own signatures, passing each episode's seed to
+``reset``. Its own options are ``id``, ``max_steps`` and ``vector``; every other option
+goes to ``gymnasium.make`` (so ``is_slippery=false`` reaches FrozenLake). A mistake in
+either (an unknown id, an option neither takes) is one :class:`gaframe.GaframeError` line.
+
+The step cap: the environment's own TimeLimit (``max_episode_steps`` of its spec, or the
+one given to ``make``), further capped by ``max_steps`` when that is > 0; an environment
+without a TimeLimit (CliffWalking) stops after ``DEFAULT_CAP`` steps unless ``max_steps``
+says otherwise. A capped episode is truncated.
+
+The batch path (``supports_batch`` / ``rollout_batch``) plays the whole population in
+lockstep through the environment's own vector form (``gymnasium.make_vec`` with its
+``vector_entry_point``), starting every copy from the state the single environment
+reaches with the same seed, so it gives the reference path's episodes exactly.
+``vector=auto`` uses it where ``benchmarks/gymnasium.py`` measured it faster
+(``VECTOR_FASTER``), ``on`` wherever it exists, ``off`` never.
+"""
+
+from __future__ import annotations
+
+import difflib
+import inspect
+import re
+from typing import Any
+
+import numpy as np
+
+from gaframe import Episodes, GaframeError
+
+from gaframe_gymnasium.known import DETERMINISTIC_IDS, DETERMINISTIC_UNLESS_SLIPPERY, family as family_of
+
+#: Steps an episode may last when the environment has no TimeLimit and max_steps is 0.
+DEFAULT_CAP = 200
+BRIDGE_OPTIONS = ("id", "max_steps", "vector")
+MAKE_OPTIONS = ("max_episode_steps", "disable_env_checker")
+
+
+def _sync_cartpole(vector: Any, single: Any, count: int) -> None:
+    """Every copy of CartPole's vector form starts in the single environment's state."""
+    vector.unwrapped.state = np.repeat(np.asarray(single.unwrapped.state, dtype=np.float64)[:, None], count, axis=1)
+
+
+#: Families whose vector form the bridge can start from the single environment's state,
+#: so that the batch path plays the reference path's episodes.
+VECTOR_SYNC = {"CartPole": _sync_cartpole}
+#: Of those, where the lockstep path measured faster than one environment at a time
+#: (benchmarks/README.md, "Gymnasium"): what vector=auto uses.
+VECTOR_FASTER = ("CartPole",)
+
+
+def _one_line(exc: BaseException) -> str:
+    return re.sub(r"\s+", " ", f"{type(exc).__name__}: {exc}").strip()
+
+
+class GymEnv:
+    """A Gymnasium environment played by gaframe (see the module's docstring)."""
+
+    def __init__(self, id: str = "CartPole-v1", max_steps: int = 0, vector: str = "auto", **kwargs: Any) -> None:
+        import gymnasium
+
+        if not isinstance(id, str) or not id:
+            raise GaframeError(f"environment 'gym': id must name a registered Gymnasium environment, got {id!r}")
+        if isinstance(max_steps, bool) or not isinstance(max_steps, int) or max_steps < 0:
+            raise GaframeError(f"environment 'gym': max_steps must be an integer >= 0 (0: the environment's own "
+                               f"limit), got {max_steps!r}")
+        if vector not in ("auto", "on", "off"):
+            raise GaframeError(f"environment 'gym': vector must be 'auto', 'on' or 'off', got {vector!r}")
+        self.id, self.max_steps, self.vector, self.kwargs = id, max_steps, vector, dict(kwargs)
+        self.family = family_of(id)
+        spec = self._spec(gymnasium, id)
+        self._check_kwargs(spec, kwargs)
+        try:
+            self.env = gymnasium.make(id, **kwargs)
+        except Exception as exc:  # noqa: BLE001 - gymnasium's own error, as one line
+            raise GaframeError(f"environment 'gym': gymnasium.make({id!r}, {self._shown(kwargs)}) failed: "
+                               f"{_one_line(exc)}") from None
+        self.spec = self.env.spec
+        self.observation_space = self.env.observation_space
+        self.action_space = self.env.action_space
+        self.unwrapped = self.env.unwrapped
+        limit = self.spec.max_episode_steps if self.spec is not None else None
+        caps = [c for c in (limit, max_steps or None) if c]
+        self.cap = min(caps) if caps else DEFAULT_CAP
+        self.label = f"gym {id}"
+        self.deterministic = self._deterministic()
+        self._vector_env: Any = None
+        self._vector_count = 0
+        self._vector_kwargs = self._vector_options(spec)
+        if vector == "on" and self._vector_kwargs is None:
+            raise GaframeError(f"environment 'gym': vector=on, but {id} has no vector form the bridge plays in "
+                               f"lockstep (it does for: {', '.join(sorted(VECTOR_SYNC))}); use vector=auto or off")
+        self.t = 0
+
+    # -- building ----------------------------------------------------------------------------
+    @staticmethod
+    def _spec(gymnasium: Any, id: str) -> Any:
+        try:
+            return gymnasium.spec(id)
+        except Exception as exc:  # noqa: BLE001
+            known = list(gymnasium.registry)
+            close = difflib.get_close_matches(id, known, n=1, cutoff=0.6)
+            hint = f" Did you mean {close[0]!r}?" if close else ""
+            raise GaframeError(f"environment 'gym': Gymnasium has no environment {id!r} ({_one_line(exc)}).{hint} "
+                               f"`python -c \"import gymnasium; gymnasium.pprint_registry()\"` lists them") from None
+
+    def _check_kwargs(self, spec: Any, kwargs: dict[str, Any]) -> None:
+        """An option neither the bridge nor the environment takes, refused before make."""
+        accepted = self._env_parameters(spec)
+        if accepted is None:
+            return
+        for key in kwargs:
+            if key in accepted or key in MAKE_OPTIONS:
+                continue
+            choices = [*BRIDGE_OPTIONS, *accepted, *MAKE_OPTIONS]
+            close = difflib.get_close_matches(key, choices, n=1)
+            hint = f" Did you mean {close[0]!r}?" if close else ""
+            raise GaframeError(f"environment 'gym' has no option {key!r} and {self.id} takes none of that name.{hint} "
+                               f"The bridge's options: {', '.join(BRIDGE_OPTIONS)}; {self.id}'s: "
+                               f"{', '.join(accepted) or 'none'}; gymnasium.make's: {', '.join(MAKE_OPTIONS)}")
+
+    @staticmethod
+    def _env_parameters(spec: Any) -> list[str] | None:
+        """The keyword arguments the environment's constructor takes, or None if it takes any."""
+        entry = spec.entry_point
+        try:
+            if isinstance(entry, str):
+                module, _, attr = entry.partition(":")
+                import importlib
+
+                entry = getattr(importlib.import_module(module), attr)
+            params = inspect.signature(entry).parameters.values()
+        except Exception:  # noqa: BLE001 - make() will say what is wrong
+            return None
+        if any(p.kind is p.VAR_KEYWORD for p in params):
+            return None
+        return [p.name for p in params if p.kind in (p.KEYWORD_ONLY, p.POSITIONAL_OR_KEYWORD) and p.name != "self"]
+
+    @staticmethod
+    def _shown(kwargs: dict[str, Any]) -> str:
+        return ", ".join(f"{k}={v!r}" for k, v in kwargs.items()) or "no options"
+
+    def _deterministic(self) -> bool:
+        """True only where the episode is known not to depend on the seed (the tests check each)."""
+        if self.id in DETERMINISTIC_IDS:
+            return True
+        if self.family in DETERMINISTIC_UNLESS_SLIPPERY:
+            kwargs = dict(self.spec.kwargs) if self.spec is not None else {}
+            if "is_slippery" not in kwargs:
+                params = inspect.signature(type(self.unwrapped).__init__).parameters
+                default = params.get("is_slippery")
+                kwargs["is_slippery"] = default.default if default is not None else True
+            return not kwargs["is_slippery"]
+        return False
+
+    def _vector_options(self, spec: Any) -> dict[str, Any] | None:
+        """The keyword arguments for the vector form, or None where the bridge cannot use one."""
+        if self.family not in VECTOR_SYNC or spec.vector_entry_point is None:
+            return None
+        entry = spec.vector_entry_point
+        try:
+            if isinstance(entry, str):
+                import importlib
+
+                module, _, attr = entry.partition(":")
+                entry = getattr(importlib.import_module(module), attr)
+            params = inspect.signature(entry).parameters
+        except Exception:  # noqa: BLE001
+            return None
+        own = {k: v for k, v in self.kwargs.items() if k not in MAKE_OPTIONS}
+        if any(k not in params for k in own):
+            return None  # an option only the single environment takes: play one at a time
+        return {**own, "max_episode_steps": self.cap + 1}  # the bridge caps the episode itself
+
+    # -- playing -----------------------------------------------------------------------------
+    def reset(self, *, seed: int | None = None, options: Any = None) -> tuple[Any, dict[str, Any]]:
+        observation, _ = self.env.reset(seed=seed)
+        self.t = 0
+        return observation, {"last_reward": 0.0}
+
+    def step(self, action: Any) -> tuple[Any, float, bool, bool, dict[str, Any]]:
+        observation, reward, terminated, truncated, _ = self.env.step(action)
+        self.t += 1
+        reward = float(reward)
+        return observation, reward, bool(terminated), bool(truncated) or self.t >= self.cap, {"last_reward": reward}
+
+    def random_observations(self, steps: int, seed: int = 0) -> list[Any]:
+        """Observations of ``steps`` steps of uniformly random actions, seeded (for bounds and quantiles)."""
+        space = self.action_space
+        space.seed(seed)
+        episode = 0
+        observation, _ = self.reset(seed=seed)
+        seen = [observation]
+        for _ in range(steps - 1):
+            observation, _, terminated, truncated, _ = self.step(space.sample())
+            seen.append(observation)
+            if terminated or truncated:
+                episode += 1
+                observation, _ = self.reset(seed=seed + episode)
+                seen.append(observation)
+        return seen[:steps]
+
+    # -- the batch path ----------------------------------------------------------------------
+    def supports_batch(self, perception: Any, codec: Any) -> bool:
+        from gaframe_gymnasium.spaces import GymActions, GymAuto
+
+        if self.vector == "off" or self._vector_kwargs is None:
+            return False
+        if self.vector == "auto" and self.family not in VECTOR_FASTER:
+            return False
+        if (type(perception) is GymAuto and perception.vectorizable and type(codec) is GymActions
+                and codec.kind == "discrete"):
+            self._perception, self._codec = perception, codec  # the run's: rollout_batch plays them
+            return True
+        return False
+
+    def _vector(self, count: int) -> Any:
+        if self._vector_env is None or self._vector_count != count:
+            import gymnasium
+
+            if self._vector_env is not None:
+                self._vector_env.close()
+            self._vector_env = gymnasium.make_vec(self.id, num_envs=count, vectorization_mode="vector_entry_point",
+                                                  **self._vector_kwargs)
+            self._vector_count = count
+        return self._vector_env
+
+    def rollout_batch(self, tables: np.ndarray, *, seed: int | None = None, perception: Any = None,
+                      codec: Any = None) -> Episodes:
+        """Every table plays one episode with ``seed``, all in lockstep (tables: (N, 2**n, m) codes)."""
+        from gaframe_gymnasium.spaces import GymActions, GymAuto
+
+        perception = perception or self._perception or GymAuto(self)
+        codec = codec or self._codec or GymActions(self)
+        tables = np.asarray(tables, dtype=np.int64)
+        count, entries, m = tables.shape
+        actions = codec.lookup[tables]
+        vector = self._vector(count)
+        vector.reset(seed=seed)
+        first, _ = self.env.reset(seed=seed)
+        VECTOR_SYNC[self.family](vector, self.env, count)
+        observations = np.repeat(np.asarray(first)[None], count, axis=0)
+        rows = np.arange(count)
+        alive = np.ones(count, dtype=bool)
+        steps = np.zeros(count, dtype=np.int64)
+        total = np.zeros(count, dtype=np.float64)
+        last = np.zeros(count, dtype=np.float64)
+        terminated = np.zeros(count, dtype=bool)
+        truncated = np.zeros(count, dtype=bool)
+        visited = np.zeros((count, entries), dtype=bool)
+        entry = np.zeros(count, dtype=np.int64)
+        position = 0 if m == 1 else np.zeros(count, dtype=np.int64)
+        while alive.any():
+            deciding = alive if m == 1 else alive & (position == 0)
+            if deciding.any():
+                codes = perception.codes(observations[deciding])
+                entry[deciding] = codes
+                visited[rows[deciding], codes] = True
+            observations, reward, ended, cut, _ = vector.step(actions[rows, entry, position])
+            reward = np.asarray(reward, dtype=np.float64)
+            total[alive] += reward[alive]
+            last[alive] = reward[alive]
+            steps[alive] += 1
+            ended = np.asarray(ended, dtype=bool) & alive
+            cut = (np.asarray(cut, dtype=bool) | (steps >= self.cap)) & alive & ~ended
+            terminated |= ended
+            truncated |= cut
+            alive &= ~(ended | cut)
+            if m > 1:
+                position = np.where(ended | cut, 0, (position + 1) % m)
+        return Episodes(steps=steps, reward=total, terminated=terminated, truncated=truncated,
+                        info={"last_reward": last}, visited=visited)
+
+    _perception: Any = None
+    _codec: Any = None
+
+    def close(self) -> None:
+        self.env.close()
+        if self._vector_env is not None:
+            self._vector_env.close()

@@ -1,0 +1,65 @@
+"""Fitness for any Gymnasium environment: its return, normalized, or its success rate.
+
+Both are per episode; the kernel averages them over ``--episodes N`` (each episode with
+its own seed) and over the held-out seeds of the validation.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from gaframe import Episodes, GaframeError
+
+from gaframe_gymnasium.known import RETURNS
+
+
+class NormalizedReturn:
+    """(return - low) / (high - low), clipped to [0, 1].
+
+    ``high`` defaults to the spec's ``reward_threshold`` (the return Gymnasium calls
+    solved), ``low`` to the worst return of a known environment (``known.RETURNS``) or 0;
+    either can be given (``--set fitness.low=-200 --set fitness.high=-110``).
+    """
+
+    def __init__(self, env: Any, low: float | None = None, high: float | None = None) -> None:
+        known_low, known_high = RETURNS.get(getattr(env, "family", ""), (None, None))
+        spec = getattr(env, "spec", None)
+        threshold = getattr(spec, "reward_threshold", None)
+        name = getattr(env, "id", "this environment")
+        high = high if high is not None else known_high if known_high is not None else threshold
+        if high is None:
+            raise GaframeError(f"fitness 'normalized-return': {name} has no reward_threshold in its spec; give the "
+                               f"return that counts as solved: --set fitness.high=VALUE (and fitness.low=VALUE)")
+        low = low if low is not None else known_low if known_low is not None else 0.0
+        for what, value in (("low", low), ("high", high)):
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not np.isfinite(value):
+                raise GaframeError(f"fitness 'normalized-return': {what} must be a finite number, got {value!r}")
+        if not low < high:
+            raise GaframeError(f"fitness 'normalized-return': low ({low}) must be below high ({high}) for {name}; "
+                               f"set fitness.low and fitness.high")
+        self.low, self.high = float(low), float(high)
+
+    def __call__(self, episodes: Episodes) -> np.ndarray:
+        return np.clip((np.asarray(episodes.reward, dtype=np.float64) - self.low) / (self.high - self.low), 0.0, 1.0)
+
+
+class Success:
+    """1 for an episode that terminated (not truncated) with a positive last reward, else 0.
+
+    ``last_reward="any"`` counts every terminated episode: for environments whose goal
+    gives no positive reward (MountainCar, CliffWalking: -1 a step up to the goal) but
+    end only there.
+    """
+
+    def __init__(self, last_reward: str = "positive") -> None:
+        if last_reward not in ("positive", "any"):
+            raise GaframeError(f"fitness 'success': last_reward must be 'positive' or 'any', got {last_reward!r}")
+        self.any = last_reward == "any"
+
+    def __call__(self, episodes: Episodes) -> np.ndarray:
+        done = np.asarray(episodes.terminated, dtype=bool) & ~np.asarray(episodes.truncated, dtype=bool)
+        if not self.any:
+            done &= np.asarray(episodes.info["last_reward"], dtype=np.float64) > 0
+        return done.astype(np.float64)
