@@ -174,7 +174,8 @@ def show(run_dir: str) -> None:
             return
         click.echo(f"status     unfinished after {len(history)} generations (gaframe resume {run_dir})")
         return
-    result = directory.read_json("result.json")
+    result = directory.read_json("result.json", keys=("best_fitness", "solved", "generation_solved",
+                                                       "generations", "evaluations", "wall_seconds"))
     status = (f"solved at generation {result['generation_solved']}" if result["solved"]
               else f"not solved in {result['generations']} generations")
     click.echo(f"result     best fitness {result['best_fitness']:.4f}, {status}, "
@@ -183,7 +184,7 @@ def show(run_dir: str) -> None:
     if result.get("validation_fitness") is not None:
         click.echo(f"validation fitness {result['validation_fitness']:.4f} on {result['validation_evaluations']} "
                    f"held-out evaluations (the training best overstates a game that is not deterministic)")
-    elitist = directory.read_json("elitist.json")
+    elitist = directory.read_json("elitist.json", keys=("used_entries", "entries", "rules"))
     click.echo(f"elitist    {elitist['used_entries']} of {elitist['entries']} entries used:")
     for rule in elitist["rules"][:16]:
         click.echo(f"           {rule}")

@@ -76,14 +76,24 @@ class RunDirectory:
     def write_json(self, name: str, data: Any) -> None:
         self.write_text(name, json.dumps(data, indent=2, default=json_default) + "\n")
 
-    def read_json(self, name: str) -> Any:
+    def read_json(self, name: str, keys: tuple[str, ...] = ()) -> Any:
+        """A JSON file of the run; ``keys`` it must hold, or one line naming the file and what is missing."""
         path = self.path / name
         try:
-            return json.loads(path.read_text(encoding="utf-8"))
+            data = json.loads(path.read_text(encoding="utf-8"))
         except FileNotFoundError:
             raise GaframeError(f"{str(self.path)!r} has no {name}: the run did not finish") from None
+        except UnicodeDecodeError as exc:
+            raise GaframeError(f"{path}: not UTF-8 text ({exc.reason} at byte {exc.start}); the file is damaged") from None
         except json.JSONDecodeError as exc:
             raise GaframeError(f"{path}: not valid JSON ({exc})") from None
+        except OSError as exc:
+            raise GaframeError(f"cannot read {path}: {exc.strerror}") from None
+        missing = [k for k in keys if not isinstance(data, dict) or k not in data]
+        if missing:
+            raise GaframeError(f"{path}: missing {', '.join(map(repr, missing))}; the file is damaged or was "
+                               f"written by something else")
+        return data
 
     def write_history(self, rows: list[Mapping[str, Any]]) -> None:
         buf = io.StringIO()
@@ -97,11 +107,20 @@ class RunDirectory:
         path = self.path / "history.csv"
         if not path.exists():
             return []
-        with open(path, newline="", encoding="utf-8") as fh:
-            return [
-                {k: (int(v) if k in ("generation", "evaluations") else float(v)) for k, v in row.items()}
-                for row in csv.DictReader(fh)
-            ]
+        try:
+            with open(path, newline="", encoding="utf-8") as fh:
+                reader = csv.DictReader(fh)
+                missing = [f for f in HISTORY_FIELDS if f not in (reader.fieldnames or [])]
+                if missing:
+                    raise GaframeError(f"{path}: no column {', '.join(map(repr, missing))}; the file is damaged")
+                return [
+                    {k: (int(row[k]) if k in ("generation", "evaluations") else float(row[k])) for k in HISTORY_FIELDS}
+                    for row in reader
+                ]
+        except UnicodeDecodeError as exc:
+            raise GaframeError(f"{path}: not UTF-8 text ({exc.reason} at byte {exc.start}); the file is damaged") from None
+        except (ValueError, TypeError) as exc:
+            raise GaframeError(f"{path}: a row that is not numbers ({exc}); the file is damaged") from None
 
     # -- checkpoint ---------------------------------------------------------------------------
     def write_checkpoint(self, arrays: Mapping[str, np.ndarray], meta: Mapping[str, Any]) -> None:
@@ -113,9 +132,18 @@ class RunDirectory:
         path = self.path / "checkpoint.npz"
         if not path.exists():
             raise GaframeError(f"{str(self.path)!r} has no checkpoint.npz to resume from")
-        with np.load(path, allow_pickle=False) as data:
-            arrays = {k: data[k] for k in data.files if k != "meta"}
-            meta = json.loads(str(data["meta"]))
+        try:
+            with np.load(path, allow_pickle=False) as data:
+                arrays = {k: data[k] for k in data.files if k != "meta"}
+                meta = json.loads(str(data["meta"]))
+        except Exception as exc:  # noqa: BLE001 - zip, npy or JSON damage: one line, whatever numpy raises
+            raise GaframeError(f"{path}: damaged ({type(exc).__name__}: {exc}); it cannot be resumed. Start "
+                               f"again with: gaframe run --config {self.config_path} --out NEW") from None
+        needed = ("engine", "best_fitness", "best_seed", "generation_solved", "evaluations", "elapsed")
+        missing = [k for k in needed if not isinstance(meta, dict) or k not in meta]
+        if missing or "best_genome" not in arrays:
+            raise GaframeError(f"{path}: damaged (missing {', '.join(missing or ['best_genome'])}); it cannot be "
+                               f"resumed")
         return arrays, meta
 
 
