@@ -7,7 +7,9 @@ from __future__ import annotations
 
 import dataclasses
 import os
+import signal
 import sys
+import threading
 import traceback
 import warnings
 from pathlib import Path
@@ -102,11 +104,11 @@ def resume(run_dir: str, generations: int | None, quiet: bool) -> None:
 
     progress = None if quiet else Progress()
     run_ = Run.resume(run_dir, generations, progress=progress)
-    if run_.generation_solved is not None:
+    if run_.generation_solved is not None and run_.finished:
         if not quiet:
             click.echo(f"{run_dir}: already solved at generation {run_.generation_solved}; nothing to do")
         return
-    result = run_.execute()
+    result = run_.execute()  # plays on, or only writes the files a kill after the last checkpoint left out
     if progress:
         progress.close()
     if not quiet:
@@ -358,9 +360,28 @@ def _one_line_warning(message: Any, category: Any, filename: str, lineno: int, f
     click.echo(f"warning: {message}", err=True)
 
 
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, handled as Ctrl-C is: the checkpoint of the last finished generation stands."""
+
+
+def _terminate(signum: int, frame: Any) -> None:
+    raise Terminated()
+
+
 def main(argv: list[str] | None = None) -> None:
     """Entry point: one-line errors with exit status 2 for every user mistake, one-line warnings."""
     warnings.showwarning = _one_line_warning
+    previous = None
+    if threading.current_thread() is threading.main_thread():
+        previous = signal.signal(signal.SIGTERM, _terminate)
+    try:
+        _main(argv)
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
+
+
+def _main(argv: list[str] | None) -> None:
     try:
         cli.main(args=argv, prog_name="gaframe", standalone_mode=False)
     except GaframeError as exc:
@@ -371,10 +392,11 @@ def main(argv: list[str] | None = None) -> None:
     except click.exceptions.UsageError as exc:
         click.echo(f"error: {exc.format_message()}", err=True)
         sys.exit(2)
-    except (click.exceptions.Abort, KeyboardInterrupt):  # click turns Ctrl-C into Abort
-        click.echo("\ninterrupted: the run directory's checkpoint holds the last finished generation; "
-                   "continue with: gaframe resume RUN", err=True)
-        sys.exit(130)
+    except (click.exceptions.Abort, KeyboardInterrupt) as exc:  # click turns Ctrl-C into Abort
+        terminated = isinstance(exc, Terminated) or isinstance(exc.__cause__, Terminated)
+        click.echo(f"\n{'terminated' if terminated else 'interrupted'}: the run directory's checkpoint holds the "
+                   "last finished generation; continue with: gaframe resume RUN", err=True)
+        sys.exit(143 if terminated else 130)
     except click.exceptions.Exit as exc:
         sys.exit(exc.exit_code)
     sys.exit(0)

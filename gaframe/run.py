@@ -474,7 +474,7 @@ class Run:
     ) -> Run:
         run = cls.load(path, generations, progress=progress)
         config, directory = run.config, run.directory
-        if run.engine.generation >= config.generations and run.generation_solved is None:
+        if run.engine.generation >= config.generations and run.generation_solved is None and run.finished:
             raise GaframeError(
                 f"{path}: the run already did {run.engine.generation} generations; "
                 f"pass --generations N with N > {run.engine.generation} to go on"
@@ -482,6 +482,12 @@ class Run:
         if generations is not None and run.generation_solved is None:
             directory.write_text("config.toml", config.to_toml())
         return run
+
+    @property
+    def finished(self) -> bool:
+        """Whether the run's files are all written (a kill after the last checkpoint leaves them to write)."""
+        return self.directory is not None and (self.directory.path / "result.json").exists() and \
+            (self.directory.path / "elitist.json").exists()
 
     @classmethod
     def load(

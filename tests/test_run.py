@@ -312,3 +312,44 @@ def test_show_of_a_run_stopped_before_its_first_checkpoint_says_how_to_start_aga
     shown = gaframe("show", out)
     assert shown.code == 0 and "no generation finished, nothing to resume" in shown.out
     assert f"gaframe run --config {out / 'config.toml'} --out NEW" in shown.out
+
+
+def test_sigterm_is_handled_like_ctrl_c_and_the_run_resumes(tmp_path):
+    import signal
+    import time
+
+    out = tmp_path / "run"
+    gaframe_exe = Path(sys.executable).with_name("gaframe")
+    args = ["--env", "maze", "-m", "1", "--rollout", "reference", "--evaluator", "serial", "--seed", "4"]
+    proc = subprocess.Popen([str(gaframe_exe), "run", *args, "--generations", "1000", "--quiet", "--out", str(out)],
+                            stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 60
+    while not (out / "checkpoint.npz").exists() and time.time() < deadline:
+        time.sleep(0.05)
+    time.sleep(0.3)
+    proc.send_signal(signal.SIGTERM)
+    err = proc.communicate(timeout=30)[1]
+    assert proc.returncode == 143, err
+    assert err.strip().splitlines()[-1].startswith("terminated: the run directory's checkpoint holds")
+    assert "Traceback" not in err
+    from gaframe.store import RunDirectory
+
+    done = RunDirectory.open(out).read_checkpoint()[1]["engine"]["generation"]
+    resumed = subprocess.run([str(gaframe_exe), "resume", str(out), "--generations", str(done + 2), "--quiet"],
+                             capture_output=True, text=True)
+    assert resumed.returncode == 0, resumed.stderr
+    assert json.loads((out / "result.json").read_text())["generations"] == done + 2
+
+
+def test_resume_writes_the_files_a_kill_after_the_last_checkpoint_left_out(echo_plugin, gaframe, tmp_path):
+    out = tmp_path / "run"
+    assert gaframe("run", *FAST, "--seed", "1", "--out", out).code == 0  # solves
+    whole = {name: (out / name).read_text() for name in ("result.json", "elitist.json")}
+    for name in whole:
+        (out / name).unlink()
+    assert "unfinished" in gaframe("show", out).out
+    result = gaframe("resume", out, "--quiet")
+    assert result.code == 0, result.err
+    assert (out / "elitist.json").read_text() == whole["elitist.json"]
+    assert json.loads((out / "result.json").read_text())["best_fitness"] == json.loads(whole["result.json"])["best_fitness"]
+    assert "already solved" in gaframe("resume", out).out  # and now there is nothing left to do
