@@ -171,8 +171,8 @@ def show(run_dir: str) -> None:
     result_path = directory.path / "result.json"
     if not result_path.exists():
         if not (directory.path / "checkpoint.npz").exists():
-            click.echo(f"status     no generation finished, nothing to resume; run it again: "
-                       f"gaframe run --config {directory.config_path} --out NEW")
+            click.echo(f"status     stopped before its first generation finished; gaframe resume {run_dir} "
+                       f"starts it afresh from its config.toml")
             return
         click.echo(f"status     unfinished after {len(history)} generations (gaframe resume {run_dir})")
         return

@@ -359,10 +359,11 @@ class Run:
             shutil.rmtree(self.directory.path, ignore_errors=True)
             self.directory = None
             return exc.named("", "; no run directory was kept")
-        done = self._checkpointed if self._checkpointed is not None else self.history[-1]["generation"] if \
-            self.history else 0
-        return exc.named("", f"; the checkpoint of generation {done} in {self.directory.path} is intact: "
-                             f"fix the plugin, then: gaframe resume {self.directory.path}")
+        if self._checkpointed is None:
+            return exc.named("", f"; {self.directory.path} holds no checkpoint yet: fix the plugin, then "
+                                 f"gaframe resume {self.directory.path} starts it afresh")
+        return exc.named("", f"; the checkpoint of generation {self._checkpointed} in {self.directory.path} is "
+                             f"intact: fix the plugin, then: gaframe resume {self.directory.path}")
 
     # -- files ------------------------------------------------------------------------------
     def _checkpoint(self) -> None:
@@ -472,6 +473,13 @@ class Run:
         *,
         progress: Callable[[GenerationStats], None] | None = None,
     ) -> Run:
+        directory = RunDirectory.open(path)
+        if not (directory.path / "checkpoint.npz").exists() and not (directory.path / "history.csv").exists():
+            # stopped before its first checkpoint: start afresh from the recorded configuration
+            config = RunConfig.from_mapping(RunConfig.load(directory.config_path), where=str(directory.config_path))
+            if generations is not None:
+                config = config.replace(generations=generations)
+            return cls(config, progress=progress, _directory=directory)
         run = cls.load(path, generations, progress=progress)
         config, directory = run.config, run.directory
         if run.engine.generation >= config.generations and run.generation_solved is None and run.finished:

@@ -303,15 +303,18 @@ def test_the_kit_catches_an_evaluator_that_ignores_the_seed(echo_plugin):
         check_evaluator(SeedZero(problem), problem)
 
 
-def test_show_of_a_run_stopped_before_its_first_checkpoint_says_how_to_start_again(echo_plugin, gaframe,
+def test_a_run_stopped_before_its_first_checkpoint_is_started_afresh_by_resume(echo_plugin, gaframe,
                                                                                   tmp_path):
     out = tmp_path / "run"
     assert gaframe("run", *FAST, "--seed", "1", "--generations", "2", "--out", out).code == 0
     for name in ("checkpoint.npz", "history.csv", "result.json", "elitist.json"):
         (out / name).unlink(missing_ok=True)  # as a kill during generation 1 leaves it
     shown = gaframe("show", out)
-    assert shown.code == 0 and "no generation finished, nothing to resume" in shown.out
-    assert f"gaframe run --config {out / 'config.toml'} --out NEW" in shown.out
+    assert shown.code == 0 and "stopped before its first generation finished" in shown.out
+    assert f"gaframe resume {out} starts it afresh" in shown.out
+    assert gaframe("resume", out, "--quiet").code == 0  # as it says: the run from config.toml, in place
+    assert gaframe("run", "--config", out / "config.toml", "--quiet", "--out", tmp_path / "again").code == 0
+    assert (out / "elitist.json").read_text() == (tmp_path / "again" / "elitist.json").read_text()
 
 
 def test_sigterm_is_handled_like_ctrl_c_and_the_run_resumes(tmp_path):
