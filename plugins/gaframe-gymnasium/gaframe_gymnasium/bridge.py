@@ -227,13 +227,16 @@ class GymEnv:
             self._vector_count = count
         return self._vector_env
 
-    def rollout_batch(self, tables: np.ndarray, *, seed: int | None = None, perception: Any = None,
-                      codec: Any = None) -> Episodes:
-        """Every table plays one episode with ``seed``, all in lockstep (tables: (N, 2**n, m) codes)."""
+    def rollout_batch(self, tables: np.ndarray, *, seed: int | None = None, scenario: int = 0) -> Episodes:
+        """Every table plays one episode with ``seed``, all in lockstep (tables: (N, 2**n, m) codes).
+
+        It plays the perception and codec ``supports_batch`` last said yes to (the run's).
+        ``scenario`` is the kernel's (a Gymnasium environment is one scenario).
+        """
         from gaframe_gymnasium.spaces import GymActions, GymAuto
 
-        perception = perception or self._perception or GymAuto(self)
-        codec = codec or self._codec or GymActions(self)
+        perception = self._perception or GymAuto(self)
+        codec = self._codec or GymActions(self)
         tables = np.asarray(tables, dtype=np.int64)
         count, entries, m = tables.shape
         actions = codec.lookup[tables]

@@ -63,6 +63,9 @@ DETERMINISTIC_IDS = ("MiniGrid-Empty-5x5-v0", "MiniGrid-Empty-6x6-v0", "MiniGrid
                      "MiniGrid-Empty-16x16-v0")
 
 
+TILES = {"S": "start", "F": "frozen", "H": "hole", "G": "goal"}
+
+
 def family(env_id: str) -> str:
     """``CartPole-v1`` -> ``CartPole``; ``ale_py/Pong-v5`` -> ``Pong``."""
     name = env_id.rpartition("/")[2]
@@ -77,7 +80,7 @@ def discrete_state_words(family_name: str, unwrapped: Any, index: int) -> str | 
             ncol = int(unwrapped.ncol)
             row, col = divmod(index, ncol)
             tile = unwrapped.desc[row, col].decode()
-            return f"row {row}, col {col} ({ {'S': 'start', 'F': 'frozen', 'H': 'hole', 'G': 'goal'}[tile] })"
+            return f"row {row}, col {col}, {TILES[tile]}"
         if family_name in ("CliffWalking", "CliffWalkingSlippery"):
             row, col = divmod(index, int(unwrapped.shape[1]))
             return f"row {row}, col {col}"
