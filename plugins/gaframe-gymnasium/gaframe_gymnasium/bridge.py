@@ -16,7 +16,8 @@ lockstep through the environment's own vector form (``gymnasium.make_vec`` with 
 ``vector_entry_point``), starting every copy from the state the single environment
 reaches with the same seed, so it gives the reference path's episodes exactly.
 ``vector=auto`` uses it where ``benchmarks/gymnasium.py`` measured it faster
-(``VECTOR_FASTER``), ``on`` wherever it exists, ``off`` never.
+(``VECTOR_FASTER``, for at least ``VECTOR_MIN_TABLES`` tables at once; fewer are played
+one at a time inside ``rollout_batch``), ``on`` wherever it exists, ``off`` never.
 """
 
 from __future__ import annotations
@@ -49,6 +50,9 @@ VECTOR_SYNC = {"CartPole": _sync_cartpole}
 #: Of those, where the lockstep path measured faster than one environment at a time
 #: (benchmarks/README.md, "Gymnasium"): what vector=auto uses.
 VECTOR_FASTER = ("CartPole",)
+#: Below this many tables one environment at a time measured faster (a lockstep step costs
+#: about as much for 10 copies as for 100, and lasts as long as the longest episode).
+VECTOR_MIN_TABLES = 50
 
 
 def _one_line(exc: BaseException) -> str:
@@ -239,6 +243,10 @@ class GymEnv:
         codec = self._codec or GymActions(self)
         tables = np.asarray(tables, dtype=np.int64)
         count, entries, m = tables.shape
+        if count < VECTOR_MIN_TABLES and self.vector == "auto":
+            from gaframe import rollout
+
+            return Episodes.stack([rollout(self, perception, t, codec, seed=seed) for t in tables])
         actions = codec.lookup[tables]
         vector = self._vector(count)
         vector.reset(seed=seed)

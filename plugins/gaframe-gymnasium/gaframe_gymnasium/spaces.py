@@ -180,6 +180,7 @@ class GymAuto:
         self.offsets = offsets
         self._weights = np.array([1 << o for o in offsets], dtype=np.int64)
         self._index = np.array([d.kind == "index" for d in dims])
+        self._any_index = bool(self._index.any())
         self._start = np.array([d.start for d in dims], dtype=np.float64)
         self._top = np.array([max(d.size - 1, 0) for d in dims], dtype=np.float64)
         width = max([len(d.edges) for d in dims if d.kind == "bins"], default=0)
@@ -245,6 +246,8 @@ class GymAuto:
     def bins_of(self, values: np.ndarray) -> np.ndarray:
         """(..., dims) flattened observations -> (..., dims) bin or index per dimension."""
         counted = (values[..., None] >= self._edges).sum(axis=-1)
+        if not self._any_index:
+            return counted
         index = np.clip(np.nan_to_num(values - self._start, nan=0.0), 0, self._top)
         return np.where(self._index, index, counted).astype(np.int64)
 

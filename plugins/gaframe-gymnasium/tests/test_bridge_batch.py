@@ -17,7 +17,7 @@ from gaframe_gymnasium.spaces import GymActions, GymAuto
 @pytest.mark.parametrize("m", [1, 3])
 @pytest.mark.parametrize("bits", [1, 2])
 def test_the_batch_path_gives_the_reference_paths_episodes(bits, m):
-    env = GymEnv(id="CartPole-v1")
+    env = GymEnv(id="CartPole-v1", vector="on")  # lockstep for any number of tables
     perception, codec = GymAuto(env, bits=bits), GymActions(env)
     assert env.supports_batch(perception, codec)
     layout = TableLayout(perception.n, codec.k, m)
@@ -30,7 +30,7 @@ def test_the_batch_path_gives_the_reference_paths_episodes(bits, m):
 
 
 def test_a_good_table_plays_to_the_step_cap_on_both_paths():
-    env = GymEnv(id="CartPole-v1", max_steps=150)
+    env = GymEnv(id="CartPole-v1", max_steps=150, vector="on")
     perception, codec = GymAuto(env), GymActions(env)
     assert env.supports_batch(perception, codec)
     # the 16 tables that read only the pole: angle (bit 1) and angular velocity (bit 0)
@@ -57,6 +57,17 @@ def test_supports_batch_claims_only_what_it_plays():
     assert GymEnv(id="CartPole-v1", vector="on").supports_batch(perception, codec)
     mountain = GymEnv(id="MountainCar-v0")  # no vector form: one environment at a time
     assert not mountain.supports_batch(GymAuto(mountain), GymActions(mountain))
+
+
+def test_auto_plays_a_small_population_one_at_a_time_inside_the_batch_path(monkeypatch):
+    env = GymEnv(id="CartPole-v1")
+    perception, codec = GymAuto(env), GymActions(env)
+    assert env.supports_batch(perception, codec)
+    monkeypatch.setattr(env, "_vector", lambda count: pytest.fail("lockstep used for 10 tables"))
+    layout = TableLayout(perception.n, codec.k, 1)
+    tables = layout.decode(layout.random(10, np.random.default_rng(0)))
+    reference = Episodes.stack([rollout(env, perception, t, codec, seed=4) for t in tables])
+    check_same_episodes(env.rollout_batch(tables, seed=4), reference)
 
 
 @pytest.mark.filterwarnings("ignore:.*playing one episode at a time")

@@ -1,0 +1,115 @@
+"""The Gymnasium bridge: CartPole's lockstep vector path against one environment at a time.
+
+Both paths play the same tables with the same seed, in one process, interleaved, median of
+``--rounds`` rounds: the batch path (``rollout_batch`` through ``gymnasium.make_vec``'s
+CartPoleVectorEnv, the population in lockstep) and the reference path (``gaframe.rollout``
+on ``gymnasium.make("CartPole-v1")``, one table after the other). Populations: random
+tables (short episodes), and a mix where a quarter of the tables balance the pole (long
+episodes), at 10 and 100 tables. Each round checks that both give the same episodes.
+Last line: ``RESULT gym_vector_speedup=<speedup on 100 mixed tables>``.
+
+``--random-share`` instead measures, for the setups of docs/gymnasium.md, the share of
+random tables that already solve it: 10 evaluation seeds x 100 random tables each, as
+the kernel evaluates a first generation (fitness 1.0 counts as solved).
+
+    .venv/bin/python benchmarks/gymnasium.py [--rounds 5]
+    .venv/bin/python benchmarks/gymnasium.py --random-share
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import statistics
+import sys
+import time
+
+# this file is called gymnasium.py: keep its folder off the path, so `import gymnasium` finds Gymnasium
+sys.path[:] = [p for p in sys.path if os.path.abspath(p or ".") != os.path.dirname(os.path.abspath(__file__))]
+
+import numpy as np  # noqa: E402
+
+from gaframe import Episodes, Problem, TableLayout, rollout  # noqa: E402
+from gaframe.testing import check_same_episodes  # noqa: E402
+from gaframe_gymnasium.bridge import GymEnv  # noqa: E402
+from gaframe_gymnasium.spaces import GymActions, GymAuto  # noqa: E402
+
+
+def populations(size: int, seed: int = 0) -> dict[str, np.ndarray]:
+    layout = TableLayout(4, 1, 1)
+    rng = np.random.default_rng(seed)
+    random = layout.decode(layout.random(size, rng))
+    mixed = random.copy()
+    # a quarter mostly push right only while the pole leans and turns right (code bits: angle 1,
+    # angular velocity 0): episodes of a few hundred steps
+    codes = np.arange(16)
+    balance = ((codes >> 1) & 1) & (codes & 1)
+    mixed[: max(size // 4, 1), :, 0] = np.where(rng.random((max(size // 4, 1), 16)) < 0.9, balance, 1 - balance)
+    return {"random": random, "mixed": mixed}
+
+
+def speed(rounds: int) -> None:
+    env = GymEnv(id="CartPole-v1", vector="on")  # lockstep at every size (auto plays < 50 one at a time)
+    perception, codec = GymAuto(env), GymActions(env)
+    assert env.supports_batch(perception, codec)
+    rows = []
+    for size in (10, 25, 50, 100):
+        for kind, tables in populations(size).items():
+            fast, slow, steps = [], [], 0
+            env.rollout_batch(tables, seed=0)  # build the vector env outside the timing
+            for r in range(rounds):
+                start = time.perf_counter()
+                batch = env.rollout_batch(tables, seed=r)
+                fast.append(time.perf_counter() - start)
+                start = time.perf_counter()
+                reference = Episodes.stack([rollout(env, perception, t, codec, seed=r) for t in tables])
+                slow.append(time.perf_counter() - start)
+                check_same_episodes(batch, reference)
+                steps += int(batch.steps.sum())
+            f, s = statistics.median(fast), statistics.median(slow)
+            rows.append((size, kind, steps / rounds / size, f * 1000, s * 1000, s / f))
+    print(f"{'tables':>6} {'population':<10} {'mean steps':>10} {'lockstep ms':>12} {'one at a time ms':>17} "
+          f"{'speedup':>8}")
+    for size, kind, mean, f, s, ratio in rows:
+        print(f"{size:>6} {kind:<10} {mean:>10.1f} {f:>12.2f} {s:>17.2f} {ratio:>7.1f}x")
+    print(f"RESULT gym_vector_speedup={rows[-1][-1]:.1f}")
+
+
+SETUPS = [
+    ("FrozenLake-v1, is_slippery=false", {"id": "FrozenLake-v1", "is_slippery": False}, "normalized-return", 1),
+    ("FrozenLake-v1 (slippery), 10 episodes", {"id": "FrozenLake-v1"}, "normalized-return", 10),
+    ("CliffWalking-v1", {"id": "CliffWalking-v1"}, "normalized-return", 1),
+    ("Taxi-v4", {"id": "Taxi-v4"}, "normalized-return", 1),
+    ("CartPole-v1", {"id": "CartPole-v1"}, "normalized-return", 1),
+    ("CartPole-v1, 10 episodes", {"id": "CartPole-v1"}, "normalized-return", 10),
+    ("MountainCar-v0", {"id": "MountainCar-v0"}, "normalized-return", 1),
+]
+
+
+def random_share(seeds: int = 10, tables: int = 100) -> None:
+    print(f"{'setup':<40} {'random tables solving':>22} {'mean fitness':>13}")
+    for label, options, fitness, episodes in SETUPS:
+        task = Problem(env="gym", perception="gym-auto", codec="gym-actions", fitness=fitness, series_length=1,
+                       options={"env": options}, episodes=episodes).build()
+        values = []
+        for seed in range(seeds):
+            genomes = task.layout.random(tables, np.random.default_rng(seed))
+            values.append(task.evaluate(genomes, seed))
+        values = np.concatenate(values)
+        solved = int((values >= 1.0).sum())
+        print(f"{label:<40} {solved:>10} / {len(values)} ({100 * solved / len(values):.1f}%) {values.mean():>11.3f}")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--rounds", type=int, default=5)
+    parser.add_argument("--random-share", action="store_true", help="the share of random tables that solve each setup")
+    args = parser.parse_args()
+    if args.random_share:
+        random_share()
+    else:
+        speed(args.rounds)
+
+
+if __name__ == "__main__":
+    main()
