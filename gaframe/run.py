@@ -304,10 +304,14 @@ class Run:
         hook = self.registry.hook()
         stopped = False
         created = self.directory is None
+        looped = False
         try:
             if self.directory is None and self.write:
                 self.directory = RunDirectory.create(self._out or default_run_path(cfg.env.rpartition(":")[2]))
+                self.directory.lock()
                 self.directory.write_text("config.toml", cfg.to_toml())
+            elif self.directory is not None:
+                self.directory.lock()
             self._observe(hook, "gaframe_run_started")
             start = time.perf_counter() - self.elapsed
             while self.engine.generation < cfg.generations and self.generation_solved is None and not stopped:
@@ -336,14 +340,20 @@ class Run:
                 stopped = any(bool(r) for r in self._observe(hook, "gaframe_generation_done", stats=stats))
                 if self.on_generation is not None and self.on_generation(stats):
                     stopped = True
+            looped = True
         except PluginError as exc:
             raise self._failed(exc, created) from exc.__cause__
         finally:
             evaluator.close()
+            if not looped and self.directory is not None:  # failed or interrupted: let the next writer in
+                self.directory.unlock()
         try:
             result = self._finish()
         except PluginError as exc:  # replaying the elitist for the files: the checkpoint stands
             raise self._failed(exc, created=False) from exc.__cause__
+        finally:
+            if self.directory is not None:
+                self.directory.unlock()
         try:
             self._observe(hook, "gaframe_run_finished", result=result)
         except PluginError as exc:  # the files are written: say so
@@ -488,6 +498,7 @@ class Run:
                 f"pass --generations N with N > {run.engine.generation} to go on"
             )
         if generations is not None and run.generation_solved is None:
+            directory.lock()  # before anything is written: one writer per run directory
             directory.write_text("config.toml", config.to_toml())
         return run
 

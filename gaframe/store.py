@@ -46,6 +46,51 @@ class RunDirectory:
 
     def __init__(self, path: str | Path) -> None:
         self.path = Path(path)
+        self._lock: Any = None
+
+    # -- one writer -------------------------------------------------------------------------
+    def lock(self) -> None:
+        """Become the directory's only writer, or a one-line error naming the writer there is.
+
+        ``fcntl.flock`` on ``.lock``: the kernel releases it when the holding process ends,
+        however it ends, so a lock of a dead process is never in the way.
+        """
+        if self._lock is not None:
+            return
+        import fcntl
+        import socket
+
+        path = self.path / ".lock"
+        while True:
+            fh = open(path, "a+", encoding="utf-8")
+            try:
+                fcntl.flock(fh.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except OSError:
+                fh.seek(0)
+                holder = fh.read().strip() or "another process"
+                fh.close()
+                raise GaframeError(f"{str(self.path)!r} is being written by {holder}; wait for it to finish, "
+                                   f"or stop it, then try again") from None
+            try:  # the file we locked is still the one at .lock (the last writer removes it when done)
+                if os.fstat(fh.fileno()).st_ino == os.stat(path).st_ino:
+                    break
+            except FileNotFoundError:
+                pass
+            fh.close()
+        fh.seek(0)
+        fh.truncate()
+        fh.write(f"pid {os.getpid()} on {socket.gethostname()} since {time.strftime('%Y-%m-%d %H:%M:%S')}\n")
+        fh.flush()
+        self._lock = fh
+
+    def unlock(self) -> None:
+        if self._lock is not None:
+            try:
+                os.unlink(self.path / ".lock")  # while still held: the next writer makes a fresh one
+            except FileNotFoundError:
+                pass
+            self._lock.close()  # closing the descriptor releases the flock
+            self._lock = None
 
     @classmethod
     def create(cls, path: str | Path) -> RunDirectory:

@@ -356,3 +356,32 @@ def test_resume_writes_the_files_a_kill_after_the_last_checkpoint_left_out(echo_
     assert (out / "elitist.json").read_text() == whole["elitist.json"]
     assert json.loads((out / "result.json").read_text())["best_fitness"] == json.loads(whole["result.json"])["best_fitness"]
     assert "already solved" in gaframe("resume", out).out  # and now there is nothing left to do
+
+
+def test_one_writer_per_run_directory_and_a_dead_writers_lock_is_no_obstacle(tmp_path):
+    import signal
+    import time
+
+    out = tmp_path / "run"
+    gaframe_exe = Path(sys.executable).with_name("gaframe")
+    args = ["--env", "maze", "-m", "1", "--rollout", "reference", "--evaluator", "serial", "--seed", "4"]
+    assert subprocess.run([str(gaframe_exe), "run", *args, "--generations", "2", "--quiet", "--out", str(out)]).returncode == 0
+    first = subprocess.Popen([str(gaframe_exe), "resume", str(out), "--generations", "1000", "--quiet"],
+                             stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 60
+    while "pid" not in ((out / ".lock").read_text() if (out / ".lock").exists() else "") and time.time() < deadline:
+        time.sleep(0.05)
+    time.sleep(0.5)
+    second = subprocess.run([str(gaframe_exe), "resume", str(out), "--generations", "2000", "--quiet"],
+                            capture_output=True, text=True)
+    errors = [line for line in second.stderr.splitlines() if line.startswith("error: ")]
+    assert second.returncode == 2 and len(errors) == 1 and f"is being written by pid {first.pid} on " in errors[0]
+    first.send_signal(signal.SIGKILL)  # a writer that dies holds nothing: the kernel drops its lock
+    first.wait(timeout=30)
+    from gaframe.store import RunDirectory
+
+    done = RunDirectory.open(out).read_checkpoint()[1]["engine"]["generation"]
+    third = subprocess.run([str(gaframe_exe), "resume", str(out), "--generations", str(done + 1), "--quiet"],
+                           capture_output=True, text=True)
+    assert third.returncode == 0, third.stderr
+    assert json.loads((out / "result.json").read_text())["generations"] == done + 1
