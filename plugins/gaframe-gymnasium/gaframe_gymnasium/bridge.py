@@ -101,6 +101,14 @@ class GymEnv:
     # -- building ----------------------------------------------------------------------------
     @staticmethod
     def _spec(gymnasium: Any, id: str) -> Any:
+        import importlib
+
+        if id.startswith("MiniGrid-") and id not in gymnasium.registry:
+            try:
+                importlib.import_module("minigrid")  # registers the MiniGrid environments
+            except ImportError:
+                raise GaframeError(f"environment 'gym': {id} is a MiniGrid environment and the minigrid package "
+                                   f"is not installed: pip install minigrid") from None
         try:
             return gymnasium.spec(id)
         except Exception as exc:  # noqa: BLE001

@@ -19,7 +19,8 @@ class NormalizedReturn:
     """(return - low) / (high - low), clipped to [0, 1].
 
     ``high`` defaults to the spec's ``reward_threshold`` (the return Gymnasium calls
-    solved), ``low`` to the worst return of a known environment (``known.RETURNS``) or 0;
+    solved), ``low`` to the worst return of a known environment (``known.RETURNS``; -the
+    step cap for those that give -1 a step) or 0;
     either can be given (``--set fitness.low=-200 --set fitness.high=-110``).
     """
 
@@ -32,6 +33,8 @@ class NormalizedReturn:
         if high is None:
             raise GaframeError(f"fitness 'normalized-return': {name} has no reward_threshold in its spec; give the "
                                f"return that counts as solved: --set fitness.high=VALUE (and fitness.low=VALUE)")
+        if known_low == "-cap":
+            known_low = -float(getattr(env, "cap"))
         low = low if low is not None else known_low if known_low is not None else 0.0
         for what, value in (("low", low), ("high", high)):
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not np.isfinite(value):

@@ -39,18 +39,21 @@ ACTIONS: dict[str, tuple[str, ...]] = {
     "Blackjack": ("stick", "hit"),
     "LunarLander": ("do nothing", "fire left engine", "fire main engine", "fire right engine"),
 }
+#: Every MiniGrid environment's actions.
+MINIGRID_ACTIONS = ("turn left", "turn right", "forward", "pick up", "drop", "toggle", "done")
 
 #: The return of the worst and of a solving episode, for ``normalized-return``, where the
-#: spec's reward_threshold is missing or the worst return is not 0. ``None``: the spec's.
-RETURNS: dict[str, tuple[float, float | None]] = {
+#: spec's reward_threshold is missing or the worst return is not 0. ``None``: the spec's
+#: threshold; ``"-cap"``: -1 a step for the whole episode, minus the bridge's step cap.
+RETURNS: dict[str, tuple[float | str, float | None]] = {
     "CartPole": (0.0, None),                 # +1 a step; threshold 475 of 500
-    "MountainCar": (-200.0, None),           # -1 a step for 200 steps; threshold -110
-    "Acrobot": (-500.0, None),               # -1 a step for 500 steps; threshold -100
+    "MountainCar": ("-cap", None),           # -1 a step (200 steps); threshold -110
+    "Acrobot": ("-cap", None),               # -1 a step (500 steps); threshold -100
     "FrozenLake": (0.0, 1.0),                # 1 at the goal (the spec's 0.7 is a success rate)
     "FrozenLake8x8": (0.0, 1.0),
-    "CliffWalking": (-200.0, -13.0),         # -1 a step (200, the bridge's cap), -13 the shortest path
-    "CliffWalkingSlippery": (-200.0, -13.0),
-    "Taxi": (-200.0, None),                  # -1 a step for 200 steps; threshold 8
+    "CliffWalking": ("-cap", -13.0),         # -1 a step (the bridge's cap, 200), -13 the shortest path
+    "CliffWalkingSlippery": ("-cap", -13.0),
+    "Taxi": ("-cap", None),                  # -1 a step (200 steps), -10 a wrong pickup; threshold 8
     "Blackjack": (-1.0, 1.0),
 }
 

@@ -21,6 +21,10 @@ def gaframe_perceptions():
                          summary="from the observation space: Discrete index bits, MultiBinary bits, Box bins "
                                  "(options: bits, bins=width|quantile, bounds, samples, skip)",
                          environments=("gym",))
+    yield PerceptionSpec(name="minigrid-cells", factory="gaframe_gymnasium.minigrid:MinigridCells",
+                         summary="a MiniGrid agent's cells ahead, left and right: open, blocked, goal or lava, "
+                                 "2 bits each (n=6; needs the minigrid package)",
+                         environments=("gym",))
 
 
 @hookimpl

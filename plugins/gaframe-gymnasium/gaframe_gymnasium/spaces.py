@@ -27,7 +27,7 @@ import numpy as np
 
 from gaframe import GaframeError
 
-from gaframe_gymnasium.known import ACTIONS, DIMENSIONS, FIELDS, discrete_state_words
+from gaframe_gymnasium.known import ACTIONS, DIMENSIONS, FIELDS, MINIGRID_ACTIONS, discrete_state_words
 
 #: Perception codes of more bits than this are refused: a table of 2**20 entries is already huge.
 MAX_BITS = 20
@@ -304,7 +304,7 @@ class GymActions:
         if isinstance(space, spaces.Discrete) and space.n >= 1:
             count, start = int(space.n), int(space.start)
             self.k = max(1, _bits_for(count))
-            known = ACTIONS.get(family, ())
+            known = ACTIONS.get(family, MINIGRID_ACTIONS if family.startswith("MiniGrid") else ())
             words = list(known) if len(known) == count else [f"action {start + a}" for a in range(count)]
             self.names = tuple(words[c] if c < count else f"{words[c % count]} (code {c} = {c} % {count})"
                                for c in range(1 << self.k))
