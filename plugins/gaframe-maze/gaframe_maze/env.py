@@ -174,6 +174,13 @@ class MazeEnv:
             visited=visited,
         )
 
+    def render(self) -> np.ndarray:
+        """The current state as an (H, W, 3) uint8 frame: the map, the items to come, the current item and the character.
+        Drawn with numpy (``frame.py``); call it after ``reset``."""
+        from gaframe_maze.frame import render
+
+        return render(self)
+
     def draw(self, episodes: list[Episode], path: Path, envs: list[MazeEnv] | None = None) -> None:
         """One panel per episode, on the map of its own env (``envs[i]`` played ``episodes[i]``)."""
         from gaframe_maze.picture import draw_paths

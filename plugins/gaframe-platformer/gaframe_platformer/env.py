@@ -162,6 +162,13 @@ class PlatformerEnv:
         return Episodes(steps=steps, reward=np.zeros(n), terminated=flag | (died > 0),
                         truncated=~(flag | (died > 0)), info=info, visited=visited)
 
+    def render(self) -> np.ndarray:
+        """The current state as an (H, W, 3) uint8 frame: the visible screen with blocks, holes, the flag pole, enemies and the character.
+        Drawn with numpy (``frame.py``); call it after ``reset``."""
+        from gaframe_platformer.frame import render
+
+        return render(self)
+
     def draw(self, episodes: list[Episode], path: Path, envs: list[PlatformerEnv] | None = None) -> None:
         """One panel per episode, on the level of its own env (``envs[i]`` played ``episodes[i]``)."""
         from gaframe_platformer.picture import draw_runs

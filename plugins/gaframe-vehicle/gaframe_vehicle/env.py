@@ -162,6 +162,13 @@ class VehicleEnv:
             episodes.info["codes"] = codes  # type: ignore[assignment]
         return episodes
 
+    def render(self) -> np.ndarray:
+        """The current state as an (H, W, 3) uint8 frame: walls, gates, sensor rays (lit where they see a
+        wall) and the vehicle. Drawn with numpy (``frame.py``); call it after ``reset``."""
+        from gaframe_vehicle.frame import render
+
+        return render(self)
+
     def draw(self, episodes: list[Episode], path: Path, envs: list[VehicleEnv] | None = None) -> None:
         """One panel per episode, on the course of its own env (``envs[i]`` played ``episodes[i]``)."""
         from gaframe_vehicle.picture import draw_trajectories
