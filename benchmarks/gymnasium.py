@@ -10,10 +10,13 @@ Last line: ``RESULT gym_vector_speedup=<speedup on 100 mixed tables>``.
 
 ``--random-share`` instead measures, for the setups of docs/gymnasium.md, the share of
 random tables that already solve it: 10 evaluation seeds x 100 random tables each, as
-the kernel evaluates a first generation (fitness 1.0 counts as solved).
+the kernel evaluates a first generation (fitness 1.0 counts as solved). ``--summarize
+SWEEP_DIR`` prints a sweep's table with the median validation fitness, which the sweep's
+summary.csv does not hold, read from every run's result.json.
 
     .venv/bin/python benchmarks/gymnasium.py [--rounds 5]
     .venv/bin/python benchmarks/gymnasium.py --random-share
+    .venv/bin/python benchmarks/gymnasium.py --summarize sweeps/gym-taxi   # with validation fitness
 """
 
 from __future__ import annotations
@@ -100,12 +103,37 @@ def random_share(seeds: int = 10, tables: int = 100) -> None:
         print(f"{label:<40} {solved:>10} / {len(values)} ({100 * solved / len(values):.1f}%) {values.mean():>11.3f}")
 
 
+def summarize(directory: str) -> None:
+    """A sweep's table with what summary.csv leaves out: the validation fitness from each result.json."""
+    import json
+    from pathlib import Path
+
+    print("| setting | solved | median generations | median best fitness | median validation fitness | "
+          "median seconds |")
+    print("| --- | --- | --- | --- | --- | --- |")
+    for setting in sorted(p for p in Path(directory).iterdir() if p.is_dir()):
+        results = [json.loads(f.read_text()) for f in sorted(setting.glob("seed-*/result.json"))]
+        if not results:
+            continue
+        solved = [r for r in results if r["solved"]]
+        validation = [r["validation_fitness"] for r in results if r["validation_fitness"] is not None]
+        median = statistics.median
+        print(f"| {setting.name} | {len(solved)}/{len(results)} | "
+              f"{median(r['generation_solved'] for r in solved) if solved else '-'} | "
+              f"{median(r['best_fitness'] for r in results):.3f} | "
+              f"{f'{median(validation):.3f}' if validation else '- (deterministic)'} | "
+              f"{median(r['wall_seconds'] for r in results):.1f} |")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--rounds", type=int, default=5)
     parser.add_argument("--random-share", action="store_true", help="the share of random tables that solve each setup")
+    parser.add_argument("--summarize", metavar="SWEEP_DIR", help="a sweep's table, validation fitness included")
     args = parser.parse_args()
-    if args.random_share:
+    if args.summarize:
+        summarize(args.summarize)
+    elif args.random_share:
         random_share()
     else:
         speed(args.rounds)
