@@ -217,6 +217,7 @@ class Run:
         self.elapsed = 0.0
         self._cache: dict[bytes, float] = {}
         self._checkpointed: int | None = None  # the generation of the last checkpoint written
+        self._config_pending = False
         self.view = RunView(self)
 
     def _seeded_population(self, elitist: np.ndarray, rng: np.random.Generator, where: str) -> np.ndarray:
@@ -406,10 +407,15 @@ class Run:
             "elapsed": self.elapsed,
             "seed_from": self.seed_from,
             "history": self.history,
+            "format": CHECKPOINT_FORMAT,
+            "config": played_config(self.config),
         }
         self.directory.write_checkpoint(arrays, meta)
         self.directory.write_history(self.history)
         self._checkpointed = self.history[-1]["generation"]
+        if self._config_pending:  # a resume's new generation limit, recorded once it has played on
+            self.directory.write_text("config.toml", self.config.to_toml())
+            self._config_pending = False
 
     def versions(self) -> dict[str, str]:
         cfg = self.config
@@ -498,8 +504,8 @@ class Run:
                 f"pass --generations N with N > {run.engine.generation} to go on"
             )
         if generations is not None and run.generation_solved is None:
-            directory.lock()  # before anything is written: one writer per run directory
-            directory.write_text("config.toml", config.to_toml())
+            directory.lock()  # one writer per run directory, from here on
+            run._config_pending = True  # config.toml takes the new limit at the first new checkpoint
         return run
 
     @property
@@ -528,6 +534,14 @@ class Run:
         engine_state.update({k.removeprefix("engine."): v for k, v in arrays.items() if k.startswith("engine.")})
         if "history" not in meta:
             raise GaframeError(f"{path}: the checkpoint was written by an older gaframe and cannot be resumed")
+        recorded = meta.get("config")
+        if recorded is not None:  # format 2: the checkpoint knows the configuration that made it
+            now = played_config(run.config)
+            changed = sorted(k for k in set(now) | set(recorded) if now.get(k) != recorded.get(k))
+            if changed:
+                raise GaframeError(f"{directory.config_path}: {', '.join(changed)} changed since the checkpoint was "
+                                   f"written; a resume must play what the run played (only generations may "
+                                   f"change, with --generations). Start a new run with --config instead")
         run.engine.restore(engine_state)
         run.best_genome = arrays["best_genome"]
         run.best_fitness = float(meta["best_fitness"])
@@ -584,6 +598,28 @@ def _reported(task: Task, kind: str, method: Any, name: str) -> Any:
         return out
 
     return call
+
+
+#: The checkpoint's layout: 2 adds "format" and "config" (the configuration that made it).
+CHECKPOINT_FORMAT = 2
+
+
+def played_config(config: RunConfig) -> dict[str, Any]:
+    """What a run's history depends on: its resolved configuration, the generation limit aside, flat
+    (``options.env.map``), so a refused resume can name exactly what changed."""
+    plain = json.loads(json.dumps({k: v for k, v in config.to_dict().items() if k != "generations"},
+                                  default=json_default))
+    flat: dict[str, Any] = {}
+
+    def walk(prefix: str, value: Any) -> None:
+        if isinstance(value, dict) and value:
+            for key, inner in value.items():
+                walk(f"{prefix}.{key}" if prefix else key, inner)
+        else:
+            flat[prefix] = value
+
+    walk("", plain)
+    return flat
 
 
 #: Tables larger than this are written slimmed: only the entries the elitist used (all are in ``bits``).

@@ -385,3 +385,22 @@ def test_one_writer_per_run_directory_and_a_dead_writers_lock_is_no_obstacle(tmp
                            capture_output=True, text=True)
     assert third.returncode == 0, third.stderr
     assert json.loads((out / "result.json").read_text())["generations"] == done + 1
+
+
+def test_resume_refuses_a_config_edited_since_the_checkpoint_and_records_generations_once_it_plays(
+        echo_plugin, gaframe, tmp_path):
+    out = tmp_path / "run"
+    assert gaframe("run", "--env", "maze", "-m", "1", "--evaluator", "serial", "--seed", "2", "--generations", "3",
+                   "--quiet", "--out", out).code == 0
+    config = (out / "config.toml").read_text()
+    (out / "config.toml").write_text(config.replace("population = 100", "population = 90"))
+    before = {p.name: p.read_bytes() for p in out.iterdir()}
+    refused = gaframe("resume", out, "--generations", "5")
+    assert refused.code == 2 and "population changed since the checkpoint was written" in refused.err
+    assert {p.name: p.read_bytes() for p in out.iterdir()} == before  # nothing written, config.toml as edited
+    (out / "config.toml").write_text(config + '\n[options.env]\nmap = "rooms"\n')
+    refused = gaframe("resume", out, "--generations", "5")
+    assert refused.code == 2 and "options.env.map changed since the checkpoint" in refused.err
+    (out / "config.toml").write_text(config)
+    assert gaframe("resume", out, "--generations", "5", "--quiet").code == 0
+    assert "generations = 5" in (out / "config.toml").read_text()
