@@ -79,8 +79,10 @@ class GymEnv:
         try:
             self.env = gymnasium.make(id, **kwargs)
         except Exception as exc:  # noqa: BLE001 - gymnasium's own error, as one line
+            hints = [f". Did you mean {close[0]!r} (the bridge's option)?" for key in kwargs if key in str(exc)
+                     for close in [difflib.get_close_matches(key, BRIDGE_OPTIONS, n=1)] if close]
             raise GaframeError(f"environment 'gym': gymnasium.make({id!r}, {self._shown(kwargs)}) failed: "
-                               f"{_one_line(exc)}") from None
+                               f"{_one_line(exc)}{''.join(hints[:1])}") from None
         self.spec = self.env.spec
         self.observation_space = self.env.observation_space
         self.action_space = self.env.action_space

@@ -48,3 +48,11 @@ def test_minigrid_cells_on_another_game_is_one_line(tmp_path):
     code, _, err = invoke("run", "--env", "gym", "--set", "id=CartPole-v1", "--perception", "minigrid-cells",
                           "--out", tmp_path / "x")
     assert code == 2 and "reads a MiniGrid agent's 7 x 7 view" in err and len(err.strip().splitlines()) == 1
+
+
+def test_a_misspelled_bridge_option_reaching_an_environment_that_takes_any_is_still_named(tmp_path):
+    """MiniGrid's constructors take **kwargs: the bridge cannot refuse before make, but says what was meant."""
+    code, _, err = invoke("run", "--env", "gym", "--set", "id=MiniGrid-Empty-5x5-v0", "--set", "max_step=3",
+                          "--out", tmp_path / "x")
+    assert code == 2 and len(err.strip().splitlines()) == 1
+    assert "unexpected keyword argument 'max_step'" in err and "Did you mean 'max_steps' (the bridge's option)?" in err
