@@ -99,6 +99,10 @@ class GameEnv(gymnasium.Env):
         item = registry.get("environment", game)
         spec = item.spec
         self.game_name, self.observation, self.render_mode = spec.name, observation, render_mode
+        scenario = options.get(spec.scenario_option) if spec.scenario_option else None
+        if isinstance(scenario, (list, tuple)) or (isinstance(scenario, str) and "," in scenario):
+            raise GaframeError(f"{spec.name}: {spec.scenario_option}={scenario!r} names several; a Gymnasium env "
+                               f"plays one {spec.scenario_option}: make one env for each")
         self.game = registry.create("environment", game, {**dict(spec.options), **options})
         self.perception = _component(registry, "perception", perception or spec.perception,
                                      dict(perception_options or {}), self.game)
