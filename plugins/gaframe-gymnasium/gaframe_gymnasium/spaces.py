@@ -189,6 +189,9 @@ class GymAuto:
             if d.kind == "bins":
                 self._edges[j, :len(d.edges)] = d.edges
         self.vectorizable = len(leaves) == 1 and _is_box(leaves[0].space)
+        # one Discrete space (the grid worlds): the index itself, without numpy per step
+        one = dims[0] if len(dims) == 1 and dims[0].kind == "index" and not leaves[0].path else None
+        self._discrete = (one.start, one.size) if one is not None and len(leaves) == 1 else None
 
     # -- building ----------------------------------------------------------------------------
     @staticmethod
@@ -252,6 +255,9 @@ class GymAuto:
         return np.where(self._index, index, counted).astype(np.int64)
 
     def __call__(self, observation: Any) -> int:
+        if self._discrete is not None:
+            start, size = self._discrete
+            return min(max(int(observation) - start, 0), size - 1)
         return int(self.bins_of(self.flatten(observation)) @ self._weights)
 
     def codes(self, observations: np.ndarray) -> np.ndarray:
