@@ -7,11 +7,14 @@ checkpoint is an ``.npz`` of plain arrays plus one JSON string: no pickle.
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import io
 import json
 import os
+import tempfile
 import time
+import warnings
 from pathlib import Path
 from typing import Any, Mapping
 
@@ -22,13 +25,31 @@ from gaframe.errors import GaframeError
 HISTORY_FIELDS = ("generation", "best", "mean", "std", "evaluations", "seconds")
 
 
+TMP_SUFFIX = ".gaframe-tmp"
+
+
 def atomic_write(path: Path, data: bytes) -> None:
-    tmp = path.with_name(f".{path.name}.tmp")
-    with open(tmp, "wb") as fh:
-        fh.write(data)
-        fh.flush()
-        os.fsync(fh.fileno())
-    os.replace(tmp, path)
+    """Write to a temporary file of a unique name beside ``path``, fsync it, rename it, fsync the folder.
+
+    A reader sees the old file or the new one, never half of one, and after a crash the
+    new one is on disk once this returns.
+    """
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=TMP_SUFFIX, dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        with contextlib.suppress(FileNotFoundError):
+            os.unlink(tmp)
+        raise
+    folder = os.open(path.parent, os.O_RDONLY)
+    try:
+        os.fsync(folder)
+    finally:
+        os.close(folder)
 
 
 def default_run_path(env: str, root: str | Path = "runs") -> Path:
@@ -77,6 +98,9 @@ class RunDirectory:
             except FileNotFoundError:
                 pass
             fh.close()
+        for stale in self.path.glob(f".*{TMP_SUFFIX}"):  # left by a writer killed mid-write
+            with contextlib.suppress(FileNotFoundError):
+                stale.unlink()
         fh.seek(0)
         fh.truncate()
         fh.write(f"pid {os.getpid()} on {socket.gethostname()} since {time.strftime('%Y-%m-%d %H:%M:%S')}\n")
@@ -171,12 +195,27 @@ class RunDirectory:
     def write_checkpoint(self, arrays: Mapping[str, np.ndarray], meta: Mapping[str, Any]) -> None:
         buf = io.BytesIO()
         np.savez(buf, meta=np.array(json.dumps(meta, default=json_default)), **arrays)
-        atomic_write(self.path / "checkpoint.npz", buf.getvalue())
+        current = self.path / "checkpoint.npz"
+        if current.exists():  # the last two are kept: one damaged file loses at most one generation
+            os.replace(current, self.path / "checkpoint.prev.npz")
+        atomic_write(current, buf.getvalue())
 
     def read_checkpoint(self) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
-        path = self.path / "checkpoint.npz"
+        """The last checkpoint; if it is damaged, the one before it (with a warning), else one line."""
+        try:
+            return self._read_checkpoint(self.path / "checkpoint.npz")
+        except GaframeError as damaged:
+            previous = self.path / "checkpoint.prev.npz"
+            if not previous.exists():
+                raise
+            arrays, meta = self._read_checkpoint(previous)
+            warnings.warn(f"{damaged}; using the checkpoint before it (generation "
+                          f"{meta['engine'].get('generation', '?')})", stacklevel=2)
+            return arrays, meta
+
+    def _read_checkpoint(self, path: Path) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
         if not path.exists():
-            raise GaframeError(f"{str(self.path)!r} has no checkpoint.npz to resume from")
+            raise GaframeError(f"{str(self.path)!r} has no {path.name} to resume from")
         try:
             with np.load(path, allow_pickle=False) as data:
                 arrays = {k: data[k] for k in data.files if k != "meta"}

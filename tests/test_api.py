@@ -69,7 +69,8 @@ def test_save_writes_what_the_cli_writes_and_never_over_a_directory(tmp_path):
     cli = invoke("run", "--env", "maze", "--seed", "3", "--evaluator", "serial", "-m", "5", "--generations", "12",
                   "--population", "40", "--quiet", "--out", tmp_path / "cli")
     assert cli.code == 0
-    assert {p.name for p in path.iterdir()} == {p.name for p in (tmp_path / "cli").iterdir()}
+    backup = {"checkpoint.prev.npz"}  # the CLI's run also kept the checkpoint before its last one
+    assert {p.name for p in path.iterdir()} == {p.name for p in (tmp_path / "cli").iterdir()} - backup
     assert (path / "elitist.json").read_text() == (tmp_path / "cli" / "elitist.json").read_text()
     assert (path / "config.toml").read_text() == (tmp_path / "cli" / "config.toml").read_text()
     saved, cli_result = (json.loads((d / "result.json").read_text()) for d in (path, tmp_path / "cli"))

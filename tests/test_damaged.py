@@ -31,7 +31,7 @@ def damaged_copy(finished, tmp_path, name, how):
 
 
 COMMANDS = {
-    "checkpoint.npz": [("resume", "--generations", "5")],
+    "checkpoint.npz": [("resume", "--generations", "5")],  # with checkpoint.prev.npz damaged too: see below
     "result.json": [("show",), ("eval",)],
     "elitist.json": [("show",), ("eval",)],
     "history.csv": [("show",), ("plot",)],
@@ -43,6 +43,8 @@ COMMANDS = {
 @pytest.mark.parametrize("name, command", [(n, c) for n, cs in COMMANDS.items() for c in cs])
 def test_a_damaged_file_is_one_line_naming_it(finished, tmp_path, name, command, how):
     copy = damaged_copy(finished, tmp_path, name, how)
+    if name == "checkpoint.npz":
+        (copy / "checkpoint.prev.npz").write_bytes((copy / name).read_bytes())  # both of the last two
     before = {p.name: p.read_bytes() for p in copy.iterdir()}
     args = [command[0], copy, *command[1:]]
     if command[0] == "plot":
@@ -57,3 +59,14 @@ def test_a_damaged_file_is_one_line_naming_it(finished, tmp_path, name, command,
         assert name in result.err or "config" in result.err, result.err
     assert "Traceback" not in result.err
     assert {p.name: p.read_bytes() for p in copy.iterdir()} == before  # nothing the user had is changed
+
+
+@pytest.mark.parametrize("how", sorted(DAMAGE))
+def test_a_damaged_last_checkpoint_falls_back_to_the_one_before(finished, tmp_path, how):
+    copy = damaged_copy(finished, tmp_path, "checkpoint.npz", how)
+    result = invoke("resume", copy, "--generations", "5", "--quiet")
+    assert result.code == 0, result.err
+    assert "checkpoint.npz: damaged" in result.err and "using the checkpoint before it (generation 2)" in result.err
+    from gaframe.store import RunDirectory
+
+    assert RunDirectory.open(copy).read_json("result.json")["generations"] == 5
