@@ -78,21 +78,29 @@ def speed(rounds: int) -> None:
     print(f"RESULT gym_vector_speedup={rows[-1][-1]:.1f}")
 
 
-SETUPS = [
-    ("FrozenLake-v1, is_slippery=false", {"id": "FrozenLake-v1", "is_slippery": False}, "normalized-return", 1),
-    ("FrozenLake-v1 (slippery), 10 episodes", {"id": "FrozenLake-v1"}, "normalized-return", 10),
-    ("CliffWalking-v1", {"id": "CliffWalking-v1"}, "normalized-return", 1),
-    ("Taxi-v4", {"id": "Taxi-v4"}, "normalized-return", 1),
-    ("CartPole-v1", {"id": "CartPole-v1"}, "normalized-return", 1),
-    ("CartPole-v1, 10 episodes", {"id": "CartPole-v1"}, "normalized-return", 10),
-    ("MountainCar-v0", {"id": "MountainCar-v0"}, "normalized-return", 1),
+SETUPS = [  # label, env options, perception, fitness, episodes
+    ("FrozenLake-v1, is_slippery=false", {"id": "FrozenLake-v1", "is_slippery": False}, "gym-auto", "normalized-return", 1),
+    ("FrozenLake-v1 (slippery), 10 episodes", {"id": "FrozenLake-v1"}, "gym-auto", "normalized-return", 10),
+    ("CliffWalking-v1", {"id": "CliffWalking-v1"}, "gym-auto", "normalized-return", 1),
+    ("Taxi-v4", {"id": "Taxi-v4"}, "gym-auto", "normalized-return", 1),
+    ("CartPole-v1", {"id": "CartPole-v1"}, "gym-auto", "normalized-return", 1),
+    ("CartPole-v1, 10 episodes", {"id": "CartPole-v1"}, "gym-auto", "normalized-return", 10),
+    ("MountainCar-v0", {"id": "MountainCar-v0"}, "gym-auto", "normalized-return", 1),
+    ("MiniGrid-Empty-8x8-v0, success", {"id": "MiniGrid-Empty-8x8-v0"}, "minigrid-cells", "success", 1),
+    ("MiniGrid-LavaGapS5-v0, success, 5 episodes", {"id": "MiniGrid-LavaGapS5-v0"}, "minigrid-cells", "success", 5),
 ]
 
 
 def random_share(seeds: int = 10, tables: int = 100) -> None:
-    print(f"{'setup':<40} {'random tables solving':>22} {'mean fitness':>13}")
-    for label, options, fitness, episodes in SETUPS:
-        task = Problem(env="gym", perception="gym-auto", codec="gym-actions", fitness=fitness, series_length=1,
+    print(f"{'setup':<44} {'random tables solving':>22} {'mean fitness':>13}")
+    for label, options, perception, fitness, episodes in SETUPS:
+        if options["id"].startswith("MiniGrid"):
+            try:
+                import minigrid  # noqa: F401
+            except ImportError:
+                print(f"{label:<44} (minigrid is not installed)")
+                continue
+        task = Problem(env="gym", perception=perception, codec="gym-actions", fitness=fitness, series_length=1,
                        options={"env": options}, episodes=episodes).build()
         values = []
         for seed in range(seeds):
@@ -100,29 +108,7 @@ def random_share(seeds: int = 10, tables: int = 100) -> None:
             values.append(task.evaluate(genomes, seed))
         values = np.concatenate(values)
         solved = int((values >= 1.0).sum())
-        print(f"{label:<40} {solved:>10} / {len(values)} ({100 * solved / len(values):.1f}%) {values.mean():>11.3f}")
-
-
-def summarize(directory: str) -> None:
-    """A sweep's table with what summary.csv leaves out: the validation fitness from each result.json."""
-    import json
-    from pathlib import Path
-
-    print("| setting | solved | median generations | median best fitness | median validation fitness | "
-          "median seconds |")
-    print("| --- | --- | --- | --- | --- | --- |")
-    for setting in sorted(p for p in Path(directory).iterdir() if p.is_dir()):
-        results = [json.loads(f.read_text()) for f in sorted(setting.glob("seed-*/result.json"))]
-        if not results:
-            continue
-        solved = [r for r in results if r["solved"]]
-        validation = [r["validation_fitness"] for r in results if r["validation_fitness"] is not None]
-        median = statistics.median
-        print(f"| {setting.name} | {len(solved)}/{len(results)} | "
-              f"{median(r['generation_solved'] for r in solved) if solved else '-'} | "
-              f"{median(r['best_fitness'] for r in results):.3f} | "
-              f"{f'{median(validation):.3f}' if validation else '- (deterministic)'} | "
-              f"{median(r['wall_seconds'] for r in results):.1f} |")
+        print(f"{label:<44} {solved:>8} / {len(values)} ({100 * solved / len(values):4.1f}%) {values.mean():>12.3f}")
 
 
 def main() -> None:
