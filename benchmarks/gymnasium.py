@@ -111,6 +111,28 @@ def random_share(seeds: int = 10, tables: int = 100) -> None:
         print(f"{label:<44} {solved:>8} / {len(values)} ({100 * solved / len(values):4.1f}%) {values.mean():>12.3f}")
 
 
+def summarize(directory: str) -> None:
+    """A sweep's table with what summary.csv leaves out: the validation fitness from each result.json."""
+    import json
+    from pathlib import Path
+
+    print("| setting | solved | median generations | median best fitness | median validation fitness | "
+          "median seconds |")
+    print("| --- | --- | --- | --- | --- | --- |")
+    for setting in sorted(p for p in Path(directory).iterdir() if p.is_dir()):
+        results = [json.loads(f.read_text()) for f in sorted(setting.glob("seed-*/result.json"))]
+        if not results:
+            continue
+        solved = [r for r in results if r["solved"]]
+        validation = [r["validation_fitness"] for r in results if r["validation_fitness"] is not None]
+        median = statistics.median
+        print(f"| {setting.name} | {len(solved)}/{len(results)} | "
+              f"{median(r['generation_solved'] for r in solved) if solved else '-'} | "
+              f"{median(r['best_fitness'] for r in results):.3f} | "
+              f"{f'{median(validation):.3f}' if validation else '- (deterministic)'} | "
+              f"{median(r['wall_seconds'] for r in results):.1f} |")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--rounds", type=int, default=5)
