@@ -80,6 +80,11 @@ def test_the_components_conform():
     check_plugin("fitness", "success")
 
 
+def test_worker_processes_build_the_same_perception_and_give_the_serial_fitness():
+    """Bounds estimated from random play are seeded: a worker process estimates the same."""
+    check_plugin("evaluator", "processes", env="gym", workers=2)
+
+
 def test_deterministic_is_declared_exactly_where_the_seed_does_not_matter():
     assert GymEnv(id="FrozenLake-v1", is_slippery=False).deterministic
     assert GymEnv(id="CliffWalking-v1").deterministic
