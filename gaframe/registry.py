@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import difflib
 import inspect
+import math
 import os
 import re
 import warnings
@@ -323,16 +324,43 @@ def accepted_options(factory: Any) -> tuple[list[str], bool]:
 
 
 def check_options(factory: Any, options: Mapping[str, Any], what: str, reserved: set[str] = frozenset()) -> None:
+    """Every option is one the factory takes, of the type of its default value."""
     names, anything = accepted_options(factory)
-    if anything:
+    if not anything:
+        allowed = [n for n in names if n not in reserved and not n.startswith("_")]
+        for key in options:
+            if key not in allowed:
+                close = difflib.get_close_matches(key, allowed, n=1)
+                hint = f" Did you mean {close[0]!r}?" if close else ""
+                listing = ", ".join(allowed) if allowed else "none"
+                raise GaframeError(f"{what} has no option {key!r}.{hint} Its options: {listing}")
+    try:
+        params = inspect.signature(factory).parameters
+    except (TypeError, ValueError):
         return
-    allowed = [n for n in names if n not in reserved and not n.startswith("_")]
-    for key in options:
-        if key not in allowed:
-            close = difflib.get_close_matches(key, allowed, n=1)
-            hint = f" Did you mean {close[0]!r}?" if close else ""
-            listing = ", ".join(allowed) if allowed else "none"
-            raise GaframeError(f"{what} has no option {key!r}.{hint} Its options: {listing}")
+    for key, value in options.items():
+        if key in params:
+            check_option_type(what, key, value, params[key].default)
+
+
+def check_option_type(what: str, key: str, value: Any, default: Any) -> None:
+    """A value of the default's kind: a bool for a bool, an int for an int, a finite number for a
+    float, a string for a string. A default of None (or none at all) says nothing, and allows anything."""
+    if default is inspect.Parameter.empty or default is None:
+        return
+    number = isinstance(value, (int, float)) and not isinstance(value, bool)
+    if isinstance(default, bool):
+        ok, want = isinstance(value, bool), "true or false"
+    elif isinstance(default, int):
+        ok, want = isinstance(value, int) and not isinstance(value, bool), "an integer"
+    elif isinstance(default, float):
+        ok, want = number and math.isfinite(value), "a finite number"
+    elif isinstance(default, str):
+        ok, want = isinstance(value, str), "a string (quote it: --set KEY='\"3\"')"
+    else:
+        return
+    if not ok:
+        raise GaframeError(f"{what}: option {key!r} must be {want}, got {value!r}")
 
 
 def _as_iterable(result: Any) -> Iterable[Any]:

@@ -404,3 +404,17 @@ def test_resume_refuses_a_config_edited_since_the_checkpoint_and_records_generat
     (out / "config.toml").write_text(config)
     assert gaframe("resume", out, "--generations", "5", "--quiet").code == 0
     assert "generations = 5" in (out / "config.toml").read_text()
+
+
+@pytest.mark.parametrize("args, message", [
+    (("--env", "vehicle", "--set", "laps=two"), "environment 'vehicle': option 'laps' must be an integer, got 'two'"),
+    (("--env", "vehicle", "--set", "sensor_range=nan"), "option 'sensor_range' must be a finite number, got nan"),
+    (("--env", "maze", "--set", "selection.size=2.5"), "selection 'tournament': option 'size' must be an integer"),
+    (("--env", "maze", "--evaluator", "processes", "--set", "evaluator.workers=x"),
+     "evaluator 'processes': option 'workers' must be an integer, got 'x'"),
+    (("--env", "maze", "--set", "map=3"), "option 'map' must be a string"),
+])
+def test_an_option_of_the_wrong_type_is_one_line_before_anything_runs(gaframe, tmp_path, args, message):
+    result = gaframe("run", *args, "--out", tmp_path / "never")
+    assert result.code == 2 and message in result.err and len(result.err.strip().splitlines()) == 1
+    assert not (tmp_path / "never").exists()
