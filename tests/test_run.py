@@ -412,7 +412,7 @@ def test_resume_refuses_a_config_edited_since_the_checkpoint_and_records_generat
     (("--env", "maze", "--set", "selection.size=2.5"), "selection 'tournament': option 'size' must be an integer"),
     (("--env", "maze", "--evaluator", "processes", "--set", "evaluator.workers=x"),
      "evaluator 'processes': option 'workers' must be an integer, got 'x'"),
-    (("--env", "maze", "--set", "map=3"), "option 'map' must be a string"),
+    (("--env", "maze", "--set", "map=3"), "unknown map '3'"),  # a scenario name: the kernel reads it as text
 ])
 def test_an_option_of_the_wrong_type_is_one_line_before_anything_runs(gaframe, tmp_path, args, message):
     result = gaframe("run", *args, "--out", tmp_path / "never")
