@@ -222,6 +222,46 @@ class PerceptionCode(gymnasium.ObservationWrapper):
         return np.int64(game.code(_as_game(game.game_name, observation)))
 
 
+class ActionSeries(gymnasium.Wrapper):
+    """One action of an agent is a whole action series of ``m`` codes, as a gaframe table's entry.
+
+    The action space is ``Discrete(2**(k*m))``: action ``a`` plays the codes of ``a``
+    written in base ``2**k``, the most significant first (the maze with m=4: 256 series of
+    4 moves). The series stops early where the episode ends or the game's info says
+    ``interrupt``, as in gaframe's rollout; the reward is the sum over the moves played,
+    ``info["moves"]`` their number.
+    """
+
+    def __init__(self, env: gymnasium.Env, m: int) -> None:
+        super().__init__(env)
+        if isinstance(m, bool) or not isinstance(m, int) or m < 1:
+            raise GaframeError(f"ActionSeries: m must be an integer >= 1, got {m!r}")
+        base = env.action_space
+        if not isinstance(base, spaces.Discrete):
+            raise GaframeError(f"ActionSeries needs a Discrete action space, got {base}")
+        self.m, self.base = m, int(base.n)
+        self.action_space = spaces.Discrete(self.base ** m)
+
+    def series(self, action: Any) -> list[int]:
+        """The codes of ``action``, first to last."""
+        a = int(action)
+        codes = []
+        for _ in range(self.m):
+            a, code = divmod(a, self.base)
+            codes.append(code)
+        return codes[::-1]
+
+    def step(self, action: Any):
+        total, moves = 0.0, 0
+        for code in self.series(action):
+            observation, reward, terminated, truncated, info = self.env.step(code)
+            total += float(reward)
+            moves += 1
+            if terminated or truncated or info.get("interrupt"):
+                break
+        return observation, total, terminated, truncated, dict(info, moves=moves)
+
+
 def _as_game(game: str, observation: Any) -> Any:
     """A raw Gymnasium observation as the game's step returns it (a tuple where the game gives one)."""
     if game in ("vehicle", "maze"):

@@ -178,3 +178,21 @@ def test_in_the_maze_the_loop_must_reset_the_policy_on_interrupt(runs):
         infos.append(info)
         done = terminated or truncated
     assert [{k: v for k, v in step.items() if k != "code"} for step in episode.trace[1:]] != infos
+
+
+def test_action_series_plays_a_table_entry_per_action_in_order():
+    from gaframe_gymnasium.export import ActionSeries
+
+    env = ActionSeries(gymnasium.make("gaframe/Maze-v0", observation="code"), 4)
+    assert env.action_space == spaces.Discrete(256) and env.series(0b01_01_10_11) == [1, 1, 2, 3]
+    env.reset(seed=0)
+    plain = gymnasium.make("gaframe/Maze-v0")
+    plain.reset(seed=0)
+    for action in (0b01_01_01_01, 0b10_10_10_10):
+        *_, info = env.step(action)
+        for code in env.series(action):
+            *_, expected = plain.step(code)
+        assert info["moves"] == 4 and {k: v for k, v in info.items() if k != "moves"} == expected
+    check_env(env.unwrapped)
+    with pytest.raises(GaframeError, match="m must be an integer >= 1"):
+        ActionSeries(gymnasium.make("gaframe/Maze-v0"), 0)
