@@ -21,7 +21,7 @@ The GA side is ``gaframe.evolve("maze", series_length=m)`` with the paper's para
 (population 100, up to 100 generations); evaluations-to-solve is ``result.evaluations``
 when the elitist first collects every item: one evaluation is one episode of the maze
 (deterministic, one map). Run: ``.venv/bin/python benchmarks/maze_qlearning.py``
-(``--seeds 10 --budget 3000 --map default``); it prints the markdown table of
+(``--seeds 10 --budget 3000 --map default --series 5,4,1``); it prints the markdown table of
 docs/gymnasium-export.md.
 """
 
@@ -108,10 +108,11 @@ def main() -> None:
     parser.add_argument("--seeds", type=int, default=10)
     parser.add_argument("--budget", type=int, default=3000, help="training episodes per Q-learning seed")
     parser.add_argument("--map", default="default")
+    parser.add_argument("--series", default="5,4,1", help="the series lengths m to compare, e.g. 5,4,1")
     args = parser.parse_args()
     seeds = range(1, args.seeds + 1)
     rows = []
-    for m in (4, 1):
+    for m in map(int, args.series.split(",")):
         start = time.perf_counter()
         runs = [ga(seed, m, args.map) for seed in seeds]
         rows.append((f"GA (gaframe), m={m}", "evaluations",
