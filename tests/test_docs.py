@@ -51,3 +51,11 @@ def test_the_readme_names_the_two_setup_commands_and_ci_runs_the_second():
     readme = (ROOT / "README.md").read_text()
     assert "bash scripts/demo" in readme and "bash scripts/test" in readme
     assert "bash scripts/test" in (ROOT / ".ci" / "run").read_text()
+
+
+def test_every_test_the_error_page_names_exists():
+    text = (ROOT / "docs" / "errors.md").read_text()
+    named = re.findall(r"`((?:tests|plugins)/[\w/.-]+\.py)::(\w+)`", text)
+    assert len(named) >= 15
+    for path, name in named:
+        assert f"def {name}(" in (ROOT / path).read_text(), f"{path}::{name}"
