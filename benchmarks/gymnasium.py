@@ -4,8 +4,8 @@ Both paths play the same tables with the same seed, in one process, interleaved,
 ``--rounds`` rounds: the batch path (``rollout_batch`` through ``gymnasium.make_vec``'s
 CartPoleVectorEnv, the population in lockstep) and the reference path (``gaframe.rollout``
 on ``gymnasium.make("CartPole-v1")``, one table after the other). Populations: random
-tables (short episodes), and a mix where a quarter of the tables balance the pole (long
-episodes), at 10 and 100 tables. Each round checks that both give the same episodes.
+tables (short episodes), a mix where a quarter of the tables mostly balance the pole, and
+a late generation where all do (long episodes), at 10, 25, 50 and 100 tables. Each round checks that both give the same episodes.
 Last line: ``RESULT gym_vector_speedup=<speedup on 100 mixed tables>``.
 
 ``--random-share`` instead measures, for the setups of docs/gymnasium.md, the share of
@@ -48,7 +48,9 @@ def populations(size: int, seed: int = 0) -> dict[str, np.ndarray]:
     codes = np.arange(16)
     balance = ((codes >> 1) & 1) & (codes & 1)
     mixed[: max(size // 4, 1), :, 0] = np.where(rng.random((max(size // 4, 1), 16)) < 0.9, balance, 1 - balance)
-    return {"random": random, "mixed": mixed}
+    # a late generation: every table a variant of the balancing one
+    late = np.where(rng.random((size, 16)) < 0.9, balance, 1 - balance)[:, :, None]
+    return {"random": random, "mixed": mixed, "late": late}
 
 
 def speed(rounds: int) -> None:
@@ -75,7 +77,7 @@ def speed(rounds: int) -> None:
           f"{'speedup':>8}")
     for size, kind, mean, f, s, ratio in rows:
         print(f"{size:>6} {kind:<10} {mean:>10.1f} {f:>12.2f} {s:>17.2f} {ratio:>7.1f}x")
-    print(f"RESULT gym_vector_speedup={rows[-1][-1]:.1f}")
+    print(f"RESULT gym_vector_speedup={rows[-2][-1]:.1f}")
 
 
 SETUPS = [  # label, env options, perception, fitness, episodes
