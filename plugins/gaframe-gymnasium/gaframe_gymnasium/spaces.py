@@ -96,16 +96,20 @@ def _flat(leaf: Leaf, observation: Any) -> np.ndarray:
 class GymAuto:
     """The observation space's own perception (see the module's docstring for the encoding).
 
-    ``bits`` is the bits per Box dimension (an int, or one int per Box dimension, 0 to
-    ignore one); ``bins`` is ``width`` or ``quantile``; ``bounds`` is ``auto`` (the
+    ``bits`` is the bits per Box dimension (an int, default 1, or one int per Box dimension,
+    0 to ignore one); ``bins`` is ``width`` or ``quantile``; ``bounds`` is ``auto`` (the
+    default; the
     space's where finite, else random play's), ``estimate`` (random play's for every
     dimension) or a list of ``[low, high]``, one per Box dimension; ``samples`` is how many
     steps of random play estimate bounds and quantiles (seeded, so every process gets the
     same); ``skip`` names Dict keys to leave out. ``describe(code)`` gives the bounds used.
     """
 
-    def __init__(self, env: Any, bits: int | list[int] = 1, bins: str = "width", bounds: Any = "auto",
+    def __init__(self, env: Any, bits: int | list[int] | None = None, bins: str = "width", bounds: Any = None,
                  samples: int = 2000, skip: list[str] | tuple[str, ...] = ()) -> None:
+        # None (the default) is 1 bit and "auto": a default of None lets the kernel pass a list through
+        bits = 1 if bits is None else bits
+        bounds = "auto" if bounds is None else bounds
         if bins not in ("width", "quantile"):
             raise GaframeError(f"perception 'gym-auto': bins must be 'width' or 'quantile', got {bins!r}")
         if isinstance(samples, bool) or not isinstance(samples, int) or samples < 10:

@@ -60,6 +60,17 @@ def test_cartpole_runs_on_the_batch_path(tmp_path):
     assert all(r.endswith(("-> push left", "-> push right")) for r in rules)
 
 
+def test_list_options_reach_the_perception_from_the_command_line(tmp_path):
+    out = tmp_path / "run"
+    code, _, err = invoke("run", "--env", "gym", "--set", "id=CartPole-v1", "--set", "perception.bits=[0,0,2,2]",
+                          "--set", "perception.bounds=[[-1,1],[-1,1],[-0.2,0.2],[-2,2]]", "--generations", "1",
+                          "--population", "10", "--validation", "2", "--out", out, *RUN)
+    assert code == 0, err
+    elitist = json.loads((out / "elitist.json").read_text())
+    assert elitist["layout"]["n"] == 4 and "bits = [" in (out / "config.toml").read_text()
+    assert all(r.startswith("pole angle ") and "pole angular velocity" in r for r in elitist["rules"])
+
+
 # -- the conformance kit -------------------------------------------------------------------------
 @pytest.mark.parametrize("options", [
     {"id": "CartPole-v1"}, {"id": "MountainCar-v0"}, {"id": "Acrobot-v1", "max_steps": 200},
