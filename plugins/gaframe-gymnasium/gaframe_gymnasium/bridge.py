@@ -188,6 +188,10 @@ class GymEnv:
             return None  # an option only the single environment takes: play one at a time
         return {**own, "max_episode_steps": self.cap + 1}  # the bridge caps the episode itself
 
+    def scenario_name(self, scenario: int) -> str:
+        """How reports name the one scenario: ``gym CartPole-v1``."""
+        return self.label
+
     # -- playing -----------------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: Any = None) -> tuple[Any, dict[str, Any]]:
         observation, _ = self.env.reset(seed=seed)
