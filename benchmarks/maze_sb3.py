@@ -2,7 +2,7 @@
 
 The deep-RL counterpart of ``benchmarks/maze_qlearning.py``: the same exported maze, the
 same 4-bit perception code as observation (one-hot encoded by stable-baselines3), one
-move per action (``m=1``) or a 4-move action series per action (``m=4``, with
+move per action (``m=1``) or a 4-move action series per action (``m=4`` or 5, with
 ``gaframe_gymnasium.export.ActionSeries``: Discrete(256), cut at ``interrupt``). The
 libraries' default hyperparameters, on the CPU, one thread. After every 10th finished
 training episode the deterministic policy plays one episode (not counted); the maze is
@@ -14,7 +14,7 @@ stable-baselines3 needs PyTorch; it is not a dependency of gaframe. Here it ran 
 separate venv that sees the project's (``/tmp/sb3venv``: ``pip install
 torch==2.13.0`` (the CPU build) ``stable-baselines3``, plus a ``.pth`` line
 ``import site; site.addsitedir('<repo>/.venv/lib/python3.11/site-packages')``), with
-``python benchmarks/maze_sb3.py --seeds 3 --steps 50000 --algorithms PPO`` (and ``DQN``, in a second process).
+``python benchmarks/maze_sb3.py --seeds 3 --steps 50000 --algorithms PPO --series 1,4`` (and ``DQN``, in a second process; then both with ``--series 5``).
 """
 
 from __future__ import annotations
@@ -84,7 +84,7 @@ def main() -> None:
     parser.add_argument("--steps", type=int, default=50_000)
     parser.add_argument("--map", default="default")
     parser.add_argument("--algorithms", default="PPO,DQN")
-    parser.add_argument("--series", default="1,4")
+    parser.add_argument("--series", default="5,4,1")
     args = parser.parse_args()
     torch.set_num_threads(1)
     rows = []
