@@ -2,19 +2,20 @@
 
 The deep-RL counterpart of ``benchmarks/maze_qlearning.py``: the same exported maze, the
 same 4-bit perception code as observation (one-hot encoded by stable-baselines3), one
-move per action (``m=1``) or a 4-move action series per action (``m=4`` or 5, with
-``gaframe_gymnasium.export.ActionSeries``: Discrete(256), cut at ``interrupt``). The
-libraries' default hyperparameters, on the CPU, one thread. After every 10th finished
-training episode the deterministic policy plays one episode (not counted); the maze is
-solved when it collects every item. Reported: training episodes to solve, within a budget
-of ``--steps`` environment steps (agent actions) per seed, and the best share of items
-the deterministic policy collected.
+move per action (``m=1``) or an action series of m moves per action (``m=4``: Discrete(256),
+``m=5``: Discrete(1024), with ``gaframe_gymnasium.export.ActionSeries``, cut at
+``interrupt``). The libraries' default hyperparameters, on the CPU, one thread. After
+every 10th finished training episode the deterministic policy plays one episode (not
+counted); the maze is solved when it collects every item. Reported: training episodes
+to solve, within a budget of ``--steps`` environment steps (agent actions) per seed, and
+the best share of items the deterministic policy collected.
 
 stable-baselines3 needs PyTorch; it is not a dependency of gaframe. Here it ran from a
-separate venv that sees the project's (``/tmp/sb3venv``: ``pip install
-torch==2.13.0`` (the CPU build) ``stable-baselines3``, plus a ``.pth`` line
-``import site; site.addsitedir('<repo>/.venv/lib/python3.11/site-packages')``), with
-``python benchmarks/maze_sb3.py --seeds 3 --steps 50000 --algorithms PPO --series 1,4`` (and ``DQN``, in a second process; then both with ``--series 5``).
+separate venv that sees the project's (``/tmp/sb3venv``: ``pip install torch==2.13.0``
+(the CPU build) ``stable-baselines3``, plus a ``.pth`` line ``import site;
+site.addsitedir('<repo>/.venv/lib/python3.11/site-packages')``), as
+``python benchmarks/maze_sb3.py --seeds 3 --steps 50000 --algorithms PPO --series 1,4``
+and the same with ``--algorithms DQN`` in a second process; then both with ``--series 5``.
 """
 
 from __future__ import annotations
