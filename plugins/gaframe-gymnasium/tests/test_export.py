@@ -196,3 +196,17 @@ def test_action_series_plays_a_table_entry_per_action_in_order():
     check_env(env.unwrapped)
     with pytest.raises(GaframeError, match="m must be an integer >= 1"):
         ActionSeries(gymnasium.make("gaframe/Maze-v0"), 0)
+
+
+@pytest.mark.filterwarnings("ignore:.*the paper's maps are 20 x 10")
+def test_action_series_stops_where_an_item_is_collected(tmp_path):
+    from gaframe_gymnasium.export import ActionSeries
+
+    small = tmp_path / "small.map"
+    small.write_text("#######\n#S..#.#\n#.#...#\n#..1.2#\n#######\n")
+    env = ActionSeries(gymnasium.make("gaframe/Maze-v0", map=str(small)), 5)
+    env.reset(seed=0)
+    down, right = 2, 1
+    obs, reward, terminated, _, info = env.step(int("".join(map(str, [down, down, right, right, right])), 4))
+    assert info["moves"] == 4 and info["interrupt"] and reward == 1.0 and info["collected"] == 1
+    assert list(obs) == [3, 3, 3, 5] and not terminated  # on the first item, the second one targeted
