@@ -2,8 +2,8 @@
 
 ``import gaframe_gymnasium`` registers every built-in game (``gaframe/Vehicle-v0``,
 ``gaframe/Platformer-v0``, ``gaframe/Maze-v0``) with an entry point into this module
-(``gaframe_gymnasium.register``; registering again changes nothing). ``gymnasium.make`` passes its
-keyword arguments on: ``observation``, ``perception``, ``codec`` and ``render_mode`` are
+(``gaframe_gymnasium.register``; registering again changes nothing). ``gymnasium.make``
+passes its keyword arguments on: ``observation``, ``perception``, ``codec`` and ``render_mode`` are
 this module's, every other one is an option of the game (``course="pillars"``,
 ``map="rooms"``, ``level="gaps"``), as ``--set`` gives it in ``gaframe run``.
 
@@ -19,7 +19,10 @@ Spaces (docs/gymnasium-export.md):
 - action: ``Discrete(2**k)``, the codec's codes (k = 2 for the three games); ``step``
   plays ``codec.decode(code)``. So that ``gaframe.load_policy(RUN)`` plays in a
   Gymnasium loop as it is, ``step`` also takes what the codec decodes to (the value
-  such a policy returns), where no such value can be mistaken for another code.
+  such a policy returns: the vehicle's turn -1 is code 2). An integer in
+  ``[0, 2**k)`` is always read as a code, which is right where such a decoded value
+  decodes to itself (the three games' codecs); see :meth:`GameEnv.code_of`.
+  :class:`ActionSeries` makes one action a whole series of m codes, as a table entry.
 
 Reward, ``terminated``, ``truncated`` and ``info`` are the game's own, unchanged: the maze's
 ``info["interrupt"]`` (an item collected or missed) is where a gaframe policy starts a new
