@@ -94,6 +94,8 @@ class GymEnv:
         self.deterministic = self._deterministic()
         self._vector_env: Any = None
         self._vector_count = 0
+        self._perception: Any = None  # what supports_batch last said yes to: rollout_batch plays it
+        self._codec: Any = None
         self._vector_kwargs = self._vector_options(spec)
         if vector == "on" and self._vector_kwargs is None:
             raise GaframeError(f"environment 'gym': vector=on, but {id} has no vector form the bridge plays in "
@@ -297,9 +299,6 @@ class GymEnv:
                 position = np.where(ended | cut, 0, (position + 1) % m)
         return Episodes(steps=steps, reward=total, terminated=terminated, truncated=truncated,
                         info={"last_reward": last}, visited=visited)
-
-    _perception: Any = None
-    _codec: Any = None
 
     def close(self) -> None:
         self.env.close()

@@ -292,7 +292,7 @@ class GymAuto:
 
     def bounds_used(self) -> list[dict[str, Any]]:
         """Every Box dimension's bounds, edges and where they came from (for reports and docs)."""
-        return [{"dimension": d.name, "low": d.low, "high": d.high, "edges": [float(e) for e in d.edges],
+        return [{"dimension": d.name, "low": float(d.low), "high": float(d.high), "edges": [float(e) for e in d.edges],
                  "source": d.source} for d in self.dims if d.kind == "bins"]
 
 

@@ -6,8 +6,8 @@ import gymnasium
 import numpy as np
 import pytest
 
-from gaframe import Episodes, GaframeError, TableLayout, rollout
-from gaframe.testing import check_environment, check_plugin, check_same_episodes, invoke
+from gaframe import Episodes, GaframeError, rollout
+from gaframe.testing import check_environment, check_plugin, invoke
 from gaframe_gymnasium.bridge import GymEnv
 from gaframe_gymnasium.fitness import NormalizedReturn, Success
 from gaframe_gymnasium.spaces import GymActions, GymAuto
