@@ -87,6 +87,7 @@ SETUPS = [  # label, env options, perception, fitness, episodes
     ("Taxi-v4", {"id": "Taxi-v4"}, "gym-auto", "normalized-return", 1),
     ("CartPole-v1", {"id": "CartPole-v1"}, "gym-auto", "normalized-return", 1),
     ("CartPole-v1, 10 episodes", {"id": "CartPole-v1"}, "gym-auto", "normalized-return", 10),
+    ("CartPole-v1, 10 episodes, bits=2", {"id": "CartPole-v1"}, ("gym-auto", {"bits": 2}), "normalized-return", 10),
     ("MountainCar-v0", {"id": "MountainCar-v0"}, "gym-auto", "normalized-return", 1),
     ("MiniGrid-Empty-8x8-v0, success", {"id": "MiniGrid-Empty-8x8-v0"}, "minigrid-cells", "success", 1),
     ("MiniGrid-LavaGapS5-v0, success", {"id": "MiniGrid-LavaGapS5-v0"}, "minigrid-cells", "success", 1),
@@ -102,8 +103,9 @@ def random_share(seeds: int = 10, tables: int = 100) -> None:
             except ImportError:
                 print(f"{label:<44} (minigrid is not installed)")
                 continue
+        perception, perception_options = perception if isinstance(perception, tuple) else (perception, {})
         task = Problem(env="gym", perception=perception, codec="gym-actions", fitness=fitness, series_length=1,
-                       options={"env": options}, episodes=episodes).build()
+                       options={"env": options, "perception": perception_options}, episodes=episodes).build()
         values = []
         for seed in range(seeds):
             genomes = task.layout.random(tables, np.random.default_rng(seed))
