@@ -71,12 +71,17 @@ class Policy:
         self._series: list[int] = []
 
     def __call__(self, observation: Any) -> Any:
+        """The next action, as the game's ``step`` takes it (the codec's decoding of :meth:`code`)."""
+        return self.actions[self.code(observation)]
+
+    def code(self, observation: Any) -> int:
+        """The next action's code in ``[0, 2**k)``: what a Gymnasium ``Discrete(2**k)`` action space takes."""
         if not self._series:
             from gaframe.contract import check_code
 
-            code = check_code(self.perception(observation), len(self.table), observation)
-            self._series = list(self.table[code])
-        return self.actions[self._series.pop(0)]
+            perceived = check_code(self.perception(observation), len(self.table), observation)
+            self._series = [int(c) for c in self.table[perceived]]
+        return self._series.pop(0)
 
 
 class Elitist:
