@@ -177,3 +177,18 @@ def test_a_mistake_is_the_same_one_line_error_as_on_the_command_line():
         gaframe.evolve("maze", selection="tournamnet")
     with pytest.raises(GaframeError, match="has no option 'mapp'. Did you mean 'map'"):
         gaframe.evolve("maze", mapp="rooms")
+
+
+def test_a_policy_gives_codes_for_a_discrete_action_space_and_actions_for_the_game():
+    from gaframe_vehicle.components import Steering
+    from gaframe_vehicle.env import VehicleEnv
+
+    result = gaframe.evolve("vehicle", seed=2, course="pillars", evaluator="serial", generations=5)
+    by_action, by_code, env = result.elitist.policy(), result.elitist.policy(), VehicleEnv(course="pillars")
+    observation, _ = env.reset(seed=0)
+    for _ in range(30):
+        code = by_code.code(observation)
+        assert 0 <= code < 4 and Steering().decode(code) == by_action(observation)
+        observation, _, terminated, truncated, _ = env.step(Steering().decode(code))
+        if terminated or truncated:
+            break
