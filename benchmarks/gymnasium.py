@@ -89,6 +89,7 @@ SETUPS = [  # label, env options, perception, fitness, episodes
     ("CartPole-v1, 10 episodes", {"id": "CartPole-v1"}, "gym-auto", "normalized-return", 10),
     ("CartPole-v1, 10 episodes, bits=2", {"id": "CartPole-v1"}, ("gym-auto", {"bits": 2}), "normalized-return", 10),
     ("MountainCar-v0", {"id": "MountainCar-v0"}, "gym-auto", "normalized-return", 1),
+    ("MountainCar-v0, bits=2", {"id": "MountainCar-v0"}, ("gym-auto", {"bits": 2}), "normalized-return", 1),
     ("MiniGrid-Empty-8x8-v0, success", {"id": "MiniGrid-Empty-8x8-v0"}, "minigrid-cells", "success", 1),
     ("MiniGrid-LavaGapS5-v0, success", {"id": "MiniGrid-LavaGapS5-v0"}, "minigrid-cells", "success", 1),
 ]
