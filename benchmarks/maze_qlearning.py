@@ -32,16 +32,13 @@ import itertools
 import statistics
 import sys
 import time
-from pathlib import Path
 
-# benchmarks/gymnasium.py (the bridge's benchmark) would shadow the gymnasium package
-sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != Path(__file__).resolve().parent]
 
-import gymnasium  # noqa: E402
-import numpy as np  # noqa: E402
+import gymnasium
+import numpy as np
 
-import gaframe  # noqa: E402
-import gaframe_gymnasium  # noqa: E402, F401 - registers gaframe/Maze-v0
+import gaframe
+import gaframe_gymnasium  # noqa: F401 - registers gaframe/Maze-v0
 
 
 EPSILON, ALPHA, GAMMA, Q0, CHECK = 0.1, 0.5, 0.95, 0.0, 10

@@ -24,18 +24,15 @@ import argparse
 import statistics
 import sys
 import time
-from pathlib import Path
 
-# benchmarks/gymnasium.py (the bridge's benchmark) would shadow the gymnasium package
-sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != Path(__file__).resolve().parent]
 
-import gymnasium  # noqa: E402
-import torch  # noqa: E402
-from stable_baselines3 import DQN, PPO  # noqa: E402
-from stable_baselines3.common.callbacks import BaseCallback  # noqa: E402
+import gymnasium
+import torch
+from stable_baselines3 import DQN, PPO
+from stable_baselines3.common.callbacks import BaseCallback
 
-import gaframe_gymnasium  # noqa: E402, F401 - registers gaframe/Maze-v0
-from gaframe_gymnasium.export import ActionSeries  # noqa: E402
+import gaframe_gymnasium  # noqa: F401 - registers gaframe/Maze-v0
+from gaframe_gymnasium.export import ActionSeries
 
 
 def make(m: int, map_name: str) -> gymnasium.Env:

@@ -14,28 +14,25 @@ the kernel evaluates a first generation (fitness 1.0 counts as solved). ``--summ
 SWEEP_DIR`` prints a sweep's table with the median validation fitness, which the sweep's
 summary.csv does not hold, read from every run's result.json.
 
-    .venv/bin/python benchmarks/gymnasium.py [--rounds 5]
-    .venv/bin/python benchmarks/gymnasium.py --random-share
-    .venv/bin/python benchmarks/gymnasium.py --summarize sweeps/gym-taxi   # with validation fitness
+    .venv/bin/python benchmarks/gym_bridge.py [--rounds 5]
+    .venv/bin/python benchmarks/gym_bridge.py --random-share
+    .venv/bin/python benchmarks/gym_bridge.py --summarize sweeps/gym-taxi   # with validation fitness
 """
 
 from __future__ import annotations
 
 import argparse
-import os
 import statistics
 import sys
 import time
 
-# this file is called gymnasium.py: keep its folder off the path, so `import gymnasium` finds Gymnasium
-sys.path[:] = [p for p in sys.path if os.path.abspath(p or ".") != os.path.dirname(os.path.abspath(__file__))]
 
-import numpy as np  # noqa: E402
+import numpy as np
 
-from gaframe import Episodes, Problem, TableLayout, rollout  # noqa: E402
-from gaframe.testing import check_same_episodes  # noqa: E402
-from gaframe_gymnasium.bridge import GymEnv  # noqa: E402
-from gaframe_gymnasium.spaces import GymActions, GymAuto  # noqa: E402
+from gaframe import Episodes, Problem, TableLayout, rollout
+from gaframe.testing import check_same_episodes
+from gaframe_gymnasium.bridge import GymEnv
+from gaframe_gymnasium.spaces import GymActions, GymAuto
 
 
 def populations(size: int, seed: int = 0) -> dict[str, np.ndarray]:
