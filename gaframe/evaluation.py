@@ -216,6 +216,12 @@ class Task:
                 raise PluginError("environment", f"aggregate must be 'mean' or 'min', got {self.aggregate!r}",
                                   self.who("environment"))
         self.episodes_per_scenario = int(self.problem.episodes)
+        batch = getattr(self.env, "rollout_batch", None)
+        try:  # 0.1 batch paths take scenario=; a game of one scenario need not
+            params = inspect.signature(batch).parameters if batch is not None else {}
+            self._batch_takes_scenario = "scenario" in params or any(p.kind is p.VAR_KEYWORD for p in params.values())
+        except (TypeError, ValueError):
+            self._batch_takes_scenario = True
         self.path = "batch" if self.fast else "reference"
 
     def who(self, kind: str) -> str:
@@ -232,7 +238,7 @@ class Task:
         """The environment that plays ``scenario``, its reset options and its batch keywords."""
         if self.kernel_scenarios:
             return self.envs[scenario], None, {}
-        return self.env, {"scenario": scenario}, {"scenario": scenario}
+        return self.env, {"scenario": scenario}, ({"scenario": scenario} if self._batch_takes_scenario else {})
 
     def scenario_name(self, scenario: int) -> str:
         """How reports name a scenario: the game's ``label`` for it, else ``"<option> <value>"``."""

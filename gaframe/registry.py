@@ -348,6 +348,10 @@ def check_option_type(what: str, key: str, value: Any, default: Any) -> None:
     float, a string for a string. A default of None (or none at all) says nothing, and allows anything."""
     if default is inspect.Parameter.empty or default is None:
         return
+    if isinstance(value, (list, tuple)) and not isinstance(default, (list, tuple)):
+        for item in value:  # a value per dimension, course, ...: each of the default's kind
+            check_option_type(what, key, item, default)
+        return
     number = isinstance(value, (int, float)) and not isinstance(value, bool)
     if isinstance(default, bool):
         ok, want = isinstance(value, bool), "true or false"

@@ -330,12 +330,13 @@ def check_evaluator(evaluator: Any, problem: Any, *, population: int = 12, seed:
         _fail(name, "a genome's fitness must not depend on which other genomes are evaluated with it")
 
 
-def check_plugin(kind: str, name: str, *, env: str | None = None, **options: Any) -> None:
+def check_plugin(kind: str, name: str, *, env: str | None = None, env_options: dict[str, Any] | None = None,
+                 **options: Any) -> None:
     """Build the registered component ``name`` of ``kind`` as a run would, and check it.
 
     ``options`` are the component's options. A perception, codec or fitness is also
-    played on a game: ``env``, by default the first game it declares it is made for
-    (else the first installed game, for a fitness or an evaluator). Every failure is an
+    played on a game: ``env`` (with ``env_options``), by default the first game it
+    declares it is made for (else the first installed game, for a fitness or an evaluator). Every failure is an
     ``AssertionError`` that names the component as a run would: name, distribution,
     version, and, for a name that is not registered, the problems its plugin had loading.
     """
@@ -345,7 +346,7 @@ def check_plugin(kind: str, name: str, *, env: str | None = None, **options: Any
     registry = get_registry()
     try:
         label = registry.label(kind, name)
-        _check_plugin(registry, kind, name, env, options)
+        _check_plugin(registry, kind, name, env, options, dict(env_options or {}))
     except AssertionError as exc:
         message = str(exc)
         head, sep, rest = message.partition(": ")
@@ -358,7 +359,8 @@ def check_plugin(kind: str, name: str, *, env: str | None = None, **options: Any
         raise AssertionError(f"{exc}{extra}") from None
 
 
-def _check_plugin(registry: Any, kind: str, name: str, env: str | None, options: dict[str, Any]) -> None:
+def _check_plugin(registry: Any, kind: str, name: str, env: str | None, options: dict[str, Any],
+                  env_options: dict[str, Any]) -> None:
     from gaframe.config import RunConfig
     from gaframe.evaluation import Problem
     from gaframe.run import check_pairing, create_engine
@@ -380,7 +382,7 @@ def _check_plugin(registry: Any, kind: str, name: str, env: str | None, options:
         fallback = (noisy or installed)[0] if installed and kind in ("fitness", "evaluator") else None
         env = env or (declared[0] if declared else fallback)
     if kind in ("perception", "codec", "fitness") and env is not None:
-        settings = {kind: name, "options": {kind: options}}
+        settings = {kind: name, "options": {kind: options, "env": env_options}}
         config = RunConfig(env=env, evaluator="serial", **settings).resolved(registry)
         check_pairing(config, registry)
         task = Problem.of(config, registry).build()
@@ -409,7 +411,8 @@ def _check_plugin(registry: Any, kind: str, name: str, env: str | None, options:
     if kind == "evaluator":
         if env is None:
             raise AssertionError(f"no environment installed to check evaluator {name!r} on")
-        problem = Problem.of(RunConfig(env=env, evaluator="serial").resolved(registry), registry)
+        problem = Problem.of(RunConfig(env=env, evaluator="serial", options={"env": env_options}).resolved(registry),
+                             registry)
         evaluator = registry.create("evaluator", name, options, problem=problem)
         try:
             check_evaluator(evaluator, problem)

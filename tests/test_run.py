@@ -418,3 +418,13 @@ def test_an_option_of_the_wrong_type_is_one_line_before_anything_runs(gaframe, t
     result = gaframe("run", *args, "--out", tmp_path / "never")
     assert result.code == 2 and message in result.err and len(result.err.strip().splitlines()) == 1
     assert not (tmp_path / "never").exists()
+
+
+def test_a_list_option_is_checked_item_by_item_against_the_default():
+    from gaframe import GaframeError
+    from gaframe.registry import check_option_type
+
+    check_option_type("perception 'p'", "bits", [2, 1, 3], 1)  # a value per dimension
+    with pytest.raises(GaframeError, match="option 'bits' must be an integer, got 'two'"):
+        check_option_type("perception 'p'", "bits", [2, "two"], 1)
+    check_option_type("environment 'e'", "course", ["oval", "pillars"], "oval")
