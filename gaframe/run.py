@@ -173,6 +173,11 @@ class Run:
         if cfg.episodes > 1 and self.task.deterministic:
             say_once(f"{reg.label('environment', cfg.env)} is deterministic: its {cfg.episodes} episodes per "
                      f"scenario are the same episode, played {cfg.episodes} times; use --episodes 1")
+        for kind in ("perception", "codec", "fitness"):  # what a component worked out goes into config.toml
+            record = getattr(getattr(self.task, kind), "recorded_options", None)
+            extra = {k: v for k, v in (record() if record else {}).items() if k not in cfg.options.get(kind, {})}
+            if extra:
+                cfg = cfg.with_options({kind: extra})
         if cfg.evaluator is None:  # the fastest here for this task: serial where the batch path plays
             cfg = cfg.replace(evaluator=default_evaluator(self.task))
         self.config = cfg

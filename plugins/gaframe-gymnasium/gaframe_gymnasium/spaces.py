@@ -290,6 +290,13 @@ class GymAuto:
                 parts.append(f"{d.name} in [{_fmt(edges[value - 1])}, {_fmt(edges[value])})")
         return ", ".join(parts) if parts else "-"
 
+    def recorded_options(self) -> dict[str, Any]:
+        """Bounds it estimated from random play, for config.toml: the run's record says what it saw."""
+        boxes = [d for d in self.dims if d.kind == "bins"]
+        if not any(d.source.startswith("random play") for d in boxes) or not all(d.low < d.high for d in boxes):
+            return {}
+        return {"bounds": [[float(d.low), float(d.high)] for d in boxes]}
+
     def bounds_used(self) -> list[dict[str, Any]]:
         """Every Box dimension's bounds, edges and where they came from (for reports and docs)."""
         return [{"dimension": d.name, "low": float(d.low), "high": float(d.high), "edges": [float(e) for e in d.edges],
