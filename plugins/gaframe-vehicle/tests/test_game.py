@@ -1,5 +1,6 @@
 """The vehicle game's rules, on hand-made courses and the built-in ones."""
 
+import json
 import math
 
 import numpy as np
@@ -189,20 +190,21 @@ def test_several_courses_are_scenarios_of_one_evaluation():
     assert [task.scenario_name(s) for s in range(2)] == ["course oval", "course pillars"]
 
 
-def test_each_episode_is_drawn_on_its_own_course(tmp_path, monkeypatch):
-    from gaframe_vehicle import picture
+def test_each_episode_is_drawn_on_its_own_course(tmp_path):
+    from PIL import Image
 
-    figures = []
-    monkeypatch.setattr(picture.plt, "close", figures.append)
     envs = [VehicleEnv(course="oval"), VehicleEnv(course="pillars")]
     table = np.zeros((32, 1), dtype=np.int64)  # straight on until a wall
     episodes = [rollout(env, RangeSensors(), table, Steering(), record=True) for env in envs]
     envs[0].draw(episodes, tmp_path / "two.png", envs=envs)
     envs[1].draw(episodes[1:], tmp_path / "one.png")  # without envs: its own course
-    two, one = figures
-    assert [ax.get_title().split(":")[0] for ax in two.axes] == ["oval", "pillars"]
-    assert [ax.get_title().split(":")[0] for ax in one.axes] == ["pillars"]
-    assert (tmp_path / "two.png").exists() and (tmp_path / "one.png").exists()
+    two, one = (Image.open(tmp_path / name) for name in ("two.png", "one.png"))
+    assert [title.split(":")[0] for title in json.loads(two.text["panels"])] == ["oval", "pillars"]
+    assert [title.split(":")[0] for title in json.loads(one.text["panels"])] == ["pillars"]
+    assert two.size == (2 * one.size[0], one.size[1])
+    # the trajectory is drawn: the path's blue is in the picture, and the crash's red
+    colours = {c for _, c in one.convert("RGB").getcolors(1 << 16)}
+    assert (31, 119, 180) in colours and (214, 39, 40) in colours
 
 
 @pytest.mark.parametrize("lines, message", [
