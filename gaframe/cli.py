@@ -1,4 +1,4 @@
-"""The ``gaframe`` command: run, resume, eval, show, plot, sweep, plugins, new-plugin.
+"""The ``gaframe`` command: run, resume, eval, show, explain, slim, plot, sweep, plugins, new-plugin.
 
 A user's mistake prints one line, ``error: ...``, and exits with status 2.
 """
@@ -54,7 +54,11 @@ def cli() -> None:
 @_opt("--codec", help="Action codec.", default_text="the environment's")
 @_opt("--fitness", help="Fitness function.", default_text="the environment's")
 @_opt("--population", type=int, help="Population size.")
-@_opt("--generations", type=int, help="Generation limit.")
+@_opt("--generations", type=int, help="Generation limit (of each round).")
+@_opt("--rounds", type=int, help="Learning rounds (iterated learning): a round that ends unsolved starts the next "
+                                 "from the elitist.")
+@_opt("--stagnation", type=int, help="End a round when the best has not improved for this many generations.",
+      default_text="off: a round ends at its generation limit")
 @_opt("--crossover-rate", type=float, help="Probability a pair is crossed over.")
 @_opt("--mutation-rate", type=float, help="Mutation rate (see the operator).")
 @_opt("--elitism", type=int, help="Genomes copied unchanged each generation.")
@@ -65,6 +69,8 @@ def cli() -> None:
 @_opt("--episodes", type=int, help="Episodes per scenario in one evaluation, each with its own seed.")
 @_opt("--validation", type=int,
       help="Held-out evaluations re-scoring the elitist of a game that is not deterministic.")
+@_opt("--max-steps", type=int, help="Steps an episode may take before the run stops with an error (endless games).")
+@_opt("--episode-seconds", type=float, help="Seconds an episode may take before the run stops with an error; 0: none.")
 @_opt("--rollout", type=click.Choice(["auto", "batch", "reference"]),
       help="auto: the game's batch path where it plays these components; reference: one episode at a time.")
 @_opt("--out", type=click.Path(file_okay=False), help="Run directory (must not exist).",
@@ -116,28 +122,53 @@ def resume(run_dir: str, generations: int | None, quiet: bool) -> None:
 
 
 @cli.command(name="eval")
-@click.argument("run_dir", type=click.Path(file_okay=False))
+@click.argument("run_dir", type=click.Path(file_okay=False), required=False)
+@click.option("--controller", type=click.Path(dir_okay=False), default=None,
+              help="Play this controller file (written by gaframe slim) instead of a run's elitist.")
+@click.option("--env", "env", default=None,
+              help="With --controller: the game to play it in.  [default: the one it was slimmed on]")
 @click.option("--set", "sets", multiple=True, metavar="KEY=VALUE",
               help="Environment option to change, e.g. course=hairpin.")
 @click.option("--png", type=click.Path(dir_okay=False), default=None,
               help="Also draw the episodes to this PNG (must not exist).")
-def eval_(run_dir: str, sets: tuple[str, ...], png: str | None) -> None:
-    """Play a run's elitist again, optionally in another setting, and print its fitness."""
+def eval_(run_dir: str | None, controller: str | None, env: str | None, sets: tuple[str, ...],
+          png: str | None) -> None:
+    """Play a run's elitist (or a slimmed controller) again, optionally in another setting; print its fitness."""
     from gaframe.evaluation import Problem
     from gaframe.run import check_pairing, load_elitist_bits
     from gaframe.store import RunDirectory
 
-    directory = RunDirectory.open(run_dir)
-    config = RunConfig.from_mapping(RunConfig.load(directory.config_path), where=str(directory.config_path))
+    if (run_dir is None) == (controller is None):
+        raise GaframeError("eval plays a run directory (gaframe eval RUN) or a controller file "
+                           "(gaframe eval --controller FILE), one of the two")
+    if env is not None and controller is None:
+        raise GaframeError("--env goes with --controller; a run directory plays its own environment")
     if png and Path(png).exists():
         raise GaframeError(f"{png!r} already exists; choose another --png")
-    config = config.with_options(parse_sets(sets)).resolved()
+    if controller is not None:
+        from gaframe.slim import controller_config, load
+
+        slimmed = load(controller)
+        config = controller_config(slimmed, controller, env, parse_sets(sets))
+        where, seed = controller, slimmed.seed
+    else:
+        directory = RunDirectory.open(run_dir)
+        config = RunConfig.from_mapping(RunConfig.load(directory.config_path), where=str(directory.config_path))
+        config = config.with_options(parse_sets(sets)).resolved()
+        where, seed = f"the elitist of {run_dir}", int(directory.read_json("result.json").get("elitist_seed", 0))
     check_pairing(config, get_registry())
     task = Problem.of(config).build()
-    genome = load_elitist_bits(run_dir)
-    if genome.shape[0] != task.layout.genome_length:
-        raise GaframeError(f"the elitist has {genome.shape[0]} bits; this setting needs {task.layout.genome_length}")
-    episodes = task.play(genome, int(directory.read_json("result.json").get("elitist_seed", 0)))
+    if controller is not None:
+        if slimmed.layout != task.layout:
+            lay = lambda t: f"n={t.n}, k={t.k}, m={t.m}"  # noqa: E731
+            raise GaframeError(f"{controller}: the controller is a table of {lay(slimmed.layout)}; this setting "
+                               f"needs {lay(task.layout)}")
+        genome = slimmed.genome()
+    else:
+        genome = load_elitist_bits(run_dir)
+        if genome.shape[0] != task.layout.genome_length:
+            raise GaframeError(f"{where} has {genome.shape[0]} bits; this setting needs {task.layout.genome_length}")
+    episodes = task.play(genome, seed)
     per = task.episodes_per_scenario
     for i, fit in enumerate(task.scenario_fitness(episodes)):
         label = task.scenario_name(i)
@@ -145,6 +176,36 @@ def eval_(run_dir: str, sets: tuple[str, ...], png: str | None) -> None:
     click.echo(f"fitness {task.fitness_of(episodes):.4f}")
     if png and not task.draw(episodes[::per], Path(png)):
         raise GaframeError(f"environment {config.env!r} cannot draw episodes (it has no draw method)")
+
+
+@cli.command()
+@click.argument("run_dir", type=click.Path(file_okay=False))
+@click.option("--format", "fmt", type=click.Choice(["text", "json", "csv", "markdown"]), default="text",
+              help="Output format.")
+@click.option("--alternatives", type=click.Choice(["auto", "all", "positions"]), default="auto",
+              help="Ablation: every other series of an entry (all), each action position over its other "
+                   "actions (positions), or all when an entry has at most 256 series (auto).")
+@click.option("--evaluator", default=None, help="Evaluator of the variant tables.  [default: as a run picks]")
+def explain(run_dir: str, fmt: str, alternatives: str, evaluator: str | None) -> None:
+    """Each entry the elitist used: its perception in words, actions, decisions, and an ablation."""
+    from gaframe.explain import explain as explain_run
+
+    click.echo(explain_run(run_dir, alternatives=alternatives, evaluator=evaluator).render(fmt))
+
+
+@cli.command()
+@click.argument("run_dir", type=click.Path(file_okay=False))
+@click.option("--out", type=click.Path(dir_okay=False), required=True, help="Controller file to write (must not exist).")
+@click.option("--default", "default", default="most-frequent", metavar="most-frequent|ACTION[,ACTION...]",
+              help="The series of every code the elitist never saw: the most frequent entry's, or actions "
+                   "by name or code.")
+def slim(run_dir: str, out: str, default: str) -> None:
+    """Write the elitist's used entries, plus a default, as a controller file for gaframe eval --controller."""
+    from gaframe.slim import slim as slim_run
+
+    data = slim_run(run_dir, out, default)
+    click.echo(f"wrote {out}: {data['entries_used']} of {data['entries_total']} entries, default "
+               f"{', '.join(data['default']['actions'])} ({data['default']['rule']})")
 
 
 @cli.command()
@@ -180,6 +241,8 @@ def show(run_dir: str) -> None:
                                                        "generations", "evaluations", "wall_seconds"))
     status = (f"solved at generation {result['generation_solved']}" if result["solved"]
               else f"not solved in {result['generations']} generations")
+    if result.get("round", 1) > 1:  # iterated learning
+        status += f" (round {result['round']}; rounds began at generations {result.get('round_starts')})"
     click.echo(f"result     best fitness {result['best_fitness']:.4f}, {status}, "
                f"{result['evaluations']} evaluations, {result['wall_seconds']:.1f} s, "
                f"{result.get('evaluation_path', 'reference')} path")
@@ -200,32 +263,79 @@ def show(run_dir: str) -> None:
               help="TOML file with the base run settings.")
 @click.option("--seeds", type=int, default=20, help="Seeds 0..N-1 per setting.")
 @click.option("--vary", "vary", multiple=True, metavar="KEY=V1|V2|...",
-              help="A run setting or component option to vary, e.g. series_length=1|2|3 or course=oval|hairpin.")
+              help="A run setting or component option to vary, values split by |, e.g. series_length=1|2|3 "
+                   "or course=oval|hairpin (a comma stays in a value: course=oval|oval,chicane).")
 @click.option("--set", "sets", multiple=True, metavar="KEY=VALUE", help="Component option for every run.")
-@click.option("--jobs", type=int, default=1, help="Runs at once, each in its own process.")
-@click.option("--out", type=click.Path(file_okay=False), required=True, help="Sweep directory (must not exist).")
+@click.option("--jobs", type=int, default=1, help="Whole runs at once, each in its own worker process.")
+@click.option("--out", type=click.Path(file_okay=False), required=True,
+              help="Sweep directory (must not exist, unless --resume).")
+@click.option("--resume", is_flag=True, default=False,
+              help="Finish the interrupted sweep in --out (same settings): finished runs are kept, "
+                   "unfinished ones go on from their checkpoint.")
 @click.option("--evaluator", default="serial", help="Evaluator of each run.")
 @click.option("--generations", type=int, default=None, help="Generation limit.  [default: 100]")
 @click.option("--population", type=int, default=None, help="Population size.  [default: 100]")
 def sweep_(env: str, config_file: str | None, seeds: int, vary: tuple[str, ...], sets: tuple[str, ...],
-           jobs: int, out: str, evaluator: str, generations: int | None, population: int | None) -> None:
-    """Run every setting with several seeds and tabulate how often each solved."""
+           jobs: int, out: str, resume: bool, evaluator: str, generations: int | None,
+           population: int | None) -> None:
+    """Run every setting with several seeds and tabulate how often each solved (95% Wilson intervals),
+    and how often generation 1, the random initial population, already did."""
     from gaframe.sweep import Variation, sweep
 
     if seeds < 1 or jobs < 1:
-        raise GaframeError("--seeds and --jobs must be >= 1")
+        raise GaframeError(f"--seeds and --jobs must be >= 1, got --seeds {seeds} --jobs {jobs}")
     data: dict[str, Any] = RunConfig.load(config_file) if config_file else {}
     data.update({"env": env, "evaluator": evaluator})
     data.update({k: v for k, v in (("generations", generations), ("population", population)) if v is not None})
     base = RunConfig.from_mapping(data, where=config_file or "command line").with_options(parse_sets(sets))
-    rows = sweep(base, [Variation.parse(v) for v in vary], list(range(seeds)), Path(out), jobs,
-                 report=lambda line: click.echo(line, err=True) if sys.stderr.isatty() else None)
+    bar = SweepBar()
+    try:
+        rows = sweep(base, [Variation.parse(v) for v in vary], list(range(seeds)), Path(out), jobs,
+                     resume=resume, progress=bar)
+    finally:
+        bar.close()
     width = max(len("setting"), *(len(r["setting"]) for r in rows))
-    click.echo(f"{'setting':<{width}} {'solved':>8} {'median gens':>12} {'median s':>9} {'median best':>12}")
+    click.echo(f"{'setting':<{width}} {'solved':>8} {'95% interval':>13} {'gen 1':>7} {'median gens':>12} "
+               f"{'median s':>9} {'median best':>12}")
     for row in rows:
-        click.echo(f"{row['setting']:<{width}} {row['solved']:>4}/{row['runs']:<3} {row['median_generations']!s:>12} "
+        interval = f"{row['solved_low']:.2f}-{row['solved_high']:.2f}"
+        click.echo(f"{row['setting']:<{width}} {row['solved']:>4}/{row['runs']:<3} {interval:>13} "
+                   f"{row['solved_gen1']:>3}/{row['runs']:<3} {row['median_generations']!s:>12} "
                    f"{row['median_seconds']!s:>9} {row['median_best_fitness']:>12}")
     click.echo(f"summary: {Path(out) / 'summary.csv'}")
+
+
+class SweepBar:
+    """A bar over a sweep's runs on stderr, redrawn in place; silent when stderr is not a terminal."""
+
+    def __init__(self, stream: Any = None, width: int = 30) -> None:
+        import time
+
+        self.stream = stream or sys.stderr
+        self.live = self.stream.isatty()
+        self.width = width
+        self.clock = time.perf_counter
+        self.start = self.clock()
+        self.first: int | None = None
+        self.drawn = False
+
+    def __call__(self, done: int, total: int, solved: int) -> None:
+        if self.first is None:
+            self.first, self.start = done, self.clock()  # runs kept by --resume do not count for the rate
+        if not self.live:
+            return
+        filled = round(self.width * done / total) if total else self.width
+        played, seconds = done - self.first, self.clock() - self.start
+        left = f"  left ~{int(seconds / played * (total - done))} s" if played and done < total else ""
+        self.stream.write(f"\r[{'#' * filled}{'.' * (self.width - filled)}] {done}/{total} runs, "
+                          f"{solved} solved{left}   ")
+        self.stream.flush()
+        self.drawn = True
+
+    def close(self) -> None:
+        if self.live and self.drawn:
+            self.stream.write("\n")
+            self.stream.flush()
 
 
 @cli.command()
