@@ -54,6 +54,8 @@ class RunConfig:
     fitness: str | None = None
     population: int = 100
     generations: int = 100
+    rounds: int = 1
+    stagnation: int | None = None
     crossover_rate: float = 0.9
     mutation_rate: float = 0.05
     elitism: int = 1
@@ -63,6 +65,8 @@ class RunConfig:
     episodes: int = 1
     validation: int = 100
     rollout: str = "auto"
+    max_steps: int = 1_000_000
+    episode_seconds: float = 60.0
     options: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
@@ -91,9 +95,16 @@ class RunConfig:
                 raise GaframeError(f"{name} must be a component name, got {value!r}")
         need_int("population", 2)
         need_int("generations", 1)
+        need_int("rounds", 1)
+        if self.stagnation is not None:
+            need_int("stagnation", 1)
         need_int("elitism", 0)
         need_int("episodes", 1)
         need_int("validation", 0)
+        need_int("max_steps", 1)
+        seconds = self.episode_seconds
+        if isinstance(seconds, bool) or not isinstance(seconds, (int, float)) or not 0 <= seconds < float("inf"):
+            raise GaframeError(f"episode-seconds must be a number >= 0 (0: no limit), got {seconds!r}")
         if self.rollout not in ROLLOUTS:
             raise GaframeError(_unknown("rollout", str(self.rollout), ROLLOUTS))
         if self.elitism >= self.population:

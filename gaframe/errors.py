@@ -20,18 +20,43 @@ class PluginError(GaframeError):
     object (``rollout``) raises with ``who`` empty and the kernel fills it in.
     """
 
-    def __init__(self, kind: str, message: str, who: str = "") -> None:
-        super().__init__(kind, message, who)
+    def __init__(self, kind: str, message: str, who: str = "", where: dict | None = None, tail: str = "") -> None:
+        super().__init__(kind, message, who, where, tail)
         self.kind, self.message, self.who = kind, message, who
+        #: where in an evaluation it happened: ``genome`` (index in the population),
+        #: ``generation``, ``scenario`` (its name) and ``seed`` (the episode's reset seed), as far as known
+        self.where = dict(where or {})
+        #: what the caller added: the state of the run directory, a hint
+        self.tail = tail
 
     def __str__(self) -> str:
-        return f"{self.who or self.kind}: {self.message}"
+        place = self.place()
+        return f"{self.who or self.kind}: {self.message}{f' ({place})' if place else ''}{self.tail}"
 
     def named(self, who: str, extra: str = "") -> PluginError:
         """The same error, naming its component (and anything the caller adds)."""
-        named = PluginError(self.kind, self.message + extra, self.who or who)
+        named = PluginError(self.kind, self.message, self.who or who, self.where, self.tail + extra)
         named.__cause__ = self.__cause__
         return named
+
+    def at(self, **where: object) -> PluginError:
+        """The same error, knowing more of where it happened (keys already known stay)."""
+        located = PluginError(self.kind, self.message, self.who, {**where, **self.where}, self.tail)
+        located.__cause__ = self.__cause__
+        return located
+
+    def place(self) -> str:
+        """``genome 17, scenario 'oval', episode seed 123``: where to look, for a message."""
+        parts = []
+        if "genome" in self.where:
+            parts.append(f"genome {self.where['genome']}")
+        if "generation" in self.where:
+            parts.append(f"generation {self.where['generation']}")
+        if "scenario" in self.where:
+            parts.append(f"scenario {self.where['scenario']!r}")
+        if "seed" in self.where:
+            parts.append(f"episode seed {self.where['seed']}")
+        return ", ".join(parts)
 
 
 class GaframeDeprecationWarning(DeprecationWarning):

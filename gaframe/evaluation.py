@@ -25,7 +25,7 @@ import numpy as np
 from gaframe.contract import check_episodes, check_fitness, raised
 from gaframe.errors import GaframeError, PluginError
 from gaframe.gamedata import scenario_names as names_of
-from gaframe.rollout import Episode, Episodes, rollout
+from gaframe.rollout import Episode, Episodes, alarm, rollout
 from gaframe.table import TableLayout
 
 
@@ -52,6 +52,8 @@ class Problem:
     options: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)
     episodes: int = 1
     rollout: str = "auto"
+    max_steps: int = 1_000_000
+    episode_seconds: float = 60.0
     registry: Any = field(default=None, compare=False, repr=False)
 
     def __getstate__(self) -> dict[str, Any]:
@@ -67,7 +69,8 @@ class Problem:
         """The problem a resolved ``RunConfig`` poses."""
         return cls(env=config.env, perception=config.perception, codec=config.codec, fitness=config.fitness,
                    series_length=config.series_length, options=config.options, episodes=config.episodes,
-                   rollout=config.rollout, registry=registry)
+                   rollout=config.rollout, max_steps=config.max_steps, episode_seconds=config.episode_seconds,
+                   registry=registry)
 
     def component_options(self, kind: str) -> dict[str, Any]:
         return dict(self.options.get(kind, {}))
@@ -251,23 +254,36 @@ class Task:
         name = getattr(self.env, "scenario_name", None)
         return name(scenario) if name is not None else f"scenario {scenario}"
 
-    def episodes(self, tables: np.ndarray, seed: int, scenario: int) -> Episodes:
+    def episodes(self, tables: np.ndarray, seed: int, scenario: int, first: int = 0) -> Episodes:
+        """One episode per table on ``scenario`` with reset seed ``seed``; ``first`` is the index of
+        ``tables[0]`` in what the caller evaluates, so an error names the right genome."""
         env, options, batch = self._on(scenario)
+        where: dict[str, Any] = {"seed": seed}
+        if self.scenarios > 1 or self.scenario_names or self.kernel_scenarios:
+            where["scenario"] = self.scenario_name(scenario)
+        seconds = self.problem.episode_seconds
         try:
             if self.fast:
                 try:
-                    episodes = env.rollout_batch(tables, seed=seed, **batch)
+                    with alarm(seconds * len(tables), "rollout_batch"):
+                        episodes = env.rollout_batch(tables, seed=seed, **batch)
                 except GaframeError:
                     raise
                 except Exception as exc:  # noqa: BLE001
                     raise raised("environment", exc, " in rollout_batch") from exc
                 check_episodes(episodes, len(tables), self.layout.entries)
                 return episodes
-            return Episodes.stack(
-                [rollout(env, self.perception, t, self.codec, seed=seed, options=options) for t in tables]
-            )
+            played = []
+            for i, table in enumerate(tables):
+                try:
+                    with alarm(seconds, "a step"):
+                        played.append(rollout(env, self.perception, table, self.codec, seed=seed, options=options,
+                                              step_limit=self.problem.max_steps, time_limit=seconds))
+                except PluginError as exc:
+                    raise exc.at(genome=first + i) from exc.__cause__
+            return Episodes.stack(played)
         except PluginError as exc:
-            raise self._named(exc) from exc.__cause__
+            raise self._named(exc).at(**where) from exc.__cause__
 
     def draw(self, episodes: list[Episode], path: Any) -> bool:
         """Draw one episode per scenario with the game's ``draw``; False when it has none."""
@@ -299,10 +315,13 @@ class Task:
         except PluginError as exc:
             raise exc.named(self.who("fitness")) from None
 
-    def evaluate(self, genomes: np.ndarray, seed: int) -> np.ndarray:
-        """Fitness of each genome: per scenario the mean over its episodes, then mean or min over scenarios."""
+    def evaluate(self, genomes: np.ndarray, seed: int, first: int = 0) -> np.ndarray:
+        """Fitness of each genome: per scenario the mean over its episodes, then mean or min over scenarios.
+
+        ``first`` is the index of ``genomes[0]`` in the caller's batch (an evaluator's chunk), for errors.
+        """
         tables = self.layout.decode(genomes)
-        scores = np.stack([self.score(self.episodes(tables, s_seed, s)) for s, s_seed in self.seeds(seed)])
+        scores = np.stack([self.score(self.episodes(tables, s_seed, s, first)) for s, s_seed in self.seeds(seed)])
         return self.combine(scores)
 
     def combine(self, scores: np.ndarray) -> np.ndarray:
@@ -313,12 +332,19 @@ class Task:
     def play(self, genome: np.ndarray, seed: int) -> list[Episode]:
         """Replay one genome on every episode of an evaluation, recording each step (for plots and reports)."""
         table = self.layout.decode(genome)
-        try:
-            return [rollout(self._on(s)[0], self.perception, table, self.codec, seed=s_seed,
-                            options=self._on(s)[1], record=True)
-                    for s, s_seed in self.seeds(seed)]
-        except PluginError as exc:
-            raise self._named(exc) from exc.__cause__
+        played, seconds = [], self.problem.episode_seconds
+        for s, s_seed in self.seeds(seed):
+            try:
+                with alarm(seconds, "a step"):
+                    played.append(rollout(self._on(s)[0], self.perception, table, self.codec, seed=s_seed,
+                                          options=self._on(s)[1], record=True,
+                                          step_limit=self.problem.max_steps, time_limit=seconds))
+            except PluginError as exc:
+                where: dict[str, Any] = {"seed": s_seed}
+                if self.scenarios > 1 or self.scenario_names or self.kernel_scenarios:
+                    where["scenario"] = self.scenario_name(s)
+                raise self._named(exc).at(**where) from exc.__cause__
+        return played
 
     def scenario_fitness(self, episodes: list[Episode]) -> list[float]:
         """One fitness per scenario of one evaluation's episodes (as :meth:`play` returns them): the mean over its episodes."""
@@ -356,9 +382,9 @@ def _init_worker(problem: Problem) -> None:
     _worker_task = problem.build()
 
 
-def _evaluate_chunk(genomes: np.ndarray, seed: int) -> np.ndarray:
+def _evaluate_chunk(genomes: np.ndarray, seed: int, first: int = 0) -> np.ndarray:
     assert _worker_task is not None
-    return _worker_task.evaluate(genomes, seed)
+    return _worker_task.evaluate(genomes, seed, first)
 
 
 def free_cores() -> int:
@@ -390,7 +416,8 @@ class ProcessEvaluator:
 
     def evaluate(self, genomes: np.ndarray, seed: int) -> np.ndarray:
         parts = [p for p in np.array_split(genomes, min(self.chunks, len(genomes))) if len(p)]
-        return np.concatenate(list(self.pool.map(_evaluate_chunk, parts, [seed] * len(parts))))
+        firsts = np.cumsum([0] + [len(p) for p in parts[:-1]]).tolist()
+        return np.concatenate(list(self.pool.map(_evaluate_chunk, parts, [seed] * len(parts), firsts)))
 
     def close(self) -> None:
         self.pool.shutdown(wait=True, cancel_futures=True)

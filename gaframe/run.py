@@ -12,6 +12,7 @@ resumed run continues exactly where it stopped.
 
 from __future__ import annotations
 
+import dataclasses
 import inspect
 import json
 import shutil
@@ -44,6 +45,7 @@ class GenerationStats:
     evaluations: int
     seconds: float
     generations: int
+    round: int = 1
 
     @property
     def seconds_left(self) -> float:
@@ -73,6 +75,8 @@ class RunResult:
     validation_evaluations: int = 0
     deterministic: bool = True
     evaluation_path: str = "reference"
+    round: int = 1
+    round_starts: list[int] = field(default_factory=lambda: [0])
 
 
 class RunView:
@@ -93,7 +97,7 @@ class RunView:
 
     config = property(lambda self: self._run.config)
     layout = property(lambda self: self._run.layout)
-    generation = property(lambda self: self._run.engine.generation)
+    generation = property(lambda self: self._run.generation)
     best_fitness = property(lambda self: self._run.best_fitness)
     history = property(lambda self: tuple(dict(row) for row in self._run.history))
     evaluation_path = property(lambda self: self._run.task.path)
@@ -130,8 +134,10 @@ def validation_seed(seed: int, index: int) -> int:
     return int(np.random.SeedSequence([seed, 2, index]).generate_state(1, np.uint32)[0])
 
 
-def engine_rng(seed: int) -> np.random.Generator:
-    return np.random.Generator(np.random.PCG64(np.random.SeedSequence([seed, 0])))
+def engine_rng(seed: int, round: int = 1) -> np.random.Generator:
+    """The engine's generator: ``[seed, 0]`` in the first round, ``[seed, 3, round]`` in a later one."""
+    entropy = [seed, 0] if round == 1 else [seed, 3, round]
+    return np.random.Generator(np.random.PCG64(np.random.SeedSequence(entropy)))
 
 
 def load_elitist_bits(path: str | Path) -> np.ndarray:
@@ -197,6 +203,7 @@ class Run:
                             crossover=checked["crossover"], mutation=self.mutation,
                             crossover_rate=cfg.crossover_rate, mutation_rate=cfg.mutation_rate,
                             elitism=cfg.elitism, rng=rng, initial=initial)
+        self._setup = setup
         self.engine = create_engine(reg, cfg.engine, opts.get("engine"), setup)
         self.engine_label = reg.label("engine", cfg.engine)
         evaluator_factory = reg.spec("evaluator", cfg.evaluator).load()
@@ -218,6 +225,12 @@ class Run:
         self.best_fitness = -1.0
         self.best_seed = 0  # the episode seed the elitist earned its fitness with
         self.generation_solved: int | None = None
+        # iterated learning: the round being played (1-based), the run's generation it began at,
+        # the generation the best last improved at (for --stagnation), and where each round began
+        self.round = 1
+        self.round_start = 0
+        self.improved_at = 0
+        self.round_starts: list[int] = [0]
         self.evaluations = 0
         self.elapsed = 0.0
         self._cache: dict[bytes, float] = {}
@@ -241,24 +254,72 @@ class Run:
         population[0] = elitist
         return population
 
+    # -- rounds (iterated learning) ---------------------------------------------------------
+    @property
+    def generation(self) -> int:
+        """Generations the run has played, over all its rounds (the engine counts its round's only)."""
+        return self.round_start + self.engine.generation
+
+    @property
+    def round_over(self) -> bool:
+        """The round has played ``generations`` generations, or the best has not improved for
+        ``stagnation`` generations of it."""
+        cfg = self.config
+        return (self.engine.generation >= cfg.generations
+                or (cfg.stagnation is not None and self.generation - self.improved_at >= cfg.stagnation))
+
+    @property
+    def exhausted(self) -> bool:
+        """No generation is left to play: the last round is over."""
+        return self.round >= self.config.rounds and self.round_over
+
+    def _next_round(self) -> None:
+        """Start the next round from the elitist, as ``--from`` starts a run from another run's:
+        a new population holding the elitist (the best of all rounds so far), mutants of it (at the
+        run's mutation rate) up to half the population and random tables for the rest, bred by a new
+        engine with its own generator (``SeedSequence([seed, 3, round])``); generations go on counting."""
+        assert self.best_genome is not None
+        self.round += 1
+        self.round_start = self.improved_at = self.generation
+        self.round_starts.append(self.round_start)
+        rng = engine_rng(self.config.seed, self.round)  # type: ignore[arg-type]
+        initial = self._seeded_population(self.best_genome, rng, f"round {self.round}")
+        setup = dataclasses.replace(self._setup, rng=rng, initial=initial)
+        self.engine = create_engine(self.registry, self.config.engine, self.config.options.get("engine"), setup)
+
     # -- the loop ---------------------------------------------------------------------------
     def _evaluate(self, evaluator: Any, genomes: np.ndarray, generation: int) -> np.ndarray:
         seed = generation_seed(self.config.seed, generation)  # type: ignore[arg-type]
         if not self.deterministic:
             self.evaluations += len(genomes)
-            return self._checked_fitness(evaluator.evaluate(genomes, seed), len(genomes))
+            return self._checked_fitness(self._evaluated(evaluator, genomes, seed, generation, None), len(genomes))
         keys = genome_keys(genomes)
         fresh: dict[bytes, int] = {}
         for i, key in enumerate(keys):
             if key not in self._cache and key not in fresh:
                 fresh[key] = i
         if fresh:
-            values = self._checked_fitness(evaluator.evaluate(genomes[list(fresh.values())], seed), len(fresh))
+            index = list(fresh.values())
+            values = self._checked_fitness(self._evaluated(evaluator, genomes[index], seed, generation, index),
+                                           len(fresh))
             self._cache.update(zip(fresh.keys(), values.tolist()))
             self.evaluations += len(fresh)
         fitness = np.array([self._cache[k] for k in keys], dtype=np.float64)
         self._cache = dict(zip(keys, fitness.tolist()))  # keep one generation: bounded memory
         return fitness
+
+    @staticmethod
+    def _evaluated(evaluator: Any, genomes: np.ndarray, seed: int, generation: int,
+                   index: list[int] | None) -> Any:
+        """The evaluator's values; an error says which genome of the population, in which generation."""
+        try:
+            return evaluator.evaluate(genomes, seed)
+        except PluginError as exc:
+            where: dict[str, Any] = {"generation": generation + 1}  # as history.csv counts them
+            genome = exc.where.pop("genome", None)
+            if genome is not None:
+                where["genome"] = index[genome] if index is not None and 0 <= genome < len(index) else genome
+            raise exc.at(**where) from exc.__cause__
 
     def _checked_fitness(self, values: Any, count: int) -> np.ndarray:
         try:
@@ -320,23 +381,30 @@ class Run:
                 self.directory.lock()
             self._observe(hook, "gaframe_run_started")
             start = time.perf_counter() - self.elapsed
-            while self.engine.generation < cfg.generations and self.generation_solved is None and not stopped:
+            while self.generation_solved is None and not stopped:
+                if self.round_over:
+                    if self.round >= cfg.rounds:
+                        break
+                    self._next_round()
                 population = self._ask()
-                fitness = self._evaluate(evaluator, population, self.engine.generation)
+                fitness = self._evaluate(evaluator, population, self.generation)
                 best = int(np.argmax(fitness))
-                if fitness[best] > self.best_fitness:
+                improved = fitness[best] > self.best_fitness
+                if improved:
                     self.best_fitness = float(fitness[best])
                     self.best_genome = population[best].copy()
-                    self.best_seed = generation_seed(cfg.seed, self.engine.generation)  # type: ignore[arg-type]
+                    self.best_seed = generation_seed(cfg.seed, self.generation)  # type: ignore[arg-type]
                 self._tell(fitness)
-                generation = self.engine.generation
+                generation = self.generation
+                if improved:
+                    self.improved_at = generation
                 self.elapsed = time.perf_counter() - start
                 if self.best_fitness >= cfg.target:
                     self.generation_solved = generation
                 stats = GenerationStats(
                     generation=generation, best=float(fitness.max()), mean=float(fitness.mean()),
                     std=float(fitness.std()), evaluations=self.evaluations,
-                    seconds=round(self.elapsed, 4), generations=cfg.generations,
+                    seconds=round(self.elapsed, 4), generations=cfg.generations * cfg.rounds, round=self.round,
                 )
                 self.history.append(stats.row())
                 if self.directory is not None:
@@ -411,6 +479,8 @@ class Run:
             "evaluations": self.evaluations,
             "elapsed": self.elapsed,
             "seed_from": self.seed_from,
+            "rounds": {"round": self.round, "start": self.round_start, "improved_at": self.improved_at,
+                       "starts": self.round_starts},
             "history": self.history,
             "format": CHECKPOINT_FORMAT,
             "config": played_config(self.config),
@@ -448,7 +518,7 @@ class Run:
             best_fitness=self.best_fitness,
             solved=self.generation_solved is not None,
             generation_solved=self.generation_solved,
-            generations=self.engine.generation,
+            generations=self.generation,
             evaluations=self.evaluations,
             seed=self.config.seed,  # type: ignore[arg-type]
             wall_seconds=round(self.elapsed, 3),
@@ -460,6 +530,8 @@ class Run:
             validation_evaluations=count,
             deterministic=self.deterministic,
             evaluation_path=self.task.path,
+            round=self.round,
+            round_starts=list(self.round_starts),
         )
         self.elitist = describe_elitist(self.task, self.best_genome, self.best_fitness, episodes)
         if self.directory is not None:
@@ -503,7 +575,14 @@ class Run:
             return cls(config, progress=progress, _directory=directory)
         run = cls.load(path, generations, progress=progress)
         config, directory = run.config, run.directory
-        if run.engine.generation >= config.generations and run.generation_solved is None and run.finished:
+        if run.exhausted and run.generation_solved is None and run.finished:
+            if config.rounds > 1 or config.stagnation is not None:
+                last = run.engine.generation
+                how = (f"pass --generations N with N > {last} to lengthen the last round" if last >= config.generations
+                       else f"its last round stopped after {last} generations without improvement (stagnation "
+                            f"{config.stagnation}); start a new run with --from {path} to go on")
+                raise GaframeError(f"{path}: the run already played its {run.round} round(s), {run.generation} "
+                                   f"generations; {how}")
             raise GaframeError(
                 f"{path}: the run already did {run.engine.generation} generations; "
                 f"pass --generations N with N > {run.engine.generation} to go on"
@@ -542,7 +621,9 @@ class Run:
         recorded = meta.get("config")
         if recorded is not None:  # format 2: the checkpoint knows the configuration that made it
             now = played_config(run.config)
-            changed = sorted(k for k in set(now) | set(recorded) if now.get(k) != recorded.get(k))
+            default = played_config(RunConfig(env=run.config.env))  # a key an older gaframe did not record
+            changed = sorted(k for k in set(now) | set(recorded)
+                             if now.get(k) != recorded.get(k, default.get(k)))
             if changed:
                 raise GaframeError(f"{directory.config_path}: {', '.join(changed)} changed since the checkpoint was "
                                    f"written; a resume must play what the run played (only generations may "
@@ -555,9 +636,14 @@ class Run:
         run.evaluations = int(meta["evaluations"])
         run.elapsed = float(meta["elapsed"])
         run.seed_from = meta.get("seed_from")
+        rounds = meta.get("rounds") or {}  # a checkpoint from before rounds: one round
+        run.round = int(rounds.get("round", 1))
+        run.round_start = int(rounds.get("start", 0))
+        run.improved_at = int(rounds.get("improved_at", 0))
+        run.round_starts = [int(g) for g in rounds.get("starts", [0])]
         run.history = list(meta["history"])
         run._cache = {row.tobytes(): float(v) for row, v in zip(arrays["cache_keys"], arrays["cache_values"])}
-        run._checkpointed = run.engine.generation
+        run._checkpointed = run.generation
         return run
 
 
@@ -609,10 +695,15 @@ def _reported(task: Task, kind: str, method: Any, name: str) -> Any:
 CHECKPOINT_FORMAT = 2
 
 
+#: Settings a resume may change: the generation limit, and the guards against endless episodes
+#: (they change no episode that ends; one that does not ends the run with an error).
+UNPLAYED = frozenset({"generations", "max_steps", "episode_seconds"})
+
+
 def played_config(config: RunConfig) -> dict[str, Any]:
     """What a run's history depends on: its resolved configuration, the generation limit aside, flat
     (``options.env.map``), so a refused resume can name exactly what changed."""
-    plain = json.loads(json.dumps({k: v for k, v in config.to_dict().items() if k != "generations"},
+    plain = json.loads(json.dumps({k: v for k, v in config.to_dict().items() if k not in UNPLAYED},
                                   default=json_default))
     flat: dict[str, Any] = {}
 

@@ -80,6 +80,33 @@ class FalselyDeterministic(Nibble):
     """Mistake: registered with ``deterministic=True``, but its episodes come from the seed."""
 
 
+class NeverEnds(Nibble):
+    """Mistake: an episode never ends (no terminated, no truncated)."""
+
+    def step(self, action):
+        obs, reward, _terminated, _truncated, info = super().step(action)
+        return obs, reward, False, False, info
+
+
+class HangsInStep(Nibble):
+    """Mistake: a step that never returns, for a table that answers code 5 with 'three'."""
+
+    def step(self, action):
+        if self.code == 5 and action == 3:
+            while True:  # an endless loop in the game's own code
+                pass
+        return super().step(action)
+
+
+class RaisesMidEpisode(Nibble):
+    """Mistake: a bug on the third step of an episode, for a table that answers code 9 with 'one'."""
+
+    def step(self, action):
+        if self.t >= 2 and self.code == 9 and action == 1:
+            raise ZeroDivisionError("division by zero")
+        return super().step(action)
+
+
 class _Batched(Nibble):
     """A batch path that plays each table through the reference path (then breaks it)."""
 

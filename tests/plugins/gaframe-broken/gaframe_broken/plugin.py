@@ -15,6 +15,9 @@ BROKEN_GAMES = {
     "batch-info-columns": ("BatchInfoColumns", "rollout_batch names an info column unlike the reference path",
                            False),
     "batch-short-rows": ("BatchShortRows", "rollout_batch returns one row fewer than the tables", False),
+    "never-ends": ("NeverEnds", "an episode never ends", False),
+    "hangs-in-step": ("HangsInStep", "a step never returns for some tables", False),
+    "raises-mid-episode": ("RaisesMidEpisode", "a step raises for some tables", False),
 }
 NIBBLE = ("nibble", *BROKEN_GAMES)
 
