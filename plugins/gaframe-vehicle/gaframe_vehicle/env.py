@@ -43,7 +43,7 @@ WALL, VEHICLE = 0b01, 0b10
 class VehicleEnv:
     """One course, by built-in name or ``.course`` path. Several courses: the kernel builds one each."""
 
-    def __init__(self, course: str = "oval", laps: int = 2, speed: float = 0.3, radius: float = 0.4,
+    def __init__(self, course: str = "pillars", laps: int = 2, speed: float = 0.3, radius: float = 0.4,
                  sensor_range: float = 2.0, max_steps: int = 0) -> None:
         if isinstance(laps, bool) or not isinstance(laps, int) or laps < 1:
             raise GaframeError(f"vehicle: laps must be an integer >= 1, got {laps!r}")
@@ -136,13 +136,14 @@ class VehicleEnv:
 
     def rollout_batch(self, tables: np.ndarray, *, seed: int | None = None,
                       record_codes: bool = False) -> Episodes:
-        from gaframe_vehicle.fast import WallGrid, simulate, wall_normals
+        from gaframe_vehicle.fast import announce_compile, simulate, wall_grid, wall_normals
 
         c = self.course
         if self._grid is None:
-            self._grid = (WallGrid(c.walls, self.sensor_range).arrays(), wall_normals(c.walls))
+            self._grid = (wall_grid(c.walls, self.sensor_range, self.radius, self.dirs), wall_normals(c.walls))
         grid, normals = self._grid
         n = len(tables)
+        announce_compile()
         out = simulate(
             np.ascontiguousarray(tables, dtype=np.int64), c.walls, normals, grid, c.gates, self.forward, self.dirs,
             float(c.start[0]), float(c.start[1]), self.speed, self.radius, self.sensor_range,

@@ -10,6 +10,8 @@ use ``crosses`` (the function the game itself calls), compiled.
 
 from __future__ import annotations
 
+import sys
+
 import numba
 import numpy as np
 
@@ -37,41 +39,88 @@ _crosses = numba.njit(cache=True)(crosses)
 
 
 class WallGrid:
-    """Walls bucketed on a uniform grid of cells one sensor range wide.
+    """Walls bucketed on a uniform grid, a list per cell for each of the 12 headings.
 
-    The list of a cell holds every wall whose bounding box meets the 3 x 3
-    block of cells around it: all a ray of length <= ``cell`` (or the
-    vehicle's circle) from a point in the cell can touch. Testing that
-    superset gives exactly the answers of testing every wall, faster.
+    A ray of length ``reach`` in direction ``d`` from any point of a cell stays
+    inside the box spanned by the cell and the cell moved by ``reach * d``; the
+    cell's list for ``d`` holds every wall whose bounding box meets that box
+    (grown by a small margin). The vehicle's circle of radius ``radius`` stays in
+    the cell's box grown by the radius: its own list. Testing such a superset gives
+    exactly the answers of testing every wall; a point outside the grid tests them
+    all. Cells a quarter of the sensor range wide keep the lists short on courses of
+    many small obstacles (pillars), where one list for a 3 x 3 block of cells one
+    range wide held most of the course.
     """
 
-    def __init__(self, walls: np.ndarray, cell: float) -> None:
-        lo = np.minimum(walls[:, :2], walls[:, 2:]).min(axis=0) - 2 * cell
-        hi = np.maximum(walls[:, :2], walls[:, 2:]).max(axis=0) + 2 * cell
+    def __init__(self, walls: np.ndarray, reach: float, radius: float, dirs: np.ndarray,
+                 cells_per_reach: int = 4) -> None:
+        walls = np.asarray(walls, dtype=np.float64)
+        cell = reach / cells_per_reach
+        wlo, whi = np.minimum(walls[:, :2], walls[:, 2:]), np.maximum(walls[:, :2], walls[:, 2:])
+        lo, hi = wlo.min(axis=0) - reach, whi.max(axis=0) + reach
         self.x0, self.y0, self.cell = float(lo[0]), float(lo[1]), float(cell)
         self.nx, self.ny = (np.ceil((hi - lo) / cell).astype(int) + 1).tolist()
-        wlo = (np.minimum(walls[:, :2], walls[:, 2:]) - lo) / cell
-        whi = (np.maximum(walls[:, :2], walls[:, 2:]) - lo) / cell
-        lists = []
-        for cy in range(self.ny):
-            for cx in range(self.nx):
-                # the block [cx-1, cx+2) x [cy-1, cy+2) in cell units
-                hit = (wlo[:, 0] <= cx + 2) & (whi[:, 0] >= cx - 1) & (wlo[:, 1] <= cy + 2) & (whi[:, 1] >= cy - 1)
-                lists.append(np.flatnonzero(hit))
-        self.starts = np.zeros(len(lists) + 1, dtype=np.int64)
-        self.starts[1:] = np.cumsum([len(x) for x in lists])
-        self.items = np.concatenate(lists).astype(np.int64) if lists else np.zeros(0, np.int64)
+        eps = 1e-6 * max(1.0, float(np.abs(np.concatenate([lo, hi])).max()))
+        everything = np.arange(len(walls), dtype=np.int64)
+
+        def lists(grow_lo, grow_hi):
+            """The cells whose box, grown by ``grow_lo`` below and ``grow_hi`` above (x, y), meets a
+            wall's bounding box, the margin ``eps`` wider: per wall a rectangle of cells. One more list at
+            the end: every wall."""
+            first = np.ceil((wlo - grow_hi - eps - lo) / cell - 1).astype(np.int64)
+            last = np.floor((whi + grow_lo + eps - lo) / cell).astype(np.int64)
+            first = np.maximum(first, 0)
+            last = np.minimum(last, np.array([self.nx - 1, self.ny - 1]))
+            spans = np.maximum(last - first + 1, 0)
+            counts = spans[:, 0] * spans[:, 1]
+            wall = np.repeat(np.arange(len(walls)), counts)
+            k = np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts, counts)
+            width = np.repeat(np.maximum(spans[:, 0], 1), counts)
+            cx, cy = first[wall, 0] + k % width, first[wall, 1] + k // width
+            cells = cy * self.nx + cx
+            order = np.argsort(cells, kind="stable")
+            starts = np.zeros(self.nx * self.ny + 2, dtype=np.int64)
+            starts[1:-1] = np.cumsum(np.bincount(cells, minlength=self.nx * self.ny))
+            starts[-1] = starts[-2] + len(walls)
+            return starts, np.concatenate([wall[order].astype(np.int64), everything])
+
+        self.touch = lists(np.array([radius, radius]), np.array([radius, radius]))
+        ray_starts, ray_items = [], []
+        for d in range(len(dirs)):
+            ray = reach * np.asarray(dirs[d], dtype=np.float64)
+            starts, items = lists(np.maximum(-ray, 0.0), np.maximum(ray, 0.0))
+            ray_starts.append(starts)
+            ray_items.append(items)
+        offsets = np.cumsum([0] + [len(items) for items in ray_items[:-1]])
+        self.rays = (np.stack([starts + off for starts, off in zip(ray_starts, offsets)]),
+                     np.concatenate(ray_items))
 
     def arrays(self):
-        return (self.starts, self.items, self.x0, self.y0, self.cell, self.nx, self.ny)
+        return (self.rays[0], self.rays[1], self.touch[0], self.touch[1], self.x0, self.y0, self.cell,
+                self.nx, self.ny)
+
+
+_GRIDS: dict[bytes, tuple] = {}
+
+
+def wall_grid(walls: np.ndarray, reach: float, radius: float, dirs: np.ndarray) -> tuple:
+    """``WallGrid(...).arrays()``, built once per course and sizes in a process (envs of one course share it)."""
+    walls, dirs = np.ascontiguousarray(walls, dtype=np.float64), np.ascontiguousarray(dirs, dtype=np.float64)
+    key = walls.tobytes() + dirs.tobytes() + np.array([reach, radius], dtype=np.float64).tobytes()
+    if key not in _GRIDS:
+        if len(_GRIDS) >= 32:
+            _GRIDS.clear()
+        _GRIDS[key] = WallGrid(walls, reach, radius, dirs).arrays()
+    return _GRIDS[key]
 
 
 @numba.njit(cache=True)
-def _cell_walls(x, y, starts, items, x0, y0, cell, nx, ny):
-    cx = min(max(int((x - x0) // cell), 0), nx - 1)
-    cy = min(max(int((y - y0) // cell), 0), ny - 1)
-    c = cy * nx + cx
-    return items[starts[c]:starts[c + 1]]
+def _cell(x, y, x0, y0, cell, nx, ny):
+    """The cell of a point; nx * ny (the list of every wall) outside the grid."""
+    fx, fy = (x - x0) // cell, (y - y0) // cell
+    if not (0.0 <= fx < nx and 0.0 <= fy < ny):
+        return nx * ny
+    return int(fy) * nx + int(fx)
 
 
 def wall_normals(walls: np.ndarray) -> np.ndarray:
@@ -118,11 +167,12 @@ def _touches(x, y, radius, walls, near):
 
 
 @numba.njit(cache=True)
-def _sense(x, y, j, dirs, sensor_range, offsets, walls, normals, near):
+def _sense(x, y, j, dirs, sensor_range, offsets, walls, normals, ray_starts, ray_items, c):
     code = 0
     for i in range(offsets.shape[0]):
         d = (j + offsets[i]) % 12
         ex, ey = x + sensor_range * dirs[d, 0], y + sensor_range * dirs[d, 1]
+        near = ray_items[ray_starts[d, c]:ray_starts[d, c + 1]]
         code = code * 2 + (1 if _ray_hits(x, y, ex, ey, walls, normals, near) else 0)
     return code
 
@@ -130,7 +180,7 @@ def _sense(x, y, j, dirs, sensor_range, offsets, walls, normals, near):
 @numba.njit(cache=True)
 def simulate(tables, walls, normals, grid, gates, forward, dirs, x0, y0, speed, radius, sensor_range, offsets,
              turns, required, max_steps, record):
-    starts, items, gx0, gy0, cell, gnx, gny = grid
+    ray_starts, ray_items, touch_starts, touch_items, gx0, gy0, cell, gnx, gny = grid
     n, _, m = tables.shape
     g = gates.shape[0]
     steps = np.zeros(n, np.int64)
@@ -145,8 +195,8 @@ def simulate(tables, walls, normals, grid, gates, forward, dirs, x0, y0, speed, 
         x, y, j, t, p = x0, y0, 0, 0, 0
         done = False
         while not done:
-            near = _cell_walls(x, y, starts, items, gx0, gy0, cell, gnx, gny)
-            s = _sense(x, y, j, dirs, sensor_range, offsets, walls, normals, near)
+            s = _sense(x, y, j, dirs, sensor_range, offsets, walls, normals, ray_starts, ray_items,
+                       _cell(x, y, gx0, gy0, cell, gnx, gny))
             visited[i, s] = True
             for a in range(m):
                 if record > 0:
@@ -159,7 +209,8 @@ def simulate(tables, walls, normals, grid, gates, forward, dirs, x0, y0, speed, 
                     p += 1
                 x, y = nx, ny
                 t += 1
-                if _touches(x, y, radius, walls, _cell_walls(x, y, starts, items, gx0, gy0, cell, gnx, gny)):
+                c = _cell(x, y, gx0, gy0, cell, gnx, gny)
+                if _touches(x, y, radius, walls, touch_items[touch_starts[c]:touch_starts[c + 1]]):
                     crashed[i] = True
                     done = True
                 elif p >= required:
@@ -173,3 +224,23 @@ def simulate(tables, walls, normals, grid, gates, forward, dirs, x0, y0, speed, 
         xy[i, 0], xy[i, 1] = x, y
         heading[i] = j
     return steps, progress, crashed, finished, xy, heading, visited, codes
+
+
+_announced = False
+
+
+def announce_compile() -> None:
+    """Say on stderr, in one line, that numba compiles the kernel now: once on a machine (and after
+    an upgrade), seconds that would otherwise pass in silence. Later processes load it from
+    numba's cache beside this file (or numba's user-wide cache where that folder is read-only)."""
+    global _announced
+    if _announced:
+        return
+    _announced = True
+    try:  # numba's own cache index: no entry for this source means a compile
+        cached = bool(simulate._cache._cache_file._load_index())
+    except Exception:  # noqa: BLE001 - a numba without these internals: say nothing
+        return
+    if not cached:
+        print("vehicle: compiling the training path with numba, once on this machine (several seconds); "
+              "later runs load it from numba's cache", file=sys.stderr, flush=True)
