@@ -143,8 +143,10 @@ def eval_(run_dir: str | None, controller: str | None, env: str | None, sets: tu
                            "(gaframe eval --controller FILE), one of the two")
     if env is not None and controller is None:
         raise GaframeError("--env goes with --controller; a run directory plays its own environment")
-    if png and Path(png).exists():
-        raise GaframeError(f"{png!r} already exists; choose another --png")
+    if png:
+        from gaframe.store import new_file
+
+        png = new_file(png, (".png",), "--png")
     if controller is not None:
         from gaframe.slim import controller_config, load
 
@@ -174,8 +176,12 @@ def eval_(run_dir: str | None, controller: str | None, env: str | None, sets: tu
         label = task.scenario_name(i)
         click.echo(f"{label}: fitness {fit:.4f} in {episodes[i * per].steps} steps")
     click.echo(f"fitness {task.fitness_of(episodes):.4f}")
-    if png and not task.draw(episodes[::per], Path(png)):
-        raise GaframeError(f"environment {config.env!r} cannot draw episodes (it has no draw method)")
+    if png:
+        from gaframe.store import writing_new
+
+        with writing_new(png, "--png") as tmp:
+            if not task.draw(episodes[::per], tmp):
+                raise GaframeError(f"environment {config.env!r} cannot draw episodes (it has no draw method)")
 
 
 @cli.command()
@@ -346,10 +352,10 @@ def plot(run_dirs: tuple[str, ...], out: str | None) -> None:
     """Draw best and mean fitness per generation of one or more runs to a PNG."""
     from gaframe.store import RunDirectory
 
+    from gaframe.store import new_file, writing_new
+
     directories = [RunDirectory.open(d) for d in run_dirs]
-    target = Path(out) if out else directories[0].path / "fitness.png"
-    if target.exists():
-        raise GaframeError(f"{str(target)!r} already exists; choose another --out")
+    target = new_file(Path(out) if out else directories[0].path / "fitness.png", (".png",), "--out")
     try:
         import matplotlib
 
@@ -375,7 +381,8 @@ def plot(run_dirs: tuple[str, ...], out: str | None) -> None:
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(target, dpi=90)
+    with writing_new(target, "--out") as tmp:
+        fig.savefig(tmp, dpi=90, format="png")
     plt.close(fig)
     click.echo(f"wrote {target}")
 
@@ -420,6 +427,11 @@ def plugins() -> None:
         click.echo("deprecated (still working):")
         for message in deprecated:
             click.echo(f"  {message}")
+
+
+from gaframe.replay import replay_command  # noqa: E402 - light: Pillow and the game load when it runs
+
+cli.add_command(replay_command)
 
 
 class Progress:
@@ -501,6 +513,13 @@ def _main(argv: list[str] | None) -> None:
         sys.exit(2)
     except click.exceptions.UsageError as exc:
         click.echo(f"error: {exc.format_message()}", err=True)
+        sys.exit(2)
+    except OSError as exc:  # a file or folder the command reads or writes: one line, not a traceback
+        if os.environ.get("GAFRAME_TRACEBACK", "") not in ("", "0"):
+            traceback.print_exception(exc)
+        from gaframe.store import file_error
+
+        click.echo(f"error: {file_error(exc, 'use')}", err=True)
         sys.exit(2)
     except (click.exceptions.Abort, KeyboardInterrupt) as exc:  # click turns Ctrl-C into Abort
         terminated = isinstance(exc, Terminated) or isinstance(exc.__cause__, Terminated)

@@ -373,8 +373,27 @@ class SerialEvaluator:
 _worker_task: Task | None = None
 
 
-def _init_worker(problem: Problem) -> None:
+def die_with_parent(parent: int) -> None:
+    """End this worker process when the run's process ends, even by SIGKILL (Linux; elsewhere a no-op).
+
+    Without it a killed run leaves its workers (and multiprocessing's resource tracker, which
+    waits for them) alive, blocked on a queue nobody will write to.
+    """
+    try:
+        import ctypes
+
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(1, signal.SIGKILL, 0, 0, 0)  # PR_SET_PDEATHSIG
+    except (OSError, AttributeError):  # pragma: no cover - not Linux
+        return
+    if os.getppid() != parent:  # the run ended before the line above took effect
+        os._exit(1)
+
+
+def _init_worker(problem: Problem, parent: int = 0) -> None:
     global _worker_task
+    if parent:
+        die_with_parent(parent)
     warnings.simplefilter("ignore")  # the run's own process has shown them already
     # Ctrl-C in a terminal reaches the whole process group: the run's process decides what
     # it means (stop at the end of the generation, or checkpoint and exit), not each worker
@@ -411,7 +430,7 @@ class ProcessEvaluator:
             max_workers=self.workers,
             mp_context=get_context("spawn"),
             initializer=_init_worker,
-            initargs=(problem,),
+            initargs=(problem, os.getpid()),
         )
 
     def evaluate(self, genomes: np.ndarray, seed: int) -> np.ndarray:

@@ -30,7 +30,7 @@ from gaframe.errors import GaframeError, PluginError
 from gaframe.evaluation import Problem, Task, default_evaluator
 from gaframe.protocols import EngineSetup
 from gaframe.registry import Registry, check_options, deprecated, get_registry, say_once
-from gaframe.store import RunDirectory, default_run_path, json_default
+from gaframe.store import RunDirectory, default_run_path, file_error, json_default
 from gaframe.table import genome_keys
 
 
@@ -217,8 +217,8 @@ class Run:
         self.elitist: dict[str, Any] | None = None
         self.episodes: list[Any] = []
         self._out = Path(out) if out is not None else None
-        if self._out is not None and self._out.exists():
-            raise GaframeError(f"run directory {str(self._out)!r} already exists; choose another --out")
+        if self._out is not None:
+            RunDirectory.check_new(self._out)
         self.directory = _directory
         self.history: list[dict[str, Any]] = []
         self.best_genome: np.ndarray | None = None
@@ -235,6 +235,8 @@ class Run:
         self.elapsed = 0.0
         self._cache: dict[bytes, float] = {}
         self._checkpointed: int | None = None  # the generation of the last checkpoint written
+        self._unsaved: tuple[dict, dict, int] | None = None  # the last generation's, not yet written
+        self._saved_at = time.monotonic()
         self._config_pending = False
         self.view = RunView(self)
 
@@ -374,9 +376,9 @@ class Run:
         looped = False
         try:
             if self.directory is None and self.write:
-                self.directory = RunDirectory.create(self._out or default_run_path(cfg.env.rpartition(":")[2]))
+                self.directory = RunDirectory.create(self._out or default_run_path(cfg.env.rpartition(":")[2]),
+                                                     cfg.to_toml())
                 self.directory.lock()
-                self.directory.write_text("config.toml", cfg.to_toml())
             elif self.directory is not None:
                 self.directory.lock()
             self._observe(hook, "gaframe_run_started")
@@ -408,16 +410,21 @@ class Run:
                 )
                 self.history.append(stats.row())
                 if self.directory is not None:
-                    self._checkpoint()
+                    self._checkpoint(at_most_every=CHECKPOINT_SECONDS)
                 if self.progress:
                     self.progress(stats)
                 stopped = any(bool(r) for r in self._observe(hook, "gaframe_generation_done", stats=stats))
                 if self.on_generation is not None and self.on_generation(stats):
                     stopped = True
+            self._flush_checkpoint()  # every stop: the last generation's state
             looped = True
         except PluginError as exc:
+            self._flush_checkpoint(quiet=True)  # the last finished generation's, before saying which
             raise self._failed(exc, created) from exc.__cause__
+        except OSError as exc:  # a full disk, a folder made read-only under the run
+            raise self._failed(file_error(exc), created) from None
         finally:
+            self._flush_checkpoint(quiet=True)  # Ctrl-C, SIGTERM, any error: the last finished generation's
             evaluator.close()
             if not looped and self.directory is not None:  # failed or interrupted: let the next writer in
                 self.directory.unlock()
@@ -425,6 +432,8 @@ class Run:
             result = self._finish()
         except PluginError as exc:  # replaying the elitist for the files: the checkpoint stands
             raise self._failed(exc, created=False) from exc.__cause__
+        except OSError as exc:
+            raise self._failed(file_error(exc), created=False) from None
         finally:
             if self.directory is not None:
                 self.directory.unlock()
@@ -435,26 +444,35 @@ class Run:
                                 f"are complete") from exc.__cause__
         return result
 
-    def _failed(self, exc: PluginError, created: bool) -> PluginError:
-        """A component broke the contract mid-run: leave nothing, or an intact checkpoint and the way on."""
-        if self.directory is None:
-            return exc
-        if self._checkpointed is None and created:
+    def _failed(self, exc: GaframeError, created: bool) -> GaframeError:
+        """A component broke the contract, or a file could not be written, mid-run: leave nothing, or an
+        intact checkpoint and the way on."""
+        fix = "fix the plugin" if isinstance(exc, PluginError) else "fix that"
+        tail = ""
+        if self.directory is not None and self._checkpointed is None and created:
             shutil.rmtree(self.directory.path, ignore_errors=True)
             self.directory = None
-            return exc.named("", "; no run directory was kept")
-        if self._checkpointed is None:
-            return exc.named("", f"; {self.directory.path} holds no checkpoint yet: fix the plugin, then "
-                                 f"gaframe resume {self.directory.path} starts it afresh")
-        return exc.named("", f"; the checkpoint of generation {self._checkpointed} in {self.directory.path} is "
-                             f"intact: fix the plugin, then: gaframe resume {self.directory.path}")
+            tail = "; no run directory was kept"
+        elif self.directory is not None and self._checkpointed is None:
+            tail = (f"; {self.directory.path} holds no checkpoint yet: {fix}, then gaframe resume "
+                    f"{self.directory.path} starts it afresh")
+        elif self.directory is not None:
+            tail = (f"; the checkpoint of generation {self._checkpointed} in {self.directory.path} is intact: "
+                    f"{fix}, then: gaframe resume {self.directory.path}")
+        if isinstance(exc, PluginError):
+            return exc.named("", tail)
+        return GaframeError(f"{exc}{tail}")
 
     # -- files ------------------------------------------------------------------------------
-    def _checkpoint(self) -> None:
+    def _checkpoint(self, at_most_every: float | None = None) -> None:
         """Everything needed to continue exactly, in one atomic file; history.csv is derived from it.
 
         The fitness cache goes in too, so a resumed run plays (and counts) exactly the
-        episodes the uncut run would have.
+        episodes the uncut run would have. With ``at_most_every`` (seconds) the state is taken
+        now (copies: the engine may reuse its arrays) and written only if that long has passed
+        since the last write; the run writes what is left at every stop, error and signal
+        (:meth:`_flush_checkpoint`), so a resume continues from the last finished generation,
+        or after a kill from at most that long before it.
         """
         assert self.directory is not None and self.best_genome is not None
         try:
@@ -465,7 +483,7 @@ class Run:
         except Exception as exc:  # noqa: BLE001
             raise raised("engine", exc, " in state(): it must hold numpy arrays and JSON values only"
                          ).named(self.engine_label) from exc
-        arrays = {f"engine.{k}": v for k, v in state.items() if isinstance(v, np.ndarray)}
+        arrays = {f"engine.{k}": np.array(v) for k, v in state.items() if isinstance(v, np.ndarray)}
         arrays["best_genome"] = self.best_genome
         keys = list(self._cache)
         arrays["cache_keys"] = (np.frombuffer(b"".join(keys), dtype=np.uint8).reshape(len(keys), -1)
@@ -480,14 +498,38 @@ class Run:
             "elapsed": self.elapsed,
             "seed_from": self.seed_from,
             "rounds": {"round": self.round, "start": self.round_start, "improved_at": self.improved_at,
-                       "starts": self.round_starts},
+                       "starts": list(self.round_starts)},
             "history": self.history,
             "format": CHECKPOINT_FORMAT,
-            "config": played_config(self.config),
+            "config": self._played_config(),
         }
-        self.directory.write_checkpoint(arrays, meta)
-        self.directory.write_history(self.history)
-        self._checkpointed = self.history[-1]["generation"]
+        self._unsaved = (arrays, meta, len(self.history))
+        if at_most_every is None or time.monotonic() - self._saved_at >= at_most_every:
+            self._flush_checkpoint()
+
+    def _played_config(self) -> dict[str, Any]:
+        """``played_config(self.config)``, worked out once per configuration (it is JSON round-tripped)."""
+        if getattr(self, "_played", (None,))[0] is not self.config:
+            self._played = (self.config, played_config(self.config))
+        return self._played[1]
+
+    def _flush_checkpoint(self, quiet: bool = False) -> None:
+        """Write the state :meth:`_checkpoint` took, if it is not written yet. ``quiet``: on the way out of
+        an error or a signal, where a failed write must not hide what stopped the run."""
+        if self._unsaved is None or self.directory is None:
+            return
+        arrays, meta, rows = self._unsaved
+        history = self.history[:rows]
+        try:
+            self.directory.write_checkpoint(arrays, {**meta, "history": history})
+            self.directory.write_history(history)
+        except Exception:  # noqa: BLE001
+            if quiet:
+                return
+            raise
+        self._unsaved = None
+        self._saved_at = time.monotonic()
+        self._checkpointed = history[-1]["generation"]
         if self._config_pending:  # a resume's new generation limit, recorded once it has played on
             self.directory.write_text("config.toml", self.config.to_toml())
             self._config_pending = False
@@ -549,8 +591,7 @@ class Run:
         """Write the run directory ``gaframe run`` would have written (an in-memory run's, to ``path``)."""
         if self.best_genome is None:
             raise GaframeError("the run has no generation yet: nothing to save")
-        self.directory = RunDirectory.create(path)
-        self.directory.write_text("config.toml", self.config.to_toml())
+        self.directory = RunDirectory.create(path, self.config.to_toml())
         self._checkpoint()
         if self.result is not None:
             self.result.directory = str(self.directory.path)
@@ -622,6 +663,8 @@ class Run:
         if recorded is not None:  # format 2: the checkpoint knows the configuration that made it
             now = played_config(run.config)
             default = played_config(RunConfig(env=run.config.env))  # a key an older gaframe did not record
+            for key, value in run.registry.get("environment", run.config.env).spec.former_options.items():
+                default.setdefault(f"options.env.{key}", value)  # recorded before the game recorded it
             changed = sorted(k for k in set(now) | set(recorded)
                              if now.get(k) != recorded.get(k, default.get(k)))
             if changed:
@@ -693,6 +736,9 @@ def _reported(task: Task, kind: str, method: Any, name: str) -> Any:
 
 #: The checkpoint's layout: 2 adds "format" and "config" (the configuration that made it).
 CHECKPOINT_FORMAT = 2
+
+#: A running ``gaframe run`` writes its checkpoint at most this often (seconds), and at every stop.
+CHECKPOINT_SECONDS = 1.0
 
 
 #: Settings a resume may change: the generation limit, and the guards against endless episodes

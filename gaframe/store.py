@@ -8,10 +8,12 @@ checkpoint is an ``.npz`` of plain arrays plus one JSON string: no pickle.
 from __future__ import annotations
 
 import contextlib
+import errno
 import csv
 import io
 import json
 import os
+import shutil
 import tempfile
 import time
 import warnings
@@ -23,6 +25,8 @@ import numpy as np
 from gaframe.errors import GaframeError
 
 HISTORY_FIELDS = ("generation", "best", "mean", "std", "evaluations", "seconds")
+#: Columns after HISTORY_FIELDS, with the value a row (or a file) from before them reads as.
+HISTORY_EXTRA = {"round": 1}
 
 
 TMP_SUFFIX = ".gaframe-tmp"
@@ -41,15 +45,126 @@ def atomic_write(path: Path, data: bytes) -> None:
             fh.flush()
             os.fsync(fh.fileno())
         os.replace(tmp, path)
-    except BaseException:
+    except BaseException as exc:
         with contextlib.suppress(FileNotFoundError):
             os.unlink(tmp)
+        if isinstance(exc, OSError) and exc.filename != str(path):  # say which file: a full disk names none
+            raise OSError(exc.errno, exc.strerror, str(path)) from None
         raise
-    folder = os.open(path.parent, os.O_RDONLY)
+    _fsync_folder(path.parent)
+
+
+def _fsync_folder(path: Path) -> None:
+    folder = os.open(path, os.O_RDONLY)
     try:
         os.fsync(folder)
     finally:
         os.close(folder)
+
+
+def _reason(exc: OSError, path: Path) -> str:
+    """What an OSError means for a path a user gave, in words."""
+    if exc.errno == errno.ENAMETOOLONG:
+        try:
+            limit = os.pathconf(_existing(path), "PC_NAME_MAX")
+        except OSError:
+            limit = 255
+        return f"{exc.strerror} (at most {limit} bytes a name, {os.pathconf('/', 'PC_PATH_MAX')} a path)"
+    culprit = Path(str(exc.filename)) if exc.filename else None
+    if culprit is not None and culprit != path and exc.errno in (errno.ENOTDIR, errno.EEXIST, errno.ELOOP):
+        if culprit.is_symlink() and not _leads_somewhere(culprit):
+            return f"{shown(culprit)} is a symbolic link that leads nowhere or in a loop"
+        return f"{shown(culprit)} is a file, not a folder"
+    if exc.errno == errno.ELOOP:
+        return f"{exc.strerror} (a symbolic link in a loop)"
+    return exc.strerror or str(exc)
+
+
+def exists(path: Path) -> bool:
+    """Whether the name ``path`` is taken (by anything, a dangling symbolic link too); False for a
+    name the system cannot even look up (too long, a loop)."""
+    try:
+        os.lstat(path)
+        return True
+    except OSError:
+        return False
+
+
+def _leads_somewhere(path: Path) -> bool:
+    try:
+        os.stat(path)
+        return True
+    except OSError:
+        return False
+
+
+def shown(path: Path | str, limit: int = 80) -> str:
+    """A path for a message: quoted, and shortened in the middle when it is very long."""
+    text = str(path)
+    if len(text) > limit:
+        text = f"{text[:40]}...{text[-30:]}' ({len(os.fsencode(text))} bytes)"
+        return "'" + text
+    return repr(text)
+
+
+def _existing(path: Path) -> Path:
+    for parent in (path, *path.parents):
+        try:
+            if parent.is_dir():
+                return parent
+        except OSError:
+            continue
+    return Path(".")
+
+
+def file_error(exc: OSError, what: str = "write") -> GaframeError:
+    """An OSError on a file gaframe reads or writes, as one line naming the file."""
+    name = shown(exc.filename) if exc.filename else "a file"
+    return GaframeError(f"cannot {what} {name}: {_reason(exc, Path(str(exc.filename or '')))}")
+
+
+def new_file(path: str | Path, suffixes: tuple[str, ...], option: str) -> Path:
+    """The path of a file a command is about to write, or one line on why it cannot be written there.
+
+    It must end in one of ``suffixes`` (a library told "fig" writes "fig.png" and would replace
+    that file silently), must not exist, and its folder must exist and be writable.
+    """
+    path = Path(path)
+    if path.suffix.lower() not in suffixes:
+        raise GaframeError(f"{option} {shown(path)} must end in {' or '.join(suffixes)}")
+    if len(os.fsencode(path.name)) > 255 - len(f".{TMP_SUFFIX}xxxxxxxx"):
+        raise GaframeError(f"{option} {shown(path)}: the name is {len(os.fsencode(path.name))} bytes long; "
+                           f"at most 230 are allowed")
+    if exists(path):
+        raise GaframeError(f"{shown(path)} already exists; choose another {option} (gaframe never replaces a file)")
+    folder = path.parent
+    if not folder.is_dir():
+        what = "is not a folder" if exists(folder) else "does not exist"
+        raise GaframeError(f"{option} {shown(path)}: {shown(folder)} {what}")
+    if not os.access(folder, os.W_OK | os.X_OK):
+        raise GaframeError(f"{option} {shown(path)}: {shown(folder)} is not writable")
+    return path
+
+
+@contextlib.contextmanager
+def writing_new(path: Path, option: str) -> Any:
+    """Yield a temporary path beside ``path`` (same suffix) to write; then give it the name ``path``,
+    which must still be free (a link, not a rename, so a file made meanwhile is never replaced)."""
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.stem[:40]}.", suffix=f"{TMP_SUFFIX}{path.suffix}", dir=path.parent)
+    os.close(fd)
+    try:
+        yield Path(tmp)
+        with open(tmp, "rb") as fh:
+            os.fsync(fh.fileno())
+        try:
+            os.link(tmp, path)
+        except FileExistsError:
+            raise GaframeError(f"{shown(path)} appeared while it was being written; choose another "
+                               f"{option}") from None
+        _fsync_folder(path.parent)
+    finally:
+        with contextlib.suppress(FileNotFoundError):
+            os.unlink(tmp)
 
 
 def default_run_path(env: str, root: str | Path = "runs") -> Path:
@@ -116,15 +231,48 @@ class RunDirectory:
             self._lock.close()  # closing the descriptor releases the flock
             self._lock = None
 
-    @classmethod
-    def create(cls, path: str | Path) -> RunDirectory:
+    @staticmethod
+    def check_new(path: str | Path) -> None:
+        """One line now, before anything is built, for a run directory that cannot be made at ``path``."""
         path = Path(path)
-        if path.exists():
-            raise GaframeError(f"run directory {str(path)!r} already exists; choose another --out")
+        if exists(path):
+            raise GaframeError(f"run directory {shown(path)} already exists; choose another --out")
+        for part in path.parts:
+            if len(os.fsencode(part)) > 255 - len(".gaframe-new-xxxxxxxx"):
+                raise GaframeError(f"cannot create run directory {shown(path)}: a name in it is "
+                                   f"{len(os.fsencode(part))} bytes long; at most 230 are allowed")
+        ancestor = _existing(path.parent)
+        if not os.access(ancestor, os.W_OK | os.X_OK):
+            raise GaframeError(f"cannot create run directory {shown(path)}: {ancestor} is not writable")
+
+    @classmethod
+    def create(cls, path: str | Path, config: str | None = None) -> RunDirectory:
+        """A new run directory at ``path`` (its parents made as needed), holding ``config.toml``.
+
+        With ``config``, the directory is built beside ``path`` under a temporary name and
+        renamed into place, so ``path`` never exists without its ``config.toml``: a kill at any
+        moment leaves no directory, or one that ``gaframe resume`` starts afresh.
+        """
+        path = Path(path)
+        if exists(path):
+            raise GaframeError(f"run directory {shown(path)} already exists; choose another --out")
         try:
-            path.mkdir(parents=True)
+            path.parent.mkdir(parents=True, exist_ok=True)
+            if config is None:
+                path.mkdir()
+                return cls(path)
+            tmp = Path(tempfile.mkdtemp(prefix=".gaframe-new-", dir=path.parent))
         except OSError as exc:
-            raise GaframeError(f"cannot create run directory {str(path)!r}: {exc.strerror}") from None
+            raise GaframeError(f"cannot create run directory {shown(path)}: {_reason(exc, path)}") from None
+        try:
+            atomic_write(tmp / "config.toml", config.encode("utf-8"))
+            os.rename(tmp, path)
+            _fsync_folder(path.parent)
+        except OSError as exc:
+            shutil.rmtree(tmp, ignore_errors=True)
+            if exists(path):
+                raise GaframeError(f"run directory {shown(path)} already exists; choose another --out") from None
+            raise GaframeError(f"cannot create run directory {shown(path)}: {_reason(exc, path)}") from None
         return cls(path)
 
     @classmethod
@@ -166,10 +314,11 @@ class RunDirectory:
 
     def write_history(self, rows: list[Mapping[str, Any]]) -> None:
         buf = io.StringIO()
-        writer = csv.DictWriter(buf, fieldnames=HISTORY_FIELDS, lineterminator="\n")
+        writer = csv.DictWriter(buf, fieldnames=(*HISTORY_FIELDS, *HISTORY_EXTRA), lineterminator="\n")
         writer.writeheader()
         for row in rows:
-            writer.writerow({k: _csv_value(row[k]) for k in HISTORY_FIELDS})
+            writer.writerow({**{k: _csv_value(row[k]) for k in HISTORY_FIELDS},
+                             **{k: _csv_value(row.get(k, v)) for k, v in HISTORY_EXTRA.items()}})
         self.write_text("history.csv", buf.getvalue())
 
     def read_history(self) -> list[dict[str, float]]:
@@ -183,7 +332,9 @@ class RunDirectory:
                 if missing:
                     raise GaframeError(f"{path}: no column {', '.join(map(repr, missing))}; the file is damaged")
                 return [
-                    {k: (int(row[k]) if k in ("generation", "evaluations") else float(row[k])) for k in HISTORY_FIELDS}
+                    {**{k: (int(row[k]) if k in ("generation", "evaluations") else float(row[k]))
+                        for k in HISTORY_FIELDS},
+                     **{k: int(row.get(k) or v) for k, v in HISTORY_EXTRA.items()}}
                     for row in reader
                 ]
         except UnicodeDecodeError as exc:

@@ -1,5 +1,6 @@
 """`gaframe run`, `resume`, `show`, `eval`, `plugins` as a user calls them."""
 
+import csv
 import json
 import subprocess
 import sys
@@ -28,7 +29,7 @@ def test_run_writes_the_run_directory(echo_plugin, gaframe, tmp_path):
     assert res["seed"] == 3
     assert res["versions"]["gaframe-echo"] == "0.4.0" and "gaframe-ga" in res["versions"]
     history = (out / "history.csv").read_text().splitlines()
-    assert history[0] == "generation,best,mean,std,evaluations,seconds"
+    assert history[0] == "generation,best,mean,std,evaluations,seconds,round"
     assert len(history) - 1 == res["generations"]
     elitist = json.loads((out / "elitist.json").read_text())
     assert len(elitist["bits"]) == 2**3 * 2
@@ -48,7 +49,8 @@ def test_the_resolved_config_repeats_the_run_exactly(echo_plugin, gaframe, tmp_p
     config = tomllib.loads((first / "config.toml").read_text())
     assert config["seed"] >= 0 and config["perception"] == "gaframe-echo:echo-code"  # drawn, recorded, qualified
     assert gaframe("run", "--config", first / "config.toml", "--out", second, "--quiet").code == 0
-    strip = lambda p: [line.rsplit(",", 1)[0] for line in (p / "history.csv").read_text().splitlines()]
+    strip = lambda p: [{k: v for k, v in row.items() if k != "seconds"}  # noqa: E731 - all but the wall time
+                       for row in csv.DictReader((p / "history.csv").read_text().splitlines())]
     assert strip(first) == strip(second)
     assert (first / "elitist.json").read_text() == (second / "elitist.json").read_text()
 
