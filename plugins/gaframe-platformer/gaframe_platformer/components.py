@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from gaframe import Episodes
-from gaframe_platformer.physics import ENEMY_NAMES, WALL_NAMES
+from gaframe_platformer.physics import ENEMY_NAMES, RUN_NAMES, WALL_NAMES, WALK_NAMES
 
 
 class GridSensors:
@@ -29,10 +29,19 @@ class GridSensors:
 
 
 class Controls:
-    """2-bit actions: 00 move left, 01 move right, 10 jump, 11 right + jump."""
+    """2-bit actions: 00 move left, 01 move right, 10 jump, 11 right + jump.
+
+    On a game built with ``actions=run``, 3-bit actions: the same four codes, then
+    100 run left, 101 run right, 110 run left + jump, 111 run right + jump (the kernel
+    hands the factory the built game as ``env``).
+    """
 
     k = 2
-    names = ("left", "right", "jump", "right + jump")
+    names = WALK_NAMES
+
+    def __init__(self, env=None) -> None:
+        if getattr(env, "actions", "walk") == "run":
+            self.k, self.names = 3, RUN_NAMES
 
     def decode(self, code: int) -> int:
         return int(code)

@@ -58,9 +58,13 @@ class PlatformerEnv:
     """
 
     def __init__(self, level: str = "default", difficulty: int = 1, level_seed: int = 0,
-                 max_ticks: int = 0) -> None:
+                 max_ticks: int = 0, actions: str = "walk") -> None:
         if isinstance(max_ticks, bool) or not isinstance(max_ticks, int) or max_ticks < 0:
             raise GaframeError(f"platformer: max_ticks must be an integer >= 0 (0: automatic), got {max_ticks!r}")
+        if actions not in ("walk", "run"):
+            raise GaframeError(f"platformer: actions must be 'walk' (left, right, jump, right + jump; k = 2) or "
+                               f"'run' (those and four running ones; k = 3), got {actions!r}")
+        self.actions = actions  # the codec reads it: k = 2 or 3
         self.level = lv = levels.load(one_scenario(level, "level", "platformer"), difficulty, level_seed)
         self.label = f"level {lv.name}"  # how reports name this scenario
         self.x0 = lv.start[1] * P.TILE + (P.TILE - P.CW) // 2
@@ -140,8 +144,9 @@ class PlatformerEnv:
         compared too, in case an instance was given another. The kernel asks once, when it
         builds the problem.
         """
-        return (type(perception) is GridSensors and type(codec) is Controls
-                and [codec.decode(c) for c in range(len(P.ACTION_VX))] == list(range(len(P.ACTION_VX))))
+        codes = range(1 << codec.k) if type(codec) is Controls else ()
+        return (type(perception) is GridSensors and type(codec) is Controls and codec.k <= 3
+                and [codec.decode(c) for c in codes] == list(codes))
 
     def rollout_batch(self, tables: np.ndarray, *, seed: int | None = None,
                       record_codes: bool = False) -> Episodes:
@@ -168,6 +173,12 @@ class PlatformerEnv:
         from gaframe_platformer.frame import render
 
         return render(self)
+
+    def replay_moments(self, episode: Episode) -> list[tuple[int, str]]:
+        """The frames ``gaframe replay --filmstrip`` shows: around a move back and the jump after it (Figure 9)."""
+        from gaframe_platformer.frame import moments
+
+        return moments(self, episode)
 
     def draw(self, episodes: list[Episode], path: Path, envs: list[PlatformerEnv] | None = None) -> None:
         """One panel per episode, on the level of its own env (``envs[i]`` played ``episodes[i]``)."""

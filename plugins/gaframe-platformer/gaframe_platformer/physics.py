@@ -9,7 +9,7 @@ does). Everything the compiled code uses lives in this one file, so numba's
 cache, which is keyed by the file, is never stale.
 
 Units: a tile is 16 units; y grows downwards. The character is a 12 x 14
-box and walks 3 units a tick. A jump starts with an upward speed of 11;
+box and walks 3 units a tick (runs 5, with ``actions=run``). A jump starts with an upward speed of 11;
 gravity (1 per tick) applies before each move, so the jump rises
 10 + 9 + ... + 1 = 55 units (3.4 tiles: a wall of 3 blocks can be cleared)
 and stays in the air about 21 ticks, about 63 units (4 tiles) forwards; a
@@ -25,6 +25,7 @@ TILE = 16
 CW, CH = 12, 14       # character box
 EW, EH = 14, 14       # enemy box
 SPEED = 3
+RUN_SPEED = 5         # the running actions' speed (``actions=run``)
 JUMP = 11
 GRAVITY = 1
 MAX_FALL = 12
@@ -35,9 +36,12 @@ ENEMY_CELLS = ((-1, -1), (-1, 1), (0, -1), (0, 1), (1, -1), (1, 0), (1, 1))   # 
 WALL_CELLS = ((-1, -1), (-1, 0), (-1, 1), (0, -1), (0, 1))                     # 5 bits: UL U UR L R
 ENEMY_NAMES = ("up-left", "up-right", "left", "right", "down-left", "down", "down-right")
 WALL_NAMES = ("up-left", "up", "up-right", "left", "right")
-# action code -> (horizontal speed, jump)
-ACTION_VX = (-SPEED, SPEED, 0, SPEED)
-ACTION_JUMP = (0, 0, 1, 1)
+# action code -> (horizontal speed, jump). Codes 0-3 walk (``actions=walk``, the default, k = 2);
+# ``actions=run`` adds 4-7, running (k = 3): the codes 0-3 play the same in both
+ACTION_VX = (-SPEED, SPEED, 0, SPEED, -RUN_SPEED, RUN_SPEED, -RUN_SPEED, RUN_SPEED)
+ACTION_JUMP = (0, 0, 1, 1, 0, 0, 1, 1)
+WALK_NAMES = ("left", "right", "jump", "right + jump")
+RUN_NAMES = WALK_NAMES + ("run left", "run right", "run left + jump", "run right + jump")
 VX = np.array(ACTION_VX, dtype=np.int64)
 JUMPS = np.array(ACTION_JUMP, dtype=np.int64)
 

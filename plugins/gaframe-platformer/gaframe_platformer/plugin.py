@@ -9,7 +9,7 @@ def gaframe_environments():
         name="platformer",
         factory="gaframe_platformer.env:PlatformerEnv",
         summary="reach the flag pole past enemies, holes and walls; a 3 x 3 grid sensor "
-                "(options: level, difficulty, level_seed, max_ticks; level=A,B: several levels, with "
+                "(options: level, difficulty, level_seed, max_ticks, actions=walk|run; level=A,B: several levels, with "
                 "aggregate=mean|min)",
         perception="grid12", codec="controls", fitness="paper-progress", series_length=1,
         deterministic=True, scenario_option="level",
@@ -26,7 +26,7 @@ def gaframe_perceptions():
 @hookimpl
 def gaframe_action_codecs():
     yield ActionCodecSpec(name="controls", factory="gaframe_platformer.components:Controls",
-                          summary="left, right, jump, right + jump (k=2)",
+                          summary="left, right, jump, right + jump (k=2); with actions=run also run left/right (+ jump) (k=3)",
                           environments=("platformer",))
 
 
