@@ -175,11 +175,17 @@ class MazeEnv:
         )
 
     def render(self) -> np.ndarray:
-        """The current state as an (H, W, 3) uint8 frame: the map, the items to come, the current item and the character.
+        """The current state as an (H, W, 3) uint8 frame: the map, the items, each item's trail and the character.
         Drawn with numpy (``frame.py``); call it after ``reset``."""
         from gaframe_maze.frame import render
 
         return render(self)
+
+    def replay_moments(self, episode: Episode) -> list[tuple[int, str]]:
+        """The frames ``gaframe replay --filmstrip`` shows: the step that ends each item's episode."""
+        from gaframe_maze.frame import moments
+
+        return moments(episode)
 
     def draw(self, episodes: list[Episode], path: Path, envs: list[MazeEnv] | None = None) -> None:
         """One panel per episode, on the map of its own env (``envs[i]`` played ``episodes[i]``)."""
