@@ -1,19 +1,37 @@
 """Many runs of one setup: seeds x settings, and a table of how often each solved.
 
-``gaframe sweep --env maze --seeds 20 --vary "series_length=1|2|3|4|5|6"`` runs
-every combination in its own run directory under ``--out`` and writes
-``summary.csv``: per setting, runs solved, median generations and seconds to
-solve (over the solved runs), and the median best fitness.
+``gaframe sweep --env maze --seeds 20 --vary "series_length=1|2|3|4|5|6"`` runs every
+combination in its own run directory under ``--out`` (``OUT/series_length=4/seed-3/``) and
+writes ``summary.csv``. The values of one ``--vary`` are separated by ``|``; a comma stays
+inside a value, so ``--vary "course=oval|oval,chicane"`` compares one course with two at
+once. Several ``--vary`` give every combination.
+
+Per setting the summary holds: runs, runs solved with a 95% Wilson interval for the
+solved share, runs solved in generation 1 (by the initial random population: the share
+the GA did not have to work for) with its interval, the median generations and seconds
+to solve (over the solved runs), and the median best fitness.
+
+``sweep.json`` in ``--out`` records every run's configuration before the first run
+starts. ``--resume`` finishes an interrupted sweep with the same settings: a run whose
+``result.json`` is written is kept as it is, one with a checkpoint goes on from it
+(``gaframe resume``: exactly the run an uncut sweep makes), one that never checkpointed
+starts afresh; different settings are refused. ``--jobs J`` plays J whole runs at once,
+each in its own worker process with the run's own (serial) evaluator inside; every run
+depends only on its configuration, so the results are the same whatever J.
 """
 
 from __future__ import annotations
 
 import csv
 import itertools
+import json
+import math
+import shutil
 import statistics
-from concurrent.futures import ProcessPoolExecutor
+import sys
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import dataclass
-from multiprocessing import get_context
+from multiprocessing import get_all_start_methods, get_context
 from pathlib import Path
 from typing import Any, Callable
 
@@ -21,6 +39,10 @@ from gaframe.config import RunConfig, parse_sets, parse_value
 from gaframe.errors import GaframeError
 
 FIELDS = set(RunConfig.field_names()) - {"options", "env", "seed"}
+COLUMNS = ["setting", "runs", "solved", "solved_low", "solved_high", "solved_gen1", "gen1_low", "gen1_high",
+           "median_generations", "median_seconds", "median_best_fitness"]
+RECORD = "sweep.json"
+RECORD_FORMAT = 1
 
 
 @dataclass(frozen=True)
@@ -46,22 +68,30 @@ def _toml(value: Any) -> str:
     return repr(value).lower() if isinstance(value, bool) else (f'"{value}"' if isinstance(value, str) else str(value))
 
 
-def _one(args: tuple[RunConfig, str]) -> dict[str, Any]:
+def wilson(successes: int, n: int, z: float = 1.959963984540054) -> tuple[float, float]:
+    """The 95% Wilson score interval for a share of ``successes`` in ``n``: (low, high)."""
+    if n <= 0:
+        raise ValueError("wilson: n must be >= 1")
+    p = successes / n
+    denominator = 1 + z * z / n
+    centre = (p + z * z / (2 * n)) / denominator
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / denominator
+    return max(0.0, centre - half), min(1.0, centre + half)
+
+
+@dataclass(frozen=True)
+class Planned:
+    label: str
+    config: RunConfig
+    path: Path
+
+
+def plan(base: RunConfig, variations: list[Variation], seeds: list[int], out: Path) -> list[Planned]:
+    """Every run of the sweep, each validated (built, not played) before any runs."""
     from gaframe.run import Run
 
-    config, out = args
-    result = Run(config, out).execute()
-    return {"solved": result.solved, "generation_solved": result.generation_solved,
-            "wall_seconds": result.wall_seconds, "best_fitness": result.best_fitness,
-            "generations": result.generations}
-
-
-def sweep(base: RunConfig, variations: list[Variation], seeds: list[int], out: Path, jobs: int = 1,
-          report: Callable[[str], None] = print) -> list[dict[str, Any]]:
-    if out.exists():
-        raise GaframeError(f"sweep directory {str(out)!r} already exists; choose another --out")
     settings = list(itertools.product(*[[(v, x) for x in v.values] for v in variations])) or [()]
-    plan: list[tuple[str, RunConfig, str]] = []
+    runs: list[Planned] = []
     for setting in settings:
         config = base
         for variation, value in setting:
@@ -69,34 +99,160 @@ def sweep(base: RunConfig, variations: list[Variation], seeds: list[int], out: P
         label = ",".join(f"{v.key}={x}" for v, x in setting) or "base"
         for seed in seeds:
             run_config = config.replace(seed=seed)
-            from gaframe.run import Run
-
             Run(run_config)  # validate every combination before running any
-            plan.append((label, run_config, str(out / label.replace("/", "_") / f"seed-{seed}")))
-    out.mkdir(parents=True)
-    jobs_args = [(c, o) for _, c, o in plan]
-    if jobs > 1:
-        with ProcessPoolExecutor(jobs, mp_context=get_context("spawn")) as pool:
-            results = list(pool.map(_one, jobs_args))
+            runs.append(Planned(label, run_config, out / label.replace("/", "_") / f"seed-{seed}"))
+    return runs
+
+
+def _record(runs: list[Planned], out: Path) -> dict[str, Any]:
+    return {"format": RECORD_FORMAT,
+            "runs": [{"setting": r.label, "directory": str(r.path.relative_to(out)),
+                      "config": json.loads(json.dumps(r.config.to_dict(), default=str))} for r in runs]}
+
+
+def _finished(path: Path) -> bool:
+    return (path / "result.json").exists() and (path / "elitist.json").exists()
+
+
+def _one(config: RunConfig, path: str) -> None:
+    """One run of the sweep, new or interrupted; its files say how it went."""
+    from gaframe.run import Run
+
+    where = Path(path)
+    if _finished(where):
+        return
+    if where.exists() and not (where / "config.toml").exists():
+        shutil.rmtree(where)  # killed before it wrote its configuration: nothing of it to keep
+    if where.exists():
+        Run.resume(where).execute()
     else:
-        results = []
-        for i, job in enumerate(jobs_args, 1):
-            results.append(_one(job))
-            report(f"run {i}/{len(jobs_args)} done")
+        Run(config, where).execute()
+
+
+def _result(path: Path) -> dict[str, Any]:
+    try:
+        return json.loads((path / "result.json").read_text(encoding="utf-8"))
+    except (OSError, ValueError) as exc:
+        raise GaframeError(f"{path / 'result.json'}: cannot read the run's result ({exc})") from None
+
+
+def summarize(runs: list[Planned]) -> list[dict[str, Any]]:
+    """One row per setting, from the runs' ``result.json``."""
     rows = []
-    for label in dict.fromkeys(p[0] for p in plan):
-        mine = [r for p, r in zip(plan, results) if p[0] == label]
+    for label in dict.fromkeys(r.label for r in runs):
+        mine = [_result(r.path) for r in runs if r.label == label]
         solved = [r for r in mine if r["solved"]]
+        first = [r for r in solved if r["generation_solved"] == 1]
+        n = len(mine)
+        low, high = wilson(len(solved), n)
+        low1, high1 = wilson(len(first), n)
         rows.append({
             "setting": label,
-            "runs": len(mine),
+            "runs": n,
             "solved": len(solved),
+            "solved_low": round(low, 3),
+            "solved_high": round(high, 3),
+            "solved_gen1": len(first),
+            "gen1_low": round(low1, 3),
+            "gen1_high": round(high1, 3),
             "median_generations": statistics.median(r["generation_solved"] for r in solved) if solved else "",
             "median_seconds": round(statistics.median(r["wall_seconds"] for r in solved), 3) if solved else "",
             "median_best_fitness": round(statistics.median(r["best_fitness"] for r in mine), 4),
         })
+    return rows
+
+
+def _context() -> Any:
+    """Fork where it is safe (Linux): workers start with this process's imports and compiled kernels."""
+    return get_context("fork" if sys.platform.startswith("linux") and "fork" in get_all_start_methods()
+                       else "spawn")
+
+
+def sweep(base: RunConfig, variations: list[Variation], seeds: list[int], out: Path, jobs: int = 1,
+          resume: bool = False, progress: Callable[[int, int, int], None] | None = None,
+          report: Callable[[str], None] | None = None) -> list[dict[str, Any]]:
+    """Run (or, with ``resume``, finish) the sweep and write ``summary.csv``; returns its rows.
+
+    ``progress(done, total, solved)`` is called once before the first run and after each.
+    ``report`` is the 0.2 callback (one line per finished run), kept for old callers.
+    """
+    out = Path(out)
+    if jobs < 1:
+        raise GaframeError(f"--jobs must be >= 1, got {jobs}")
+    record_path = out / RECORD
+    if out.exists() and not resume:
+        raise GaframeError(f"sweep directory {str(out)!r} already exists; choose another --out, "
+                           f"or pass --resume to finish that sweep")
+    if resume and not out.exists():
+        raise GaframeError(f"no sweep to resume in {str(out)!r}: it does not exist; drop --resume to start it")
+    if resume and not record_path.exists():
+        raise GaframeError(f"{str(out)!r} holds no {RECORD}: not a sweep directory (or one made before "
+                           f"gaframe recorded its sweeps), so it cannot be resumed")
+    runs = plan(base, variations, seeds, out)
+    record = _record(runs, out)
+    if resume:
+        try:
+            recorded = json.loads(record_path.read_text(encoding="utf-8"))
+        except (OSError, ValueError) as exc:
+            raise GaframeError(f"{record_path}: cannot read it ({exc})") from None
+        if recorded != record:
+            mine = {r["directory"]: r["config"] for r in record["runs"]}
+            theirs = {r["directory"]: r["config"] for r in recorded.get("runs", [])}
+            if set(mine) != set(theirs):
+                extra = sorted(set(mine) ^ set(theirs))[0]
+                what = (f"settings or seeds differ: it holds {len(theirs)} runs, this command makes {len(mine)}, "
+                        f"and {extra} is in only one of them")
+            else:
+                d = next(k for k in mine if mine[k] != theirs[k])
+                keys = sorted(k for k in set(mine[d]) | set(theirs[d]) if mine[d].get(k) != theirs[d].get(k))
+                what = f"run {d} differs in {', '.join(keys)}"
+            raise GaframeError(f"{str(out)!r} was swept with other settings ({what}); resume it with the "
+                               f"command that started it, or choose another --out")
+    else:
+        out.mkdir(parents=True)
+        record_path.write_text(json.dumps(record, indent=1) + "\n", encoding="utf-8")
+
+    total, done, solved = len(runs), 0, 0
+    todo = []
+    for r in runs:
+        if _finished(r.path):
+            done += 1
+            solved += bool(_result(r.path)["solved"])
+        else:
+            todo.append(r)
+
+    def finished(r: Planned) -> None:
+        nonlocal done, solved
+        done += 1
+        solved += bool(_result(r.path)["solved"])
+        if progress:
+            progress(done, total, solved)
+        if report:
+            report(f"run {done}/{total} done")
+
+    if progress:
+        progress(done, total, solved)
+    if jobs > 1 and len(todo) > 1:
+        with ProcessPoolExecutor(min(jobs, len(todo)), mp_context=_context()) as pool:
+            pending = {pool.submit(_one, r.config, str(r.path)): r for r in todo}
+            try:
+                while pending:
+                    ready, _ = wait(pending, return_when=FIRST_COMPLETED)
+                    for future in ready:
+                        r = pending.pop(future)
+                        future.result()
+                        finished(r)
+            except BaseException:
+                for future in pending:
+                    future.cancel()
+                raise
+    else:
+        for r in todo:
+            _one(r.config, str(r.path))
+            finished(r)
+    rows = summarize(runs)
     with open(out / "summary.csv", "w", newline="", encoding="utf-8") as fh:
-        writer = csv.DictWriter(fh, fieldnames=list(rows[0]), lineterminator="\n")
+        writer = csv.DictWriter(fh, fieldnames=COLUMNS, lineterminator="\n")
         writer.writeheader()
         writer.writerows(rows)
     return rows

@@ -1,13 +1,25 @@
 """`gaframe sweep`: every setting with several seeds, one run directory each, and summary.csv."""
 
 import csv
+import io
 import json
+import os
+import signal
 import statistics
+import subprocess
+import sys
+import time
 import tomllib
+from pathlib import Path
 
 import pytest
 
-COLUMNS = ["setting", "runs", "solved", "median_generations", "median_seconds", "median_best_fitness"]
+from gaframe.cli import SweepBar
+from gaframe.sweep import wilson
+
+COLUMNS = ["setting", "runs", "solved", "solved_low", "solved_high", "solved_gen1", "gen1_low", "gen1_high",
+           "median_generations", "median_seconds", "median_best_fitness"]
+GAFRAME = str(Path(sys.executable).with_name("gaframe"))
 ECHO = ("sweep", "--env", "echo", "--population", "20", "--generations", "6", "--seeds", "4")
 
 
@@ -20,7 +32,7 @@ def test_summary_agrees_with_the_run_directories(echo_plugin, gaframe, tmp_path)
     out = tmp_path / "sweep"
     code, printed, err = gaframe(*ECHO, "--vary", "elitism=0|2", "--out", out)
     assert code == 0, err
-    assert sorted(p.name for p in out.iterdir()) == ["elitism=0", "elitism=2", "summary.csv"]
+    assert sorted(p.name for p in out.iterdir()) == ["elitism=0", "elitism=2", "summary.csv", "sweep.json"]
     assert (out / "summary.csv").read_text().splitlines()[0] == ",".join(COLUMNS)
     rows = read_summary(out)
     assert [row["setting"] for row in rows] == ["elitism=0", "elitism=2"]
@@ -39,6 +51,12 @@ def test_summary_agrees_with_the_run_directories(echo_plugin, gaframe, tmp_path)
         solved = [r for r in results if r["solved"]]
         solved_anywhere += [r["solved"] for r in results]
         assert (int(row["runs"]), int(row["solved"])) == (4, len(solved))
+        first = [r for r in solved if r["generation_solved"] == 1]
+        assert int(row["solved_gen1"]) == len(first)
+        low, high = wilson(len(solved), 4)
+        assert (float(row["solved_low"]), float(row["solved_high"])) == (round(low, 3), round(high, 3))
+        low, high = wilson(len(first), 4)
+        assert (float(row["gen1_low"]), float(row["gen1_high"])) == (round(low, 3), round(high, 3))
         if solved:
             assert float(row["median_generations"]) == statistics.median(r["generation_solved"] for r in solved)
             assert float(row["median_seconds"]) == round(statistics.median(r["wall_seconds"] for r in solved), 3)
@@ -57,7 +75,7 @@ def test_an_existing_out_is_refused_in_one_line(echo_plugin, gaframe, tmp_path):
     out.mkdir()
     code, printed, err = gaframe(*ECHO, "--vary", "elitism=0|2", "--out", out)
     assert code == 2 and printed == ""
-    assert err.startswith("error: ") and "already exists; choose another --out" in err
+    assert err.startswith("error: ") and "already exists; choose another --out, or pass --resume" in err
     assert len(err.strip().splitlines()) == 1
     assert list(out.iterdir()) == []
 
@@ -92,3 +110,172 @@ def test_parallel_jobs_give_the_same_sweep_as_one(gaframe, tmp_path):
         for seed in range(2):
             run = f"{setting}/seed-{seed}/elitist.json"
             assert (tmp_path / "jobs-1" / run).read_text() == (tmp_path / "jobs-2" / run).read_text(), run
+
+
+def test_generation_one_and_the_intervals_on_a_real_game(gaframe, tmp_path):
+    """The oval is driven by about 28% of random tables, the chicane by 0.5%: generation 1 solves
+    every oval run and few chicane ones; the summary counts exactly the runs solved in generation 1."""
+    out = tmp_path / "sweep"
+    code, printed, err = gaframe("sweep", "--env", "vehicle", "--seeds", "5", "--vary", "course=oval|chicane",
+                                 "--out", out)
+    assert code == 0, err
+    rows = {row["setting"]: row for row in read_summary(out)}
+    generations = {}
+    for setting, row in rows.items():
+        results = [json.loads((out / setting / f"seed-{s}" / "result.json").read_text()) for s in range(5)]
+        generations[setting] = [r["generation_solved"] for r in results]
+        first = sum(r["generation_solved"] == 1 for r in results)
+        solved = sum(r["solved"] for r in results)
+        assert (int(row["solved"]), int(row["solved_gen1"])) == (solved, first)
+        assert (float(row["gen1_low"]), float(row["gen1_high"])) == tuple(round(x, 3) for x in wilson(first, 5))
+        line = next(x for x in printed.splitlines() if x.startswith(setting + " "))
+        assert f"{first}/5" in line.split()[3] and f"{float(row['solved_low']):.2f}-" in line
+    assert generations["course=oval"] == [1] * 5
+    assert any(g != 1 for g in generations["course=chicane"]), generations  # the premise: not all in gen 1
+
+
+@pytest.mark.parametrize("successes, n, low, high", [
+    (0, 20, 0.0, 0.16113), (20, 20, 0.83887, 1.0), (18, 20, 0.69897, 0.97211),
+    (16, 20, 0.58398, 0.91930), (1, 20, 0.00888, 0.23613), (5, 10, 0.23659, 0.76341),
+])
+def test_the_wilson_interval(successes, n, low, high):
+    """Against values computed by hand: (p + z^2/2n +- z sqrt(p(1-p)/n + z^2/4n^2)) / (1 + z^2/n), z = 1.96."""
+    got = wilson(successes, n)
+    assert got == pytest.approx((low, high), abs=6e-5)
+    assert got[0] <= successes / n <= got[1]
+
+
+def sweep_process(out, *extra):
+    return subprocess.Popen([GAFRAME, "sweep", "--env", "maze", "--seeds", "6", "--population", "40",
+                             "--generations", "60", "--vary", "series_length=4", "--out", str(out), *extra],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
+
+
+def run_files(run):
+    """What a run is, without its wall times."""
+    result = json.loads((run / "result.json").read_text())
+    for key in ("wall_seconds", "directory"):
+        result.pop(key)
+    with open(run / "history.csv", newline="", encoding="utf-8") as fh:
+        history = [{k: v for k, v in row.items() if k != "seconds"} for row in csv.DictReader(fh)]
+    return result, (run / "elitist.json").read_text(), history
+
+
+@pytest.mark.parametrize("jobs", ["1", "2"])
+def test_a_killed_sweep_resumes_without_redoing_finished_runs(tmp_path, jobs):
+    """SIGKILL (the whole process group) while a run is part-way, then --resume: finished runs
+    are kept as they are, the part-way one goes on from its checkpoint, and every run ends up
+    exactly as in a sweep that was never interrupted."""
+    uncut = tmp_path / "uncut"
+    assert sweep_process(uncut).wait(timeout=300) == 0
+    out = tmp_path / "cut"
+    process = sweep_process(out, "--jobs", jobs)
+    runs = [out / "series_length=4" / f"seed-{s}" for s in range(6)]
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline:  # at least one run finished and one part-way
+        done = [r for r in runs if (r / "result.json").exists()]
+        partway = [r for r in runs if (r / "checkpoint.npz").exists() and not (r / "result.json").exists()]
+        if done and partway:
+            break
+        assert process.poll() is None, "the sweep ended before it could be cut"
+        time.sleep(0.005)
+    else:
+        pytest.fail("no moment with a finished and a part-way run")
+    os.killpg(process.pid, signal.SIGKILL)
+    process.wait()
+    assert not (out / "summary.csv").exists()
+    kept = {r: (r / "result.json").stat().st_mtime_ns for r in runs if (r / "result.json").exists()}
+    assert kept and len(kept) < 6
+    resumed = sweep_process(out, "--resume", "--jobs", jobs)
+    printed, err = resumed.communicate(timeout=300)
+    assert resumed.returncode == 0, err
+    assert {r: (r / "result.json").stat().st_mtime_ns for r in kept} == kept  # not run again
+    for seed, run in enumerate(runs):
+        assert run_files(run) == run_files(uncut / "series_length=4" / f"seed-{seed}"), seed
+    strip = lambda rows: [{k: v for k, v in row.items() if k != "median_seconds"} for row in rows]
+    assert strip(read_summary(out)) == strip(read_summary(uncut))
+    assert printed.strip().splitlines()[-1] == f"summary: {out / 'summary.csv'}"
+
+
+def test_resume_finishes_a_run_killed_after_its_last_checkpoint(echo_plugin, gaframe, tmp_path):
+    """A run whose checkpoint was written but not its result.json is finished, not replayed."""
+    out = tmp_path / "sweep"
+    assert gaframe(*ECHO, "--out", out).code == 0
+    before = read_summary(out)
+    run = out / "base" / "seed-2"
+    checkpoint = (run / "checkpoint.npz").read_bytes()
+    for name in ("result.json", "elitist.json", "trajectory.png"):
+        (run / name).unlink(missing_ok=True)
+    (out / "summary.csv").unlink()
+    code, _, err = gaframe(*ECHO, "--out", out, "--resume")
+    assert code == 0, err
+    assert (run / "checkpoint.npz").read_bytes() == checkpoint and (run / "result.json").exists()
+    assert [{k: v for k, v in r.items() if k != "median_seconds"} for r in read_summary(out)] == \
+        [{k: v for k, v in r.items() if k != "median_seconds"} for r in before]
+
+
+@pytest.mark.parametrize("change, message", [
+    (("--seeds", "3"), "was swept with other settings (settings or seeds differ: it holds 4 runs, this command makes 3"),
+    (("--population", "30"), "was swept with other settings (run base/seed-0 differs in population)"),
+    (("--vary", "elitism=0|2"), "was swept with other settings (settings or seeds differ"),
+])
+def test_resume_with_other_settings_is_refused_in_one_line(echo_plugin, gaframe, tmp_path, change, message):
+    out = tmp_path / "sweep"
+    assert gaframe(*ECHO, "--out", out).code == 0
+    args = [a for a in ECHO if a not in ("--seeds", "4")] if change[0] == "--seeds" else list(ECHO)
+    if change[0] == "--population":
+        args = [a for a in args if a not in ("--population", "20")]
+    listing = sorted(str(p) for p in out.rglob("*"))
+    code, printed, err = gaframe(*args, *change, "--out", out, "--resume")
+    assert code == 2 and printed == "" and err.startswith("error: ") and message in err, err
+    assert len(err.strip().splitlines()) == 1
+    assert sorted(str(p) for p in out.rglob("*")) == listing
+
+
+@pytest.mark.parametrize("args, message", [
+    (("--resume",), "no sweep to resume in"),
+    (("--jobs", "0"), "--seeds and --jobs must be >= 1, got --seeds 4 --jobs 0"),
+    (("--seeds", "0"), "--seeds and --jobs must be >= 1, got --seeds 0 --jobs 1"),
+])
+def test_bad_sweep_arguments_are_refused_in_one_line(echo_plugin, gaframe, tmp_path, args, message):
+    out = tmp_path / "sweep"
+    code, printed, err = gaframe(*ECHO, "--out", out, *args)
+    assert code == 2 and printed == "" and err.startswith("error: ") and message in err, err
+    assert len(err.strip().splitlines()) == 1
+    assert not out.exists()
+
+
+def test_resume_of_a_directory_that_is_no_sweep_is_refused(echo_plugin, gaframe, tmp_path):
+    out = tmp_path / "sweep"
+    out.mkdir()
+    (out / "notes.txt").write_text("mine")
+    code, _, err = gaframe(*ECHO, "--out", out, "--resume")
+    assert code == 2 and "holds no sweep.json: not a sweep directory" in err
+    assert [p.name for p in out.iterdir()] == ["notes.txt"]
+
+
+def test_the_progress_bar_is_drawn_on_a_terminal_only():
+    class Terminal(io.StringIO):
+        def isatty(self):
+            return True
+
+    shown = Terminal()
+    bar = SweepBar(shown, width=10)
+    for done, solved in ((0, 0), (1, 1), (2, 1), (4, 2)):
+        bar(done, 4, solved)
+    bar.close()
+    frames = shown.getvalue().split("\r")[1:]
+    assert frames[0].startswith("[..........] 0/4 runs, 0 solved")
+    assert frames[2].startswith("[#####.....] 2/4 runs, 1 solved  left ~")
+    assert frames[3].rstrip().endswith("[##########] 4/4 runs, 2 solved") and shown.getvalue().endswith("\n")
+    quiet = io.StringIO()
+    bar = SweepBar(quiet)
+    bar(0, 4, 0)
+    bar(4, 4, 2)
+    bar.close()
+    assert quiet.getvalue() == ""
+
+
+def test_the_sweep_prints_no_bar_when_stderr_is_not_a_terminal(echo_plugin, gaframe, tmp_path):
+    code, printed, err = gaframe(*ECHO, "--out", tmp_path / "sweep")
+    assert code == 0 and "runs," not in err and "\r" not in printed + err
