@@ -113,18 +113,38 @@ def parse(text: str, where: str) -> Course:
 
 
 def validate(course: Course, where: str, radius: float = 0.4) -> None:
+    """The start clear of every wall, and the loop through the gates' midpoints crossing none.
+
+    Vectorized over walls and legs (in blocks, so memory stays small) with the arithmetic of
+    ``point_segment_distance`` and ``crosses``, elementwise in float64; the first failure is
+    reported. (The loop over walls and legs in Python was a fifth of a whole solved run.)
+    """
     x, y, _ = course.start
-    for i, wall in enumerate(course.walls):
-        if point_segment_distance(x, y, wall) <= radius:
-            raise GaframeError(f"{where}: the start ({x:g}, {y:g}) is within the vehicle's radius "
-                               f"{radius} of wall {i + 1}")
+    w = course.walls
+    ax, ay, bx, by = w[:, 0], w[:, 1], w[:, 2], w[:, 3]
+    dx, dy = bx - ax, by - ay
+    t = np.minimum(1.0, np.maximum(0.0, ((x - ax) * dx + (y - ay) * dy) / (dx * dx + dy * dy)))
+    near = np.flatnonzero(np.hypot(x - ax - t * dx, y - ay - t * dy) <= radius)
+    if near.size:
+        raise GaframeError(f"{where}: the start ({x:g}, {y:g}) is within the vehicle's radius "
+                           f"{radius} of wall {near[0] + 1}")
     mid = (course.gates[:, :2] + course.gates[:, 2:]) / 2
-    for i in range(len(mid)):
-        p, q = mid[i], mid[(i + 1) % len(mid)]
-        for wall in course.walls:
-            if crosses(p[0], p[1], q[0], q[1], *wall):
-                raise GaframeError(f"{where}: the lap is not closed: the way from gate {i + 1} to gate "
-                                   f"{(i + 1) % len(mid) + 1} runs through a wall")
+    nxt = np.roll(mid, -1, axis=0)  # leg i: gate i -> gate i + 1 (the last back to the first)
+    block = max(1, 1_000_000 // max(len(w), 1))
+    for first in range(0, len(mid), block):
+        p, q = mid[first:first + block, None, :], nxt[first:first + block, None, :]
+        px, py = p[..., 0], p[..., 1]
+        rx, ry = q[..., 0] - px, q[..., 1] - py
+        denom = rx * dy - ry * dx
+        with np.errstate(divide="ignore", invalid="ignore"):
+            tt = ((ax - px) * dy - (ay - py) * dx) / denom
+            uu = ((ax - px) * ry - (ay - py) * rx) / denom
+        hit = (denom != 0.0) & (0.0 < tt) & (tt <= 1.0) & (0.0 <= uu) & (uu <= 1.0)
+        legs = np.flatnonzero(hit.any(axis=1))
+        if legs.size:
+            i = first + int(legs[0])
+            raise GaframeError(f"{where}: the lap is not closed: the way from gate {i + 1} to gate "
+                               f"{(i + 1) % len(mid) + 1} runs through a wall")
 
 
 def load(spec: str) -> Course:
