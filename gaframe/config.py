@@ -153,9 +153,10 @@ class RunConfig:
         except (OSError, UnicodeDecodeError) as exc:
             raise GaframeError(f"cannot read config file {str(path)!r}: {exc}") from None
         try:
-            return tomllib.loads(text)
+            data = tomllib.loads(text)
         except tomllib.TOMLDecodeError as exc:
             raise GaframeError(f"{path}: not valid TOML: {exc}") from None
+        return with_former_options(data)
 
     def resolved(self, registry: Any = None) -> RunConfig:
         """The configuration with every default filled in: the one place defaults are resolved.
@@ -212,6 +213,31 @@ class RunConfig:
 
     def to_toml(self) -> str:
         return tomli_w.dumps(self.to_dict())
+
+
+RECORDED = ("env", "seed", "perception", "codec", "fitness", "evaluator")  # what every run's config.toml names
+
+
+def with_former_options(data: dict[str, Any]) -> dict[str, Any]:
+    """A run's config.toml from before its game recorded an option: that option's value then.
+
+    See ``EnvironmentSpec.former_options``; a file that is not a run's record, or that
+    names the option, is returned as it is.
+    """
+    if not all(key in data for key in RECORDED) or not isinstance(data.get("options", {}), Mapping):
+        return data
+    from gaframe.registry import get_registry
+
+    try:
+        former = dict(getattr(get_registry().get("environment", data["env"]).spec, "former_options", {}))
+    except (GaframeError, TypeError):
+        return data  # an unknown game: Run says so in its own words
+    options = dict(data.get("options", {}))
+    env = options.get("env", {})
+    missing = {k: v for k, v in former.items() if isinstance(env, Mapping) and k not in env}
+    if not missing:
+        return data
+    return {**data, "options": {**options, "env": {**missing, **env}}}
 
 
 def parse_sets(items: tuple[str, ...] | list[str]) -> dict[str, dict[str, Any]]:

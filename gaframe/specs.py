@@ -63,6 +63,12 @@ class EnvironmentSpec(ComponentSpec):
     kernel splits its value (``"oval,pillars"`` or a TOML list) into scenarios, builds
     the game once per scenario, and combines their fitness by the kernel's own
     ``aggregate`` option (``mean`` or ``min``). The game itself knows one scenario.
+
+    ``options`` are the game's default options; a run records them in its config.toml.
+    ``former_options`` keeps old records meaning what they meant when a default changes:
+    the value an option had when a config.toml written by a run (one naming ``seed``,
+    ``perception``, ``codec``, ``fitness`` and ``evaluator``) left it out, before the game
+    recorded it (the vehicle's ``{"course": "oval"}``; its default is now ``pillars``).
     """
 
     perception: str = ""
@@ -72,6 +78,7 @@ class EnvironmentSpec(ComponentSpec):
     deterministic: bool = True
     options: Mapping[str, Any] = field(default_factory=dict)
     scenario_option: str = ""
+    former_options: Mapping[str, Any] = field(default_factory=dict)
 
     kind = "environment"
 
@@ -83,6 +90,7 @@ class EnvironmentSpec(ComponentSpec):
         if self.series_length < 1:
             raise ValueError(f"environment {self.name!r}: series_length must be >= 1")
         object.__setattr__(self, "options", _frozen(self.options))
+        object.__setattr__(self, "former_options", _frozen(self.former_options))
 
 
 @dataclass(frozen=True)

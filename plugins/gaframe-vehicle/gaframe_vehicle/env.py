@@ -43,7 +43,7 @@ WALL, VEHICLE = 0b01, 0b10
 class VehicleEnv:
     """One course, by built-in name or ``.course`` path. Several courses: the kernel builds one each."""
 
-    def __init__(self, course: str = "oval", laps: int = 2, speed: float = 0.3, radius: float = 0.4,
+    def __init__(self, course: str = "pillars", laps: int = 2, speed: float = 0.3, radius: float = 0.4,
                  sensor_range: float = 2.0, max_steps: int = 0) -> None:
         if isinstance(laps, bool) or not isinstance(laps, int) or laps < 1:
             raise GaframeError(f"vehicle: laps must be an integer >= 1, got {laps!r}")

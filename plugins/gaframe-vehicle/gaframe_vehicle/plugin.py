@@ -12,6 +12,10 @@ def gaframe_environments():
                 "sensor_range; course=A,B: several courses, with aggregate=mean|min)",
         perception="range5", codec="steering", fitness="progress", series_length=1,
         deterministic=True, scenario_option="course",
+        # pillars: about 1 in 10,000 random tables drives its laps (the oval: 28%), so the GA has work
+        # to do (benchmarks/random_tables.py); a run's config.toml records its course. Runs recorded
+        # before this default, which name no course, drove the oval (the default then).
+        options={"course": "pillars"}, former_options={"course": "oval"},
     )
 
 

@@ -178,7 +178,7 @@ def test_an_env_drives_one_course_and_refuses_a_list():
 
 def test_without_a_course_the_default_one_is_the_one_scenario():
     task = Problem(env="vehicle", perception="range5", codec="steering", fitness="progress", series_length=1).build()
-    assert task.scenarios == 1 and task.scenario_name(0) == "course oval"
+    assert task.scenarios == 1 and task.scenario_name(0) == "course pillars"
 
 
 def test_several_courses_are_scenarios_of_one_evaluation():
