@@ -182,17 +182,19 @@ def test_several_maps_are_scenarios_of_one_evaluation():
     assert [task.scenario_name(s) for s in range(2)] == ["map generated-3", "map rooms"]  # the game labels a generated map with its seed
 
 
-def test_each_episode_is_drawn_on_its_own_map(tmp_path, monkeypatch):
-    from gaframe_maze import picture
+def test_each_episode_is_drawn_on_its_own_map(tmp_path):
+    import json
 
-    figures = []
-    monkeypatch.setattr(picture.plt, "close", figures.append)
+    from PIL import Image
+
     envs = [MazeEnv(map="default"), MazeEnv(map="spiral")]
     table = np.random.default_rng(0).integers(0, 4, size=(16, 4))
     episodes = [rollout(env, ItemDirection(), table, Moves(), record=True) for env in envs]
     envs[0].draw(episodes, tmp_path / "two.png", envs=envs)
     envs[1].draw(episodes[1:], tmp_path / "one.png")  # without envs: its own map
-    two, one = figures
-    assert [ax.get_title().split(":")[0] for ax in two.axes] == ["default", "spiral"]
-    assert [ax.get_title().split(":")[0] for ax in one.axes] == ["spiral"]
-    assert (tmp_path / "two.png").exists() and (tmp_path / "one.png").exists()
+    two, one = (Image.open(tmp_path / name) for name in ("two.png", "one.png"))
+    assert [title.split(":")[0] for title in json.loads(two.text["panels"])] == ["default", "spiral"]
+    assert [title.split(":")[0] for title in json.loads(one.text["panels"])] == ["spiral"]
+    assert two.size == (one.size[0], 2 * one.size[1])
+    colours = {c for _, c in one.convert("RGB").getcolors(1 << 16)}
+    assert (150, 150, 150) in colours and (44, 160, 44) in colours  # walls and the start are drawn
