@@ -47,12 +47,14 @@ class _Recording:
     """Wraps a game (and the perception) for one replayed episode: renders after reset and every step.
 
     ``gaframe.rollout`` plays it exactly as it plays the game itself; the wrapper only
-    watches. ``sink(index, frame, action_code)`` gets each kept frame (``keep(index)``).
+    watches. Every state is rendered, kept or not (a game may draw what it remembers
+    from the frames before, as the maze's and the platformer's trails);
+    ``sink(index, frame, action_code)`` gets each.
     """
 
-    def __init__(self, env: Any, table: np.ndarray, keep: Callable[[int], bool],
-                 sink: Callable[[int, np.ndarray, int | None], None], who: str) -> None:
-        self.env, self.table, self.keep, self.sink, self.who = env, table, keep, sink, who
+    def __init__(self, env: Any, table: np.ndarray, sink: Callable[[int, np.ndarray, int | None], None],
+                 who: str) -> None:
+        self.env, self.table, self.sink, self.who = env, table, sink, who
         self.index = 0
         self.entry = -1
         self.position = 0
@@ -79,8 +81,7 @@ class _Recording:
         return out
 
     def _frame(self, code: int | None) -> None:
-        if self.keep(self.index):
-            self.sink(self.index, checked_frame(self.env.render(), self.who), code)
+        self.sink(self.index, checked_frame(self.env.render(), self.who), code)
 
 
 def checked_frame(frame: Any, who: str) -> np.ndarray:
@@ -185,15 +186,15 @@ class Replay:
 
         for scene in self.scenes:
             kept = set(scene.kept)
-            wanted = kept | {i for i, _ in scene.moments}
+            stills = {i for i, _ in scene.moments}
 
             def sink(index: int, frame: np.ndarray, code: int | None, scene: Scene = scene) -> None:
-                if index in {i for i, _ in scene.moments}:
+                if index in stills:
                     scene.stills[index] = frame.copy()
                 if index in kept:
                     on_frame(scene, index, frame, code)
 
-            recording = _Recording(scene.env, self.table, wanted.__contains__, sink, self.env_label)
+            recording = _Recording(scene.env, self.table, sink, self.env_label)
             try:
                 again = rollout(recording, recording.perceive(self.task.perception), self.table, self.task.codec,
                                 seed=scene.seed, options=scene.options, record=False)
