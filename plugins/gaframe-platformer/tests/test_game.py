@@ -219,17 +219,19 @@ def test_several_levels_are_scenarios_of_one_evaluation():
     assert [task.scenario_name(s) for s in range(2)] == ["level generated-d2-s7", "level gaps"]
 
 
-def test_each_episode_is_drawn_on_its_own_level(tmp_path, monkeypatch):
-    from gaframe_platformer import picture
+def test_each_episode_is_drawn_on_its_own_level(tmp_path):
+    import json
 
-    figures = []
-    monkeypatch.setattr(picture.plt, "close", figures.append)
+    from PIL import Image
+
     envs = [PlatformerEnv(level="default"), PlatformerEnv(level="walls")]
     table = np.full((4096, 1), RIGHT, dtype=np.int64)
     episodes = [rollout(env, GridSensors(), table, Controls(), record=True) for env in envs]
     envs[0].draw(episodes, tmp_path / "two.png", envs=envs)
     envs[1].draw(episodes[1:], tmp_path / "one.png")  # without envs: its own level
-    two, one = figures
-    assert [ax.get_title().split(":")[0] for ax in two.axes] == ["default", "walls"]
-    assert [ax.get_title().split(":")[0] for ax in one.axes] == ["walls"]
-    assert (tmp_path / "two.png").exists() and (tmp_path / "one.png").exists()
+    two, one = (Image.open(tmp_path / name) for name in ("two.png", "one.png"))
+    assert [title.split(":")[0] for title in json.loads(two.text["panels"])] == ["default", "walls"]
+    assert [title.split(":")[0] for title in json.loads(one.text["panels"])] == ["walls"]
+    assert two.size == (one.size[0], 2 * one.size[1])
+    colours = {c for _, c in one.convert("RGB").getcolors(1 << 16)}
+    assert (89, 89, 89) in colours and (31, 119, 180) in colours  # the level and the run are drawn
