@@ -39,7 +39,7 @@ import numpy as np
 from gaframe.config import RunConfig
 from gaframe.errors import GaframeError
 from gaframe.evaluation import Problem, Task, default_evaluator
-from gaframe.rollout import Episode, rollout
+from gaframe.rollout import Episode
 from gaframe.table import TableLayout
 
 #: ``alternatives="auto"`` tries every series of an entry when it has at most this many.
@@ -264,21 +264,22 @@ class _Counting:
             pass  # the rollout reports the bad code, naming the perception
         return code
 
+    def __getattr__(self, name: str) -> Any:  # anything else the game or kernel reads: the perception's own
+        return getattr(self.perception, name)
+
 
 def played(task: Task, genome: np.ndarray, seed: int) -> tuple[list[Episode], np.ndarray]:
-    """Replay ``genome`` as :meth:`Task.play` does, and count each entry's decisions over every episode."""
-    table = task.layout.decode(genome)
+    """:meth:`Task.play`'s episodes, and how many decisions each entry made over all of them.
+
+    The task's perception is wrapped for the replay (and put back after it): the rollout
+    asks it once per decision, so counting its answers counts decisions.
+    """
     counting = _Counting(task.perception, task.layout.entries)
-    episodes = []
+    original, task.perception = task.perception, counting
     try:
-        for scenario, episode_seed in task.seeds(seed):
-            env, options, _ = task._on(scenario)
-            episodes.append(rollout(env, counting, table, task.codec, seed=episode_seed, options=options,
-                                    record=True))
-    except GaframeError as exc:
-        if hasattr(exc, "kind"):
-            raise task._named(exc) from exc.__cause__  # type: ignore[arg-type]
-        raise
+        episodes = task.play(genome, seed)
+    finally:
+        task.perception = original
     return episodes, counting.counts
 
 

@@ -141,7 +141,7 @@ def load(path: str | Path) -> Controller:
     path = Path(path)
 
     def bad(what: str) -> GaframeError:
-        return GaframeError(f"{path}: {what}; not a controller `gaframe slim` wrote (or a damaged one)")
+        return GaframeError(f"{path}: {what}; not a controller file written by gaframe slim, or a damaged one")
 
     try:
         data = json.loads(path.read_text(encoding="utf-8"))
