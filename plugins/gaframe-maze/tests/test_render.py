@@ -44,3 +44,42 @@ def test_the_target_moves_on_when_an_item_is_collected_and_frames_are_fast():
     for _ in range(100):
         env.render()
     assert (time.perf_counter() - start) / 100 < 0.01
+
+
+def walk_to_next_item(env):
+    """Down the road distance to the current item, rendering after every step."""
+    k = env.k
+    while env.k == k:
+        r, c = env.r, env.c
+        moves = [(a, env.map.dist[k][r + dr, c + dc]) for a, (dr, dc) in enumerate([(-1, 0), (0, 1), (1, 0), (0, -1)])
+                 if env.map.road[r + dr, c + dc]]
+        env.step(min(moves, key=lambda m: m[1])[0])
+        env.render()
+
+
+def test_each_items_walk_is_a_trail_in_its_colour():
+    env = MazeEnv()
+    env.reset()
+    env.render()
+    start = tuple(env.map.start)
+    walk_to_next_item(env)
+    image = env.render()
+    path = env._trails.paths[0]
+    assert path[0] == start and path[-1] == tuple(env.map.items[0])
+    assert len(path) == env.t + 1
+    middle = path[len(path) // 2]
+    assert colour_at(image, *middle) == frame.trail_colour(0)  # the walk to item 1, drawn at the switch
+    walk_to_next_item(env)
+    image = env.render()
+    assert colour_at(image, *env._trails.paths[1][1]) == frame.trail_colour(1)
+    # item 1, reached: a small square of its colour
+    assert colour_at(image, *env.map.items[0]) == frame.trail_colour(0)
+
+
+def test_moments_are_the_steps_that_end_each_item():
+    from types import SimpleNamespace
+
+    trace = [{"item": 0, "collected": 0}] + [{"item": 0, "collected": 0}] * 4 + [{"item": 1, "collected": 1}] + \
+        [{"item": 1, "collected": 1}] * 2 + [{"item": 2, "collected": 1}]
+    assert frame.moments(SimpleNamespace(trace=trace)) == [(5, "item 1 collected in 5 moves"),
+                                                           (8, "item 2 missed in 3 moves")]

@@ -103,7 +103,7 @@ def moments(env: Any, episode: Any, before: int = 12) -> list[tuple[int, str]]:
     turn = start
     while turn + 1 <= last and xs[turn + 1] < xs[turn]:
         turn += 1
-    out = [(max(start - before, 0), f"{before} ticks before"), (start - 1, "decides to move back"),
+    out = [(max(start - 1 - before, 0), f"{before} ticks before"), (start - 1, "decides to move back"),
            (turn, "turns forward")]
     take_off = jump_after(start)
     if take_off is not None:

@@ -22,8 +22,8 @@ TABLES = 50
 LEVELS = [*BUILTIN, "generated"]
 
 
-def random_tables(seed: int, m: int) -> np.ndarray:
-    return np.random.default_rng(seed).integers(0, 1 << Controls.k, size=(TABLES, 1 << GridSensors.n, m))
+def random_tables(seed: int, m: int, k: int = Controls.k) -> np.ndarray:
+    return np.random.default_rng(seed).integers(0, 1 << k, size=(TABLES, 1 << GridSensors.n, m))
 
 
 @pytest.mark.parametrize("m", [1, 3])
@@ -35,6 +35,52 @@ def test_batch_path_gives_the_reference_paths_columns_and_values(level, m):
     batch = env.rollout_batch(tables, seed=0)
     reference = Episodes.stack([rollout(env, perception, t, codec, seed=0) for t in tables])
     check_same_episodes(batch, reference)
+
+
+@pytest.mark.parametrize("m", [1, 3])
+@pytest.mark.parametrize("level", LEVELS)
+def test_running_is_played_alike_by_both_paths(level, m):
+    """actions=run: 3-bit codes, 4-7 running; the batch path and the reference agree step for step."""
+    env = PlatformerEnv(level=level, difficulty=4, actions="run")
+    perception, codec = GridSensors(), Controls(env)
+    assert codec.k == 3 and env.supports_batch(perception, codec)
+    tables = random_tables(seed=LEVELS.index(level) * 10 + m + 500, m=m, k=3)
+    tables[:10] = np.where(np.random.default_rng(m).random((10, 4096, m)) < 0.7, 5, 7)  # runners that go far
+    batch = env.rollout_batch(tables, seed=0, record_codes=True)
+    reference = [rollout(env, perception, t, codec, seed=0, record=True) for t in tables]
+    codes = batch.info.pop("codes")
+    check_same_episodes(batch, Episodes.stack(reference))
+    for i, episode in enumerate(reference):  # the sensor code at every tick
+        assert codes[i, :episode.steps].tolist() == [t["code"] for t in episode.trace[1:]]
+
+
+def test_running_is_faster_and_walking_plays_as_before():
+    walk, run = PlatformerEnv(), PlatformerEnv(actions="run")
+    assert Controls(walk).k == 2 and Controls(walk).names == Controls().names
+    right = np.full((1, 4096, 1), 1, dtype=np.int64)
+    assert np.array_equal(walk.rollout_batch(right).info["x"], run.rollout_batch(right).info["x"])
+    walk.reset()
+    run.reset()
+    for _ in range(10):
+        walk.step(1)
+        run.step(5)
+    assert (walk.x - walk.x0, run.x - run.x0) == (10 * 3, 10 * 5)
+
+
+def test_running_from_the_command_line_records_three_bit_actions(tmp_path):
+    from gaframe.testing import invoke
+
+    out = tmp_path / "run"
+    result = invoke("run", "--env", "platformer", "--set", "actions=run", "--seed", "2", "--generations", "3",
+                    "--out", out, "-q")
+    assert result.code == 0, result.err
+    import json
+
+    elitist = json.loads((out / "elitist.json").read_text())
+    assert elitist["layout"] == {"n": 12, "k": 3, "m": 1} and len(elitist["bits"]) == 4096 * 3
+    assert 'actions = "run"' in (out / "config.toml").read_text()
+    bad = invoke("run", "--env", "platformer", "--set", "actions=sprint", "--out", tmp_path / "bad")
+    assert bad.code == 2 and "actions must be 'walk'" in bad.err and not (tmp_path / "bad").exists()
 
 
 def problem(rollout_path: str, **env_options) -> Problem:

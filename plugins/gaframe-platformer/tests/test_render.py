@@ -50,3 +50,51 @@ def test_frames_are_fast():
     for _ in range(100):
         env.render()
     assert (time.perf_counter() - start) / 100 < 0.01
+
+
+def test_the_trail_follows_the_character_and_a_lone_state_has_none():
+    env = PlatformerEnv()
+    env.reset()
+    env.render()
+    for _ in range(30):
+        env.step(1)
+        image = env.render()
+    assert has(image, frame.TRAIL_DOT) and len(env._trail) == frame.TRAIL + 1
+    env.reset()
+    for _ in range(5):
+        env.step(1)
+    assert not has(env.render(), frame.TRAIL_DOT)  # rendered out of turn: no trail invented
+
+
+def test_moments_are_around_a_move_back_and_the_jump_after_it():
+    """A hand-made episode: right, back four ticks, then right + jump: the panels follow it."""
+    from gaframe import rollout
+    from gaframe_platformer.components import Controls, GridSensors
+
+    class Script:
+        def __init__(self, env, actions):
+            self.env, self.actions, self.t = env, actions, 0
+
+        def reset(self, **kw):
+            self.t = 0
+            return self.env.reset(**kw)
+
+        def step(self, _):
+            action = self.actions[min(self.t, len(self.actions) - 1)]
+            self.t += 1
+            return self.env.step(action)
+
+    env = PlatformerEnv(max_ticks=80)
+    actions = [1] * 20 + [0] * 4 + [3] + [1] * 60
+    episode = rollout(Script(env, actions), GridSensors(), np.zeros((4096, 1), np.int64), Controls(), record=True)
+    moments = dict((text, i) for i, text in env.replay_moments(episode))
+    assert moments["decides to move back"] == 20 and moments["turns forward"] == 24
+    assert moments["jumps"] == 25 and moments["12 ticks before"] == 8
+    xs = [t["x"] for t in episode.trace]
+    ys = [t["y"] for t in episode.trace]
+    assert xs[21] < xs[20] and ys[25] < ys[24]
+    top, land = moments["top of the jump"], moments["lands"]
+    assert ys[top] == min(ys) and ys[land] == ys[0] and top < land
+    still = PlatformerEnv().replay_moments(rollout(Script(PlatformerEnv(max_ticks=30), [1]), GridSensors(),
+                                                   np.zeros((4096, 1), np.int64), Controls(), record=True))
+    assert still[0] == (0, "no move back in this episode") and len(still) == 6
