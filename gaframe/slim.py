@@ -89,13 +89,11 @@ def parse_default(text: str, layout: TableLayout, names: list[str]) -> list[int]
 
 
 def slim(run_dir: str | Path, out: str | Path, default: str = "most-frequent") -> dict[str, Any]:
-    """Write the slimmed controller of a finished run to ``out`` (which must not exist)."""
+    """Write the slimmed controller of a finished run to ``out`` (a new ``.json`` file)."""
     from gaframe.explain import describers, key_of, open_elitist, played
-    from gaframe.store import atomic_write, json_default
+    from gaframe.store import json_default, new_file, writing_new
 
-    out = Path(out)
-    if out.exists():
-        raise GaframeError(f"{str(out)!r} already exists; choose another --out")
+    out = new_file(out, (".json",), "--out")  # never one that exists; its folder must be there and writable
     elitist = open_elitist(run_dir)
     task, layout = elitist.task, elitist.task.layout
     names = list(task.codec.names)
@@ -129,10 +127,8 @@ def slim(run_dir: str | Path, out: str | Path, default: str = "most-frequent") -
                                         "perception": describe(s), "decisions": int(counts[s])}
                     for s in used},
     }
-    try:
-        atomic_write(out, (json.dumps(data, indent=2, default=json_default) + "\n").encode("utf-8"))
-    except OSError as exc:
-        raise GaframeError(f"cannot write {str(out)!r}: {exc.strerror}") from None
+    with writing_new(out, "--out") as tmp:  # written beside, then linked: a file made meanwhile is never replaced
+        tmp.write_text(json.dumps(data, indent=2, default=json_default) + "\n", encoding="utf-8")
     return data
 
 

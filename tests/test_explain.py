@@ -240,10 +240,11 @@ def test_eval_and_slim_mistakes_are_one_line(runs, gaframe, tmp_path):
         (("slim", runs["vehicle"], "--out", tmp_path / "a.json", "--default", "fly"), "'fly' is no action"),
         (("slim", runs["maze"], "--out", tmp_path / "b.json", "--default", "up,down"), "m = 4"),
         (("slim", tmp_path, "--out", tmp_path / "c.json"), "not a run directory"),
+        (("slim", runs["vehicle"], "--out", tmp_path / "d.txt"), "must end in .json"),
         (("explain", tmp_path), "not a run directory"),
         (("explain", runs["vehicle"], "--format", "xml"), "xml"),
     ]:
         done = gaframe(*args)
         assert done.code == 2 and done.err.startswith("error: ") and done.err.count("\n") == 1, (args, done.err)
         assert says in done.err, (args, done.err)
-    assert not any(Path(tmp_path / n).exists() for n in ("a.json", "b.json", "c.json"))
+    assert not any(Path(tmp_path / n).exists() for n in ("a.json", "b.json", "c.json", "d.txt"))
