@@ -442,14 +442,46 @@ class ProcessEvaluator:
         self.pool.shutdown(wait=True, cancel_futures=True)
 
 
-def default_evaluator(task: Task | None = None) -> str:
+#: A generation that plays longer than this (seconds, in one process) goes to a process pool: its
+#: workers take about a second to start (spawn, import, build the game), which a few such
+#: generations win back on two cores; a shorter one stays in this process.
+POOL_GENERATION_SECONDS = 0.25
+
+
+def default_evaluator(task: Task | None = None, population: int = 100) -> str:
     """The evaluator that is fastest here for this task, as measured on the built-in games.
 
     ``serial`` where the game's batch path plays the population (a process pool only adds
-    start-up and pickling) or only one core is free; ``processes`` where episodes are
-    played one at a time in Python and more than one core is free.
-    ``benchmarks/evaluators.py`` measures both and checks this choice.
+    start-up and pickling), where only one core is free, or where a generation is short;
+    ``processes`` where episodes are played one at a time in Python and a generation of
+    ``population`` genomes would take longer than ``POOL_GENERATION_SECONDS``, as
+    :func:`generation_seconds` estimates by playing a few random genomes (a tenth of a second
+    or so). ``benchmarks/evaluators.py`` measures both and checks this choice.
     """
     if (task is not None and task.fast) or free_cores() < 2:
         return "serial"
-    return "processes"
+    if task is None:
+        return "processes"
+    return "processes" if generation_seconds(task, population) > POOL_GENERATION_SECONDS else "serial"
+
+
+def generation_seconds(task: Task, population: int, budget: float = 0.1, most: int = 4) -> float:
+    """A generation's seconds in one process, estimated from random genomes played one after the other
+    (at most ``most`` of them, or fewer once ``budget`` seconds have passed; the median genome's time
+    times ``population``). They draw from their own
+    generator and play seed 0, so the run's results do not change; a genome that fails here makes it
+    0 (serial), so the run itself reports the failure where it always does."""
+    import time
+
+    genomes = task.layout.random(most, np.random.default_rng(0))
+    start, seconds = time.perf_counter(), []
+    try:
+        for genome in genomes:
+            began = time.perf_counter()
+            task.evaluate(genome[None, :], 0)
+            seconds.append(time.perf_counter() - began)
+            if time.perf_counter() - start > budget:
+                break
+    except Exception:  # noqa: BLE001
+        return 0.0
+    return float(np.median(seconds)) * population  # the median: a busy machine's pauses do not decide

@@ -185,7 +185,7 @@ class Run:
             if extra:
                 cfg = cfg.with_options({kind: extra})
         if cfg.evaluator is None:  # the fastest here for this task: serial where the batch path plays
-            cfg = cfg.replace(evaluator=default_evaluator(self.task))
+            cfg = cfg.replace(evaluator=default_evaluator(self.task, cfg.population))
         self.config = cfg
         self.layout = self.task.layout
         self.layout.check_population_fits(cfg.population)

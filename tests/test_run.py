@@ -284,9 +284,13 @@ def test_the_default_evaluator_is_the_fastest_here_for_the_task(echo_plugin, tmp
     from gaframe.run import Run
 
     assert Run(RunConfig(env="maze", seed=1)).config.evaluator == "serial"  # the batch path: no pool
-    assert Run(RunConfig(env="maze", seed=1, rollout="reference")).config.evaluator == (
+    # slow Python episodes (about 5 s a generation here): a pool; a plain-Python game whose generation
+    # takes milliseconds: no pool, whose start-up would cost more than the whole run
+    assert Run(RunConfig(env="platformer", seed=1, rollout="reference", options={"env": {"level": "gauntlet"}})
+               ).config.evaluator == ("processes" if free_cores() > 1 else "serial")
+    assert Run(RunConfig(env="echo", seed=1)).config.evaluator == "serial"
+    assert Run(RunConfig(env="echo", seed=1, options={"env": {"length": 20000}})).config.evaluator == (
         "processes" if free_cores() > 1 else "serial")
-    assert Run(RunConfig(env="echo", seed=1)).config.evaluator == ("processes" if free_cores() > 1 else "serial")
     assert Run(RunConfig(env="maze", seed=1, evaluator="processes")).config.evaluator == "processes"
 
 
