@@ -92,4 +92,4 @@ def draw_paths(episodes, path: Path, envs) -> None:
                  font=title_font)
     info = PngImagePlugin.PngInfo()
     info.add_text("panels", json.dumps(titles))
-    image.save(path, pnginfo=info)
+    image.save(path, pnginfo=info, compress_level=1)  # fast; the picture is a few flat colours

@@ -95,4 +95,4 @@ def draw_runs(episodes, path: Path, envs) -> None:
         pen.text(((width - pen.textlength(title, font=text)) / 2, oy + 3), title, fill="black", font=text)
     info = PngImagePlugin.PngInfo()
     info.add_text("panels", json.dumps(titles))
-    image.save(path, pnginfo=info)
+    image.save(path, pnginfo=info, compress_level=1)  # fast; the picture is a few flat colours

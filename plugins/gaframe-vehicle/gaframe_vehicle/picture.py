@@ -32,7 +32,7 @@ def save(image, path: Path, titles: list[str]) -> None:
 
     info = PngImagePlugin.PngInfo()
     info.add_text("panels", json.dumps(titles))
-    image.save(path, pnginfo=info)
+    image.save(path, pnginfo=info, compress_level=1)  # fast; the picture is a few flat colours
 
 
 def draw_trajectories(episodes, path: Path, envs) -> None:
