@@ -2,8 +2,11 @@
 
 ``VehicleEnv.render()`` calls :func:`render`: the course's walls (black) and gates
 (pale green), the five sensor rays (lit orange up to the wall they meet, grey where they
-see nothing) and the vehicle (blue, red once it has crashed) with a tick for its heading.
-The course's background is drawn once per env and copied for each frame.
+see nothing), the path driven since the reset (pale blue) and the vehicle (blue, red once
+it has crashed) with a tick for its heading. The course's background is drawn once per
+env; the path is drawn onto a copy of it one step at a time (``env._trail``), so a
+vehicle rendered after every step, as ``gaframe replay`` does, shows its whole path; a
+state rendered alone shows none.
 """
 
 from __future__ import annotations
@@ -19,6 +22,7 @@ RAY_LIT = (255, 140, 0)
 RAY_CLEAR = (190, 190, 190)
 BODY = (40, 90, 200)
 CRASHED = (220, 30, 30)
+PATH = (160, 190, 240)
 
 
 def line(image: np.ndarray, x0: float, y0: float, x1: float, y1: float, colour: tuple[int, int, int],
@@ -75,9 +79,15 @@ def render(env: Any) -> np.ndarray:
     canvas = getattr(env, "_canvas", None)
     if canvas is None:
         canvas = env._canvas = Canvas(env)
-    image = canvas.background.copy()
     x, y = env.body.position
     cx, cy = canvas.px(x, y)
+    trail = getattr(env, "_trail", None)
+    if trail is None or env.t == 0 or env.t not in (trail[0], trail[0] + 1):  # a new episode, or out of turn
+        trail = env._trail = [env.t, (cx, cy), canvas.background.copy()]
+    elif env.t == trail[0] + 1:
+        line(trail[2], *trail[1], cx, cy, PATH, width=2)
+        trail[0], trail[1] = env.t, (cx, cy)
+    image = trail[2].copy()
     for off in SENSOR_OFFSETS:
         d = env.dirs[(env.j + off) % 12]
         end = (x + env.sensor_range * d[0], y + env.sensor_range * d[1])

@@ -39,3 +39,17 @@ def test_a_crash_is_drawn_red_and_frames_are_fast():
     for _ in range(50):
         env.render()
     assert (time.perf_counter() - start) / 50 < 0.02
+
+
+def test_the_path_since_the_reset_is_drawn_when_every_step_is_rendered():
+    env = VehicleEnv(course="oval")
+    env.reset()
+    assert not has(env.render(), frame.PATH)
+    for _ in range(20):
+        env.step(0)
+        image = env.render()
+    assert has(image, frame.PATH)
+    env.reset()
+    for _ in range(20):
+        env.step(0)
+    assert not has(env.render(), frame.PATH)  # rendered out of turn: no path invented
