@@ -53,6 +53,7 @@ class MazeEnv:
         self.t_item = 0
         self.t = 0
         self._start_item()
+        self._trails = None  # what frame.py drew of this episode so far
         return self._obs(), self._info(False)
 
     def _start_item(self) -> None:

@@ -88,6 +88,7 @@ class PlatformerEnv:
         self._activate()
         self.died = ""
         self.flag = False
+        self._trail = None  # what frame.py drew of this episode so far
         return self._obs(), self._info()
 
     def _activate(self) -> None:

@@ -82,6 +82,7 @@ class VehicleEnv:
         self.t = 0
         self.progress = 0
         self.crashed = self.finished = False
+        self._trail = None  # what frame.py drew of this episode so far
         return self._sense(), self._info()
 
     def step(self, action: int):
