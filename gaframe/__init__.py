@@ -12,7 +12,7 @@ For scripts and notebooks: ``evolve``, ``open_run``, ``load_policy`` and ``make_
 from typing import Any
 
 from gaframe.errors import GaframeDeprecationWarning, GaframeError, PluginError
-from gaframe.gamedata import one_scenario, read_data_file, scenario_names
+from gaframe.gamedata import check_count, numbered_lines, one_scenario, read_data_file, scenario_names
 from gaframe.hookspecs import hookimpl
 from gaframe.protocols import EngineSetup
 from gaframe.rollout import Episode, Episodes, rollout
@@ -66,11 +66,13 @@ __all__ = [
     "SelectionSpec",
     "TableLayout",
     "Task",
+    "check_count",
     "evolve",
     "free_cores",
     "hookimpl",
     "load_policy",
     "make_engine",
+    "numbered_lines",
     "one_scenario",
     "open_run",
     "read_data_file",

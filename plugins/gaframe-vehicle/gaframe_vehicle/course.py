@@ -24,9 +24,11 @@ from pathlib import Path
 
 import numpy as np
 
-from gaframe import GaframeError, read_data_file
+from gaframe import GaframeError, check_count, numbered_lines, read_data_file
 from gaframe_vehicle.fast import crosses
 
+#: A course's size limits, checked on load: the built-in ones span 40 m and hold at most 120 walls.
+MAX_COORDINATE, MAX_WALLS, MAX_GATES = 200.0, 5000, 1000
 BUILTIN = ("oval", "hairpin", "chicane", "pillars")  # in rising difficulty, as measured
 
 
@@ -74,7 +76,7 @@ def point_segment_distance(px: float, py: float, seg: np.ndarray) -> float:
 def parse(text: str, where: str) -> Course:
     name = Path(where).stem
     walls, gates, start = [], [], None
-    for number, raw in enumerate(text.splitlines(), start=1):
+    for number, raw in numbered_lines(text):
         line = raw.split("#", 1)[0].strip()
         if not line:
             continue
@@ -93,6 +95,9 @@ def parse(text: str, where: str) -> Course:
             raise GaframeError(f"{where}:{number}: {word} values must be numbers, got {' '.join(rest)!r}") from None
         if not all(math.isfinite(v) for v in values):
             raise GaframeError(f"{where}:{number}: {word} values must be finite")
+        if max(abs(v) for v in (values if word != "start" else values[:2])) > MAX_COORDINATE:
+            raise GaframeError(f"{where}:{number}: {word} coordinates must lie within ±{MAX_COORDINATE:g} m, "
+                               f"got {' '.join(rest)}")
         if word == "start":
             if start is not None:
                 raise GaframeError(f"{where}:{number}: a second start; a course has exactly one")
@@ -101,6 +106,8 @@ def parse(text: str, where: str) -> Course:
             if values[:2] == values[2:]:
                 raise GaframeError(f"{where}:{number}: {word} has zero length")
             (walls if word == "wall" else gates).append(values)
+    check_count(len(walls), MAX_WALLS, "walls", where)
+    check_count(len(gates), MAX_GATES, "gates", where)
     if start is None:
         raise GaframeError(f"{where}: no start record (start X Y HEADING_DEG)")
     if not walls:

@@ -38,6 +38,8 @@ from gaframe_vehicle.fast import crosses
 SENSOR_OFFSETS = (2, 1, 0, -1, -2)  # in 30-degree steps from the heading: left to right
 TURNS = (0, 1, -1, 0)               # action code -> heading change in 30-degree steps
 WALL, VEHICLE = 0b01, 0b10
+#: Option limits: beyond them an episode runs for hours in the compiled path, which no signal stops.
+MAX_LAPS, MAX_STEPS, MAX_SENSOR_RANGE = 100, 10_000_000, 50.0
 
 
 class VehicleEnv:
@@ -45,8 +47,14 @@ class VehicleEnv:
 
     def __init__(self, course: str = "pillars", laps: int = 2, speed: float = 0.3, radius: float = 0.4,
                  sensor_range: float = 2.0, max_steps: int = 0) -> None:
-        if isinstance(laps, bool) or not isinstance(laps, int) or laps < 1:
-            raise GaframeError(f"vehicle: laps must be an integer >= 1, got {laps!r}")
+        if isinstance(laps, bool) or not isinstance(laps, int) or not 1 <= laps <= MAX_LAPS:
+            raise GaframeError(f"vehicle: laps must be an integer in [1, {MAX_LAPS}], got {laps!r}")
+        if isinstance(max_steps, bool) or not isinstance(max_steps, int) or not 0 <= max_steps <= MAX_STEPS:
+            raise GaframeError(f"vehicle: max_steps must be an integer in [0, {MAX_STEPS:,}] (0: three laps' "
+                               f"worth), got {max_steps!r}")
+        if not (math.isfinite(sensor_range) and sensor_range <= MAX_SENSOR_RANGE):
+            raise GaframeError(f"vehicle: sensor_range must be a number at most {MAX_SENSOR_RANGE:g} m, "
+                               f"got {sensor_range!r}")
         if not 0 < speed < radius:
             raise GaframeError(f"vehicle: speed must be in (0, radius={radius}) so nothing tunnels "
                                f"through a wall, got {speed!r}")
