@@ -38,8 +38,12 @@ class MazeEnv:
     """
 
     def __init__(self, map: str = "default", map_seed: int = 0, items: int = 4, steps_per_item: int = 0) -> None:
-        if isinstance(steps_per_item, bool) or not isinstance(steps_per_item, int) or steps_per_item < 0:
-            raise GaframeError(f"maze: steps_per_item must be an integer >= 0 (0: automatic), got {steps_per_item!r}")
+        if (isinstance(steps_per_item, bool) or not isinstance(steps_per_item, int)
+                or not 0 <= steps_per_item <= 1_000_000):
+            raise GaframeError(f"maze: steps_per_item must be an integer in [0, 1,000,000] (0: automatic), "
+                               f"got {steps_per_item!r}")
+        if isinstance(map_seed, bool) or not isinstance(map_seed, int) or map_seed < 0:
+            raise GaframeError(f"maze: map_seed must be an integer >= 0, got {map_seed!r}")
         self.map = maze_map.load(one_scenario(map, "map", "maze"), map_seed, items)
         self.label = f"map {self.map.name}"  # how reports name this scenario
         self.cap = steps_per_item or max(40, 3 * max(self.map.legs()))

@@ -22,9 +22,11 @@ from pathlib import Path
 
 import numpy as np
 
-from gaframe import GaframeError, read_data_file
+from gaframe import GaframeError, check_count, numbered_lines, read_data_file
 
 BUILTIN = ("default", "rooms", "spiral")
+#: A map's size limit a side, checked before anything is allocated (the paper's maps are 20 x 10).
+MAX_SIDE = 256
 MOVES = np.array([(-1, 0), (0, 1), (1, 0), (0, -1)], dtype=np.int64)  # up, right, down, left
 
 
@@ -70,13 +72,14 @@ def distances(road: np.ndarray, target: tuple[int, int]) -> np.ndarray:
 
 
 def parse(text: str, where: str) -> MazeMap:
-    rows: list[tuple[int, str]] = [(n, line.rstrip("\n\r")) for n, line in enumerate(text.splitlines(), 1)
-                                   if not line.startswith(";")]
+    rows: list[tuple[int, str]] = [(n, line) for n, line in numbered_lines(text) if not line.startswith(";")]
     while rows and not rows[-1][1].strip():
         rows.pop()
     if not rows:
         raise GaframeError(f"{where}: the map is empty")
     width = len(rows[0][1])
+    check_count(len(rows), MAX_SIDE, "rows", where)
+    check_count(width, MAX_SIDE, "columns", where)
     start, items = None, {}
     road = np.zeros((len(rows), width), dtype=bool)
     for r, (number, line) in enumerate(rows):

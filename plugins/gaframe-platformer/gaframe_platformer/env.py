@@ -59,8 +59,11 @@ class PlatformerEnv:
 
     def __init__(self, level: str = "default", difficulty: int = 1, level_seed: int = 0,
                  max_ticks: int = 0, actions: str = "walk") -> None:
-        if isinstance(max_ticks, bool) or not isinstance(max_ticks, int) or max_ticks < 0:
-            raise GaframeError(f"platformer: max_ticks must be an integer >= 0 (0: automatic), got {max_ticks!r}")
+        if isinstance(max_ticks, bool) or not isinstance(max_ticks, int) or not 0 <= max_ticks <= 10_000_000:
+            raise GaframeError(f"platformer: max_ticks must be an integer in [0, 10,000,000] (0: automatic), "
+                               f"got {max_ticks!r}")
+        if isinstance(level_seed, bool) or not isinstance(level_seed, int) or level_seed < 0:
+            raise GaframeError(f"platformer: level_seed must be an integer >= 0, got {level_seed!r}")
         if actions not in ("walk", "run"):
             raise GaframeError(f"platformer: actions must be 'walk' (left, right, jump, right + jump; k = 2) or "
                                f"'run' (those and four running ones; k = 3), got {actions!r}")

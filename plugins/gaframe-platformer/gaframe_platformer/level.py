@@ -22,10 +22,13 @@ from pathlib import Path
 
 import numpy as np
 
-from gaframe import GaframeError, read_data_file
+from gaframe import GaframeError, check_count, numbered_lines, read_data_file
 
 BUILTIN = ("default", "gaps", "walls", "gauntlet")
 SCREEN = 16  # tiles per screen width; a level is 5 screens long
+#: A level's size limits, checked before anything is allocated: the built-in levels are 80 x 10
+#: with at most 8 enemies; 1,500 enemies took minutes a generation.
+MAX_ROWS, MAX_COLUMNS, MAX_ENEMIES = 64, 1024, 64
 
 
 @dataclass(frozen=True)
@@ -71,12 +74,15 @@ class Level:
 
 
 def parse(text: str, where: str, enemy_speed: int = 1) -> Level:
-    rows = [(n, line.rstrip("\n\r")) for n, line in enumerate(text.splitlines(), 1) if not line.startswith(";")]
+    rows = [(n, line) for n, line in numbered_lines(text) if not line.startswith(";")]
     while rows and not rows[-1][1].strip():
         rows.pop()
     if len(rows) < 3:
         raise GaframeError(f"{where}: a level needs at least 3 rows, got {len(rows)}")
     width = len(rows[0][1])
+    check_count(len(rows), MAX_ROWS, "rows", where)
+    check_count(width, MAX_COLUMNS, "columns", where)
+    check_count(sum(line.count("E") + line.count("e") for _, line in rows), MAX_ENEMIES, "enemies", where)
     solid = np.zeros((len(rows), width), dtype=bool)
     start, enemies, flags = None, [], []
     for r, (number, line) in enumerate(rows):
