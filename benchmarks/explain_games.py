@@ -108,22 +108,38 @@ def main() -> None:
     if not platformer:
         return
     print()
-    print("| level | elitists (solved) | use a move-back entry | depend on one | "
-          "the perceptions of the move-back entries they depend on (elitists) |")
-    print("| --- | --- | --- | --- | --- |")
+    print("| level | elitists (solved) | use a move-back entry | depend on one | move back, then jump "
+          "| the perceptions of the move-back entries they depend on (elitists) |")
+    print("| --- | --- | --- | --- | --- | --- |")
     for label, items in platformer:
-        using = depending = 0
+        using = depending = jumping = 0
         triggers: collections.Counter[str] = collections.Counter()
         for _, e in items:
             back = [x for x in e.entries if moves_back(x.actions)]
             using += bool(back)
             depending += any(x.essential for x in back)
             triggers.update({x.perception for x in back if x.essential})
+            jumping += back_then_jump(e.run)
         solved = sum(r["solved"] for r, _ in items)
         listed = "; ".join(f"{p} ({n})" for p, n in triggers.most_common(4))
         more = f"; {len(triggers) - 4} more" if len(triggers) > 4 else ""
         print(f"| {label.split(',')[0].removeprefix('level ')} | {len(items)} ({solved}) | {using} | {depending} | "
-              f"{listed or '-'}{more} |")
+              f"{jumping} | {listed or '-'}{more} |")
+
+
+def back_then_jump(path: str) -> bool:
+    """Whether the elitist's episodes hold a move-back step followed directly by a jump (m = 1: a step is a decision)."""
+    from gaframe.explain import open_elitist, played
+
+    elitist = open_elitist(path)
+    names = list(elitist.task.codec.names)
+    table = elitist.task.layout.decode(elitist.genome)
+    episodes, _ = played(elitist.task, elitist.genome, elitist.seed)
+    for episode in episodes:
+        steps = [names[table[t["code"]][0]] for t in episode.trace if "code" in t]
+        if any("left" in a and "jump" in b for a, b in zip(steps, steps[1:])):
+            return True
+    return False
 
 
 if __name__ == "__main__":

@@ -17,7 +17,7 @@ from gaframe.table import TableLayout
 RUNS = {  # small real runs: each solves in a few generations
     "platformer": ("--env", "platformer", "--set", "level=walls", "--seed", "1"),
     "vehicle": ("--env", "vehicle", "--set", "course=pillars", "--seed", "1"),
-    "maze": ("--env", "maze", "--seed", "1"),
+    "maze": ("--env", "maze", "--set", "map=default", "-m", "4", "--seed", "1"),
 }
 
 
