@@ -31,7 +31,6 @@ from gaframe.evaluation import Problem, Task, default_evaluator
 from gaframe.protocols import EngineSetup
 from gaframe.registry import Registry, check_options, deprecated, get_registry, say_once
 from gaframe.store import RunDirectory, default_run_path, file_error, json_default
-from gaframe.table import genome_keys
 
 
 @dataclass(frozen=True)
@@ -53,7 +52,7 @@ class GenerationStats:
         return self.seconds / self.generation * (self.generations - self.generation)
 
     def row(self) -> dict[str, Any]:
-        return {k: v for k, v in asdict(self).items() if k != "generations"}
+        return {f.name: getattr(self, f.name) for f in dataclasses.fields(self) if f.name != "generations"}
 
 
 @dataclass
@@ -149,6 +148,67 @@ def load_elitist_bits(path: str | Path) -> np.ndarray:
     return np.frombuffer(bits.encode(), dtype=np.uint8) - ord("0")
 
 
+class FitnessCache:
+    """One generation's fitness by genome, for a deterministic game, held as plain arrays.
+
+    ``rows`` are the genomes' packed bits ((U, B) uint8, in the order they first appeared),
+    ``values`` their fitness. A genome is found by a 64-bit hash of its packed row (the row's
+    bytes as words times fixed odd constants, summed: one vectorized pass, no per-genome
+    bytes objects) and every hit is confirmed by comparing the rows themselves; a true
+    collision falls back to exact ``bytes`` keys for that generation. The arrays are new
+    each generation, never changed afterwards, so a checkpoint can keep them as they are.
+    """
+
+    _MULTIPLIERS = np.random.Generator(np.random.PCG64(20261213)).integers(
+        1, 2**63, size=1 << 14, dtype=np.uint64) * np.uint64(2) + np.uint64(1)
+
+    def __init__(self, rows: np.ndarray | None = None, values: np.ndarray | None = None) -> None:
+        self.rows = np.zeros((0, 0), np.uint8) if rows is None else np.ascontiguousarray(rows, dtype=np.uint8)
+        self.values = np.zeros(0, np.float64) if values is None else np.asarray(values, dtype=np.float64)
+        self._at = {h: i for i, h in enumerate(self.hashes(self.rows).tolist())} if len(self.rows) else {}
+
+    @classmethod
+    def hashes(cls, packed: np.ndarray) -> np.ndarray:
+        width = packed.shape[1]
+        if width % 8:
+            packed = np.concatenate([packed, np.zeros((len(packed), 8 - width % 8), np.uint8)], axis=1)
+        words = np.ascontiguousarray(packed).view(np.uint64)
+        multipliers = cls._MULTIPLIERS
+        if words.shape[1] > len(multipliers):
+            multipliers = np.resize(multipliers, words.shape[1])
+        return (words * multipliers[:words.shape[1]]).sum(axis=1, dtype=np.uint64)
+
+    def lookup(self, packed: np.ndarray) -> tuple[np.ndarray, list[int], list[int]] | None:
+        """(source per genome: a cache row >= 0, or -1 - k for the k-th fresh genome; the fresh genomes'
+        indices, first occurrences; the indices of this generation's distinct genomes), or None on a
+        hash collision."""
+        known = self._at if self.rows.shape[1:] == packed.shape[1:] else {}
+        source = np.empty(len(packed), np.int64)
+        fresh: dict[int, int] = {}
+        fresh_index: list[int] = []
+        first: dict[int, int] = {}
+        for i, h in enumerate(self.hashes(packed).tolist()):
+            if h not in first:
+                first[h] = i
+            j = known.get(h)
+            if j is None:
+                j = fresh.get(h)
+                if j is None:
+                    j = fresh[h] = len(fresh_index)
+                    fresh_index.append(i)
+                j = -1 - j
+            source[i] = j
+        cached = source >= 0
+        reference = np.empty_like(packed)
+        if cached.any():
+            reference[cached] = self.rows[source[cached]]
+        if not cached.all():
+            reference[~cached] = packed[np.asarray(fresh_index, np.int64)[-1 - source[~cached]]]
+        if not np.array_equal(reference, packed):
+            return None
+        return source, fresh_index, list(first.values())
+
+
 class Run:
     """A fully resolved, validated run. Nothing is written until :meth:`execute`."""
 
@@ -233,7 +293,7 @@ class Run:
         self.round_starts: list[int] = [0]
         self.evaluations = 0
         self.elapsed = 0.0
-        self._cache: dict[bytes, float] = {}
+        self._cache = FitnessCache()
         self._checkpointed: int | None = None  # the generation of the last checkpoint written
         self._unsaved: tuple[dict, dict, int] | None = None  # the last generation's, not yet written
         self._saved_at = time.monotonic()
@@ -295,19 +355,45 @@ class Run:
         if not self.deterministic:
             self.evaluations += len(genomes)
             return self._checked_fitness(self._evaluated(evaluator, genomes, seed, generation, None), len(genomes))
-        keys = genome_keys(genomes)
+        packed = np.packbits(genomes, axis=1)
+        found = self._cache.lookup(packed)
+        if found is None:  # two genomes' hashes collided: exact keys this once
+            return self._evaluate_by_bytes(evaluator, genomes, packed, seed, generation)
+        source, index, distinct = found
+        values = np.zeros(0, np.float64)
+        if index:
+            # the fresh genomes in one piece where they are one (the elitist first, the rest fresh)
+            part = genomes[index[0]:index[-1] + 1] if index[-1] - index[0] + 1 == len(index) else genomes[index]
+            values = self._checked_fitness(self._evaluated(evaluator, part, seed, generation, index), len(index))
+            self.evaluations += len(index)
+        cached = source >= 0
+        fitness = np.empty(len(genomes), np.float64)
+        fitness[cached] = self._cache.values[source[cached]]
+        fitness[~cached] = values[-1 - source[~cached]]
+        self._cache = FitnessCache(packed[distinct], fitness[distinct])  # keep one generation: bounded memory
+        return fitness
+
+    def _evaluate_by_bytes(self, evaluator: Any, genomes: np.ndarray, packed: np.ndarray, seed: int,
+                           generation: int) -> np.ndarray:
+        """The fitness cache with exact bytes keys: where two genomes' hashes collide."""
+        cache = {row.tobytes(): float(v) for row, v in zip(self._cache.rows, self._cache.values)}
+        keys = [row.tobytes() for row in packed]
         fresh: dict[bytes, int] = {}
         for i, key in enumerate(keys):
-            if key not in self._cache and key not in fresh:
+            if key not in cache and key not in fresh:
                 fresh[key] = i
         if fresh:
             index = list(fresh.values())
             values = self._checked_fitness(self._evaluated(evaluator, genomes[index], seed, generation, index),
                                            len(fresh))
-            self._cache.update(zip(fresh.keys(), values.tolist()))
+            cache.update(zip(fresh.keys(), values.tolist()))
             self.evaluations += len(fresh)
-        fitness = np.array([self._cache[k] for k in keys], dtype=np.float64)
-        self._cache = dict(zip(keys, fitness.tolist()))  # keep one generation: bounded memory
+        fitness = np.array([cache[k] for k in keys], dtype=np.float64)
+        first: dict[bytes, int] = {}
+        for i, key in enumerate(keys):
+            first.setdefault(key, i)
+        distinct = list(first.values())
+        self._cache = FitnessCache(packed[distinct], fitness[distinct])
         return fitness
 
     @staticmethod
@@ -483,12 +569,10 @@ class Run:
         except Exception as exc:  # noqa: BLE001
             raise raised("engine", exc, " in state(): it must hold numpy arrays and JSON values only"
                          ).named(self.engine_label) from exc
-        arrays = {f"engine.{k}": np.array(v) for k, v in state.items() if isinstance(v, np.ndarray)}
+        arrays = {f"engine.{k}": self._kept(k, v) for k, v in state.items() if isinstance(v, np.ndarray)}
         arrays["best_genome"] = self.best_genome
-        keys = list(self._cache)
-        arrays["cache_keys"] = (np.frombuffer(b"".join(keys), dtype=np.uint8).reshape(len(keys), -1)
-                                if keys else np.zeros((0, 0), np.uint8))
-        arrays["cache_values"] = np.array([self._cache[k] for k in keys], dtype=np.float64)
+        arrays["cache_keys"] = self._cache.rows  # new arrays each generation, never changed: no copy
+        arrays["cache_values"] = self._cache.values
         meta = {
             "engine": {k: v for k, v in state.items() if not isinstance(v, np.ndarray)},
             "best_fitness": self.best_fitness,
@@ -506,6 +590,16 @@ class Run:
         self._unsaved = (arrays, meta, len(self.history))
         if at_most_every is None or time.monotonic() - self._saved_at >= at_most_every:
             self._flush_checkpoint()
+
+    def _kept(self, key: str, array: np.ndarray) -> np.ndarray:
+        """An engine's state array as the checkpoint keeps it until written: a copy where the engine
+        might change it in place (the first time, and whenever it hands back memory it handed back
+        the generation before), else the array itself (the GA's is new every generation)."""
+        seen = getattr(self, "_engine_arrays", {})
+        last = seen.get(key)
+        seen[key] = array
+        self._engine_arrays = seen
+        return array.copy() if last is None or np.may_share_memory(array, last) else array
 
     def _played_config(self) -> dict[str, Any]:
         """``played_config(self.config)``, worked out once per configuration (it is JSON round-tripped)."""
@@ -685,7 +779,7 @@ class Run:
         run.improved_at = int(rounds.get("improved_at", 0))
         run.round_starts = [int(g) for g in rounds.get("starts", [0])]
         run.history = list(meta["history"])
-        run._cache = {row.tobytes(): float(v) for row, v in zip(arrays["cache_keys"], arrays["cache_values"])}
+        run._cache = FitnessCache(arrays["cache_keys"], arrays["cache_values"])
         run._checkpointed = run.generation
         return run
 
