@@ -55,7 +55,8 @@ class Environment(Protocol):
 class Perception(Protocol):
     """Observation -> an n-bit code in ``[0, 2**n)``.
 
-    ``describe(code) -> str`` (optional) names a code in words for ``elitist.json``.
+    ``describe(code) -> str`` (optional) names a code in words for ``elitist.json`` and
+    ``gaframe explain``; without it a code is shown by its n bits.
     """
 
     n: int
@@ -69,6 +70,9 @@ class ActionCodec(Protocol):
 
     ``names`` has exactly ``2**k`` entries: every code is an action, so no
     genome is invalid. A game with three actions says what the fourth code does.
+    ``describe_series(codes) -> str`` (optional) names a series of m codes in words
+    (else the names are joined by ", "). Codes whose ``decode`` values are equal (``==``)
+    are one action to ``gaframe explain``'s ablation.
     """
 
     k: int
