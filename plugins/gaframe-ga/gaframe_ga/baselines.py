@@ -1,0 +1,87 @@
+"""Two engines to measure the GA against, with the same evaluation budget.
+
+``random-search``: every generation is a fresh population of random tables; nothing is
+learned from fitness. ``population x generations`` tables are played, as the GA plays
+(the kernel counts only new tables of a deterministic game, so a repeat costs nothing).
+
+``one-plus-one``: the (1+1) EA. Its population is two: the parent and one mutant of it
+(the run's mutation operator at the run's rate); the mutant replaces the parent when it
+is at least as fit, so the parent drifts across plateaus of equal fitness. Run it with
+``--population 2`` and ``generations`` = the budget: on a deterministic game the parent's
+fitness is cached, so each generation costs one evaluation (``result.json`` counts them).
+Selection and crossover are not used.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Mapping
+
+import numpy as np
+
+from gaframe import EngineSetup, GaframeError
+
+
+class _Engine:
+    def __init__(self, setup: EngineSetup) -> None:
+        self.layout, self.size, self.rng = setup.layout, setup.population, setup.rng
+        self.mutation, self.mutation_rate = setup.mutation, setup.mutation_rate
+        if setup.initial is not None:
+            initial = np.asarray(setup.initial, dtype=np.uint8)
+            if initial.shape != (self.size, self.layout.genome_length):
+                raise GaframeError(f"initial population must have shape ({self.size}, "
+                                   f"{self.layout.genome_length}), got {initial.shape}")
+            self.population = initial.copy()
+        else:
+            self.population = self.layout.random(self.size, self.rng)
+        self.generation = 0
+
+    def ask(self) -> np.ndarray:
+        return self.population
+
+    def state(self) -> dict[str, Any]:
+        return {"population": self.population, "generation": self.generation, "rng": self.rng.bit_generator.state}
+
+    def restore(self, state: Mapping[str, Any]) -> None:
+        population = np.asarray(state["population"], dtype=np.uint8)
+        if population.shape != (self.size, self.layout.genome_length):
+            raise GaframeError(f"checkpoint population has shape {population.shape}, expected "
+                               f"({self.size}, {self.layout.genome_length})")
+        self.population = population.copy()
+        self.generation = int(state["generation"])
+        self.rng.bit_generator.state = state["rng"]
+
+    def _fitness(self, fitness: np.ndarray) -> np.ndarray:
+        fitness = np.asarray(fitness, dtype=np.float64)
+        if fitness.shape != (self.size,):
+            raise GaframeError(f"tell() needs {self.size} fitness values, got shape {fitness.shape}")
+        return fitness
+
+
+class RandomSearch(_Engine):
+    """A fresh random population every generation."""
+
+    def tell(self, fitness: np.ndarray) -> None:
+        self._fitness(fitness)
+        self.population = self.layout.random(self.size, self.rng)
+        self.generation += 1
+
+
+class OnePlusOne(_Engine):
+    """The (1+1) EA: row 0 is the parent, row 1 its mutant; the mutant wins ties."""
+
+    def __init__(self, setup: EngineSetup) -> None:
+        if setup.population != 2:
+            raise GaframeError(f"one-plus-one: the (1+1) EA plays a parent and one mutant: run it with "
+                               f"--population 2 (got {setup.population}); its budget is --generations")
+        super().__init__(setup)
+        # with a seeded start (--from, a round), the parent is the elitist in row 0
+        self.population[1] = self._mutant(self.population[0])
+
+    def _mutant(self, parent: np.ndarray) -> np.ndarray:
+        return self.mutation(parent[None, :].copy(), self.mutation_rate, self.rng, self.layout)[0]
+
+    def tell(self, fitness: np.ndarray) -> None:
+        fitness = self._fitness(fitness)
+        parent = self.population[1] if fitness[1] >= fitness[0] else self.population[0]
+        self.population = np.stack([parent, self._mutant(parent)])
+        self.generation += 1
