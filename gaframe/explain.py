@@ -105,6 +105,8 @@ class Explanation:
     mode: str
     entries: list[EntryReport]
     variants: int
+    scenarios: list[str] = field(default_factory=list)
+    aggregate: str = "mean"
 
     @property
     def used(self) -> int:
@@ -127,6 +129,8 @@ class Explanation:
             "codec": self.codec,
             "fitness_function": self.fitness_name,
             "layout": self.layout.to_dict(),
+            "scenarios": self.scenarios,
+            "aggregate": self.aggregate,
             "fitness": self.fitness,
             "recorded_fitness": self.recorded_fitness,
             "elitist_seed": self.seed,
@@ -156,7 +160,11 @@ class Explanation:
 
     def header(self) -> str:
         again = "" if self.fitness == self.recorded_fitness else f" (the run recorded {self.recorded_fitness:.4f})"
-        return (f"{self.run}: {self.env}, perception {self.perception}, codec {self.codec}, fitness "
+        where = ""
+        if self.scenarios:
+            combined = f", {self.aggregate} over them" if len(self.scenarios) > 1 else ""
+            where = f" ({', '.join(self.scenarios)}{combined})"
+        return (f"{self.run}: {self.env}{where}, perception {self.perception}, codec {self.codec}, fitness "
                 f"{self.fitness_name}, n={self.layout.n} k={self.layout.k} m={self.layout.m}; "
                 f"elitist fitness {self.fitness:.4f}{again}")
 
@@ -394,7 +402,8 @@ def explain(run_dir: str | Path, *, alternatives: str = "auto", evaluator: str |
                        codec=str(cfg.codec), fitness_name=str(cfg.fitness), layout=layout, fitness=base,
                        recorded_fitness=elitist.recorded_fitness, seed=elitist.seed, evaluation_path=task.path,
                        evaluator=str(evaluator or cfg.evaluator or default_evaluator(task)), mode=mode,
-                       entries=entries, variants=len(changes))
+                       entries=entries, variants=len(changes),
+                       scenarios=[task.scenario_name(i) for i in range(task.scenarios)], aggregate=task.aggregate)
 
 
 def evaluate(elitist: Elitist, genomes: np.ndarray, evaluator: str | None, registry: Any) -> np.ndarray:

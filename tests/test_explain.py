@@ -18,6 +18,7 @@ RUNS = {  # small real runs: each solves in a few generations
     "platformer": ("--env", "platformer", "--set", "level=walls", "--seed", "1"),
     "vehicle": ("--env", "vehicle", "--set", "course=pillars", "--seed", "1"),
     "maze": ("--env", "maze", "--set", "map=default", "-m", "4", "--seed", "1"),
+    "two courses": ("--env", "vehicle", "--set", "course=oval,chicane", "--set", "aggregate=min", "--seed", "4"),
 }
 
 
@@ -28,9 +29,9 @@ def runs(tmp_path_factory):
     root = tmp_path_factory.mktemp("runs")
     out = {}
     for name, args in RUNS.items():
-        result = invoke("run", *args, "--quiet", "--out", root / name)
+        result = invoke("run", *args, "--quiet", "--out", root / name.replace(" ", "-"))
         assert result.code == 0, result.err
-        out[name] = root / name
+        out[name] = root / name.replace(" ", "-")
     return out
 
 
@@ -116,6 +117,12 @@ def test_decisions_are_counted_per_entry_and_the_used_entries_are_the_run_s(runs
 def test_the_processes_evaluator_gives_the_serial_ablation(runs):
     assert (explain(runs["vehicle"], evaluator="processes").to_dict()["entries"]
             == explain(runs["vehicle"], evaluator="serial").to_dict()["entries"])
+
+
+def test_explain_names_the_scenarios_and_how_they_combine(runs):
+    report = explain(runs["two courses"])
+    assert report.scenarios == ["course oval", "course chicane"] and report.aggregate == "min"
+    assert "(course oval, course chicane, min over them)" in report.header()
 
 
 def test_explain_prints_text_json_csv_and_markdown(runs, gaframe):
