@@ -13,11 +13,11 @@ Which alternatives are tried (``alternatives=``):
 - ``all``: every other series of the entry, ``2**(k*m) - 1`` of them;
 - ``positions``: each action position of the series over its ``2**k - 1`` other codes,
   the other positions kept: ``m * (2**k - 1)`` variants;
-
-in both, codes that decode to the same action (the vehicle's code 3 plays "straight", as
-code 0 does) count as one action, so a variant that plays what the entry plays is not tried;
 - ``auto`` (the default): ``all`` when an entry has at most :data:`ALL_SERIES_MAX` series
   (k * m <= 8: every built-in game at its default m), else ``positions``.
+
+In each, codes that decode to the same action (the vehicle's code 3 plays "straight", as
+code 0 does) count as one action, so a variant that plays what the entry plays is not tried.
 
 The perception's optional ``describe(code) -> str`` names a code in words (the bit
 pattern when it has none); the codec's optional ``describe_series(codes) -> str`` names
@@ -273,6 +273,8 @@ class _Counting:
         return code
 
     def __getattr__(self, name: str) -> Any:  # anything else the game or kernel reads: the perception's own
+        if name == "perception":
+            raise AttributeError(name)
         return getattr(self.perception, name)
 
 
