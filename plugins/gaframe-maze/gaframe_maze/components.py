@@ -33,6 +33,37 @@ class ItemDirection:
         return f"item {where[(dx, dy)]} (dx={dx:+d}, dy={dy:+d})"
 
 
+WALL_NAMES = ("up", "right", "down", "left")
+
+
+class ItemDirectionWalls:
+    """The item's direction (4 bits, as ``ItemDirection``) and the four walls around the character
+    (1 bit each: up, right, down, left; 1 = that move is blocked, off the map too): n = 8.
+
+    code = direction_code << 4 | up << 3 | right << 2 | down << 1 | left. A richer perception
+    than the paper's: 256 entries instead of 16, of which 9 x 15 can occur (a cell of the road
+    has at most three walls around it).
+    """
+
+    n = 8
+
+    def __init__(self, env) -> None:
+        self.road = np.pad(np.asarray(env.map.road, dtype=bool), 1)  # a wall border
+
+    def __call__(self, observation) -> int:
+        r, c, tr, tc = observation
+        direction = SIGN_BITS[int(np.sign(tc - c))] << 2 | SIGN_BITS[int(np.sign(tr - r))]
+        road = self.road
+        walls = ((not road[r, c + 1]) << 3 | (not road[r + 1, c + 2]) << 2 | (not road[r + 2, c + 1]) << 1
+                 | (not road[r + 1, c]))
+        return direction << 4 | int(walls)
+
+    def describe(self, code: int) -> str:
+        item = ItemDirection().describe(code >> 4)
+        walls = [name for bit, name in zip((8, 4, 2, 1), WALL_NAMES) if code & bit]
+        return f"{item}; walls {', '.join(walls) if walls else 'none'}"
+
+
 class Moves:
     """2-bit moves: 00 up, 01 right, 10 down, 11 left."""
 

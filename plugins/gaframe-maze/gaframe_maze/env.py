@@ -27,7 +27,7 @@ import numpy as np
 
 from gaframe import Episode, Episodes, GaframeError, one_scenario
 from gaframe_maze import maze_map
-from gaframe_maze.components import ItemDirection, Moves
+from gaframe_maze.components import ItemDirection, ItemDirectionWalls, Moves
 from gaframe_maze.maze_map import MOVES
 
 
@@ -104,20 +104,22 @@ class MazeEnv:
         """Does ``rollout_batch`` play exactly this perception with this codec?
 
         The lockstep numpy code computes the item-direction code itself (``ItemDirection``:
-        the sign bits of dx, then of dy) and moves by ``MOVES[code]`` (``Moves``, whose
+        the sign bits of dx, then of dy; ``ItemDirectionWalls`` adds the four wall bits, told
+        apart by the table's 256 entries) and moves by ``MOVES[code]`` (``Moves``, whose
         decode is the identity), so it answers True only for those two classes themselves:
         ``type(...) is``, not ``isinstance``, because a subclass may perceive or decode
         differently and is then played by the reference path. Neither class has options;
         the codec's decoding is compared too, in case an instance was given another. The
         kernel asks once, when it builds the problem.
         """
-        return (type(perception) is ItemDirection and type(codec) is Moves
+        return (type(perception) in (ItemDirection, ItemDirectionWalls) and type(codec) is Moves
                 and [codec.decode(c) for c in range(len(MOVES))] == list(range(len(MOVES))))
 
     def rollout_batch(self, tables: np.ndarray, *, seed: int | None = None) -> Episodes:
         mp, cap = self.map, self.cap
         tables = np.asarray(tables, dtype=np.int64)
-        n, _, m = tables.shape
+        n, entries, m = tables.shape
+        walls = entries == 1 << ItemDirectionWalls.n  # the perception with the walls around (n = 8)
         count = len(mp.items)
         h, w = mp.shape
         r = np.full(n, mp.start[0], np.int64)
@@ -142,6 +144,10 @@ class MazeEnv:
             decide = i[ptr[i] == 0]
             tr, tc = mp.items[k[decide], 0], mp.items[k[decide], 1]
             code[decide] = enc[np.sign(tc - c[decide])] * 4 + enc[np.sign(tr - r[decide])]
+            if walls:
+                rd, cd = r[decide] + 1, c[decide] + 1
+                code[decide] = (code[decide] << 4 | (~road[rd - 1, cd]) << 3 | (~road[rd, cd + 1]) << 2
+                                | (~road[rd + 1, cd]) << 1 | (~road[rd, cd - 1]))
             visited[decide, code[decide]] = True
             move = MOVES[tables[i, code[i], ptr[i]]]
             nr, nc = r[i] + move[:, 0], c[i] + move[:, 1]

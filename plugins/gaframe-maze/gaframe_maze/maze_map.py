@@ -164,6 +164,8 @@ def load(spec: str, map_seed: int = 0, items: int = 4) -> MazeMap:
     """A built-in map by name, ``generated`` (with ``map_seed``), or a ``.map`` file by path."""
     if spec == "generated":
         return generate(map_seed, items)
+    if spec.startswith("generated:") and spec[10:].isdigit():  # generated:7 is generated with map_seed 7
+        return generate(int(spec[10:]), items)
     text, where = read_data_file(spec, package="gaframe_maze", folder="maps", suffix=".map", builtin=BUILTIN,
                                  what="map", also=("generated",))
     return parse(text, where)

@@ -20,6 +20,9 @@ def gaframe_perceptions():
     yield PerceptionSpec(name="item-direction", factory="gaframe_maze.components:ItemDirection",
                          summary="signed direction (dx, dy) of the current item, 2 bits each (n=4)",
                          environments=("maze",))
+    yield PerceptionSpec(name="item-direction-walls", factory="gaframe_maze.components:ItemDirectionWalls",
+                         summary="the item's direction and the 4 walls around the character, 1 bit each (n=8)",
+                         environments=("maze",))
 
 
 @hookimpl
