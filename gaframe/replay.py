@@ -26,6 +26,7 @@ Nothing here imports Pillow, imageio or a game until the command runs.
 
 from __future__ import annotations
 
+import contextlib
 import sys
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -323,21 +324,14 @@ def write_filmstrip(replay: Replay, path: Path) -> None:
 
 
 # -- the command -----------------------------------------------------------------------------------------
-def _target(path: str | Path, suffixes: tuple[str, ...], option: str) -> Path:
-    target = Path(path)
-    if target.suffix.lower() not in suffixes:
-        raise GaframeError(f"{option} must end in {' or '.join(suffixes)}, got {str(target)!r}")
-    if target.exists():
-        raise GaframeError(f"{str(target)!r} already exists; choose another {option}")
-    if not target.parent.is_dir():
-        raise GaframeError(f"{option}: the folder {str(target.parent)!r} does not exist")
-    return target
-
-
 def replay(run_dir: str | Path, out: str | Path | None = None, *, fps: float = 25.0, stride: int = 1,
            filmstrip: str | Path | None = None, progress: bool | None = None) -> list[Path]:
-    """Write the animation (and the filmstrip); returns the files written. See the module docstring."""
-    from gaframe.store import RunDirectory
+    """Write the animation (and the filmstrip); returns the files written. See the module docstring.
+
+    Each file is written beside its name and linked into place at the end, so an existing
+    file is never replaced, not even one made meanwhile, and a failure leaves nothing.
+    """
+    from gaframe.store import RunDirectory, new_file, writing_new
 
     if not fps > 0:
         raise GaframeError(f"--fps must be > 0, got {fps}")
@@ -346,8 +340,8 @@ def replay(run_dir: str | Path, out: str | Path | None = None, *, fps: float = 2
     RunDirectory.open(run_dir)  # a missing or damaged run directory: its own one line
     if out is None and filmstrip is None:
         out = Path(run_dir) / "replay.gif"
-    animation = _target(out, ANIMATIONS, "--out") if out is not None else None
-    still = _target(filmstrip, (".png",), "--filmstrip") if filmstrip is not None else None
+    animation = new_file(out, ANIMATIONS, "--out") if out is not None else None
+    still = new_file(filmstrip, (".png",), "--filmstrip") if filmstrip is not None else None
     if animation is not None and still is not None and animation.resolve() == still.resolve():
         raise GaframeError("--out and --filmstrip name the same file")
     _pil()
@@ -358,53 +352,46 @@ def replay(run_dir: str | Path, out: str | Path | None = None, *, fps: float = 2
         scene.env.reset(seed=scene.seed, options=scene.options)
         sizes.append(checked_frame(scene.env.render(), rep.env_label).shape[:2])
     size = (max(s[0] for s in sizes), max(s[1] for s in sizes))
-    writer: Any = None
-    if animation is not None:
-        if animation.suffix.lower() == ".mp4":
-            writer = _Mp4(animation, fps, (BAND + size[0] + (BAND + size[0]) % 2, size[1] + size[1] % 2))
-        else:
-            writer = _Gif(animation, fps)
-    live = sys.stderr.isatty() if progress is None else progress
-    bar = click.progressbar(length=rep.frames, label=f"writing {animation}", file=sys.stderr) \
-        if live and writer is not None else None
+    with contextlib.ExitStack() as files:
+        writer: Any = None
+        if animation is not None:
+            temporary = files.enter_context(writing_new(animation, "--out"))
+            if animation.suffix.lower() == ".mp4":
+                writer = _Mp4(temporary, fps, (BAND + size[0] + (BAND + size[0]) % 2, size[1] + size[1] % 2))
+            else:
+                writer = _Gif(temporary, fps)
+        live = sys.stderr.isatty() if progress is None else progress
+        bar = click.progressbar(length=rep.frames, label=f"writing {animation}", file=sys.stderr) \
+            if live and writer is not None else None
 
-    def on_frame(scene: Scene, index: int, frame: np.ndarray, code: int | None) -> None:
-        if writer is None:
-            return
-        steps = scene.episode.steps
-        text = f"{scene.name}  step {index}/{steps}"
-        if code is not None:
-            text += f"  {rep.action_name(code)}"
-        last = index == steps
-        if last:
-            text += f"  fitness {scene.fitness:.4f}"
-        writer.add(captioned(frame, text, size), HOLD_SECONDS if last else 1.0 / fps)
-        if bar is not None:
-            bar.update(1)
+        def on_frame(scene: Scene, index: int, frame: np.ndarray, code: int | None) -> None:
+            if writer is None:
+                return
+            steps = scene.episode.steps
+            text = f"{scene.name}  step {index}/{steps}"
+            if code is not None:
+                text += f"  {rep.action_name(code)}"
+            last = index == steps
+            if last:
+                text += f"  fitness {scene.fitness:.4f}"
+            writer.add(captioned(frame, text, size), HOLD_SECONDS if last else 1.0 / fps)
+            if bar is not None:
+                bar.update(1)
 
-    written: list[Path] = []
-    try:
         if bar is not None:
-            bar.__enter__()
-        rep.play(on_frame)
+            files.enter_context(bar)
+        try:
+            rep.play(on_frame)
+        except BaseException:
+            if isinstance(writer, _Mp4):  # end the encoder; the file it wrote goes with writing_new
+                with contextlib.suppress(Exception):
+                    writer.close()
+            raise
         if writer is not None:
             writer.close()
-            written.append(animation)  # type: ignore[arg-type]
-    except BaseException:
-        if writer is not None and isinstance(writer, _Mp4):
-            try:
-                writer.close()
-            except Exception:  # noqa: BLE001
-                pass
-            animation.unlink(missing_ok=True)  # type: ignore[union-attr]
-        raise
-    finally:
-        if bar is not None:
-            bar.__exit__(None, None, None)
-    if still is not None:
-        write_filmstrip(rep, still)
-        written.append(still)
-    return written
+        if still is not None:
+            write_filmstrip(rep, files.enter_context(writing_new(still, "--filmstrip")))
+    return [path for path in (animation, still) if path is not None]
 
 
 @click.command(name="replay")

@@ -157,9 +157,9 @@ def test_an_existing_file_is_never_overwritten(platformer_run, gaframe, tmp_path
 
 
 @pytest.mark.parametrize("option,name,message", [
-    ("--out", "replay.png", "--out must end in .gif or .mp4"),
-    ("--out", "replay", "--out must end in .gif or .mp4"),
-    ("--filmstrip", "strip.gif", "--filmstrip must end in .png"),
+    ("--out", "replay.png", "must end in .gif or .mp4"),
+    ("--out", "replay", "must end in .gif or .mp4"),
+    ("--filmstrip", "strip.gif", "must end in .png"),
     ("--fps", "0", "--fps must be > 0"),
     ("--stride", "0", "--stride must be >= 1"),
 ])
