@@ -128,7 +128,7 @@ def main() -> None:
 
 
 def back_then_jump(path: str) -> bool:
-    """Whether the elitist's episodes hold a move-back step followed directly by a jump (m = 1: a step is a decision)."""
+    """Whether the elitist's episodes hold a move-back step directly followed by a jump (m = 1: a step decides)."""
     from gaframe.explain import open_elitist, played
 
     elitist = open_elitist(path)

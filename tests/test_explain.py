@@ -203,7 +203,8 @@ def test_a_controller_plays_in_another_setting_and_in_the_same_game_named_with_e
     moved = gaframe("eval", "--controller", out, "--set", "course=oval")
     assert moved.code == 0 and moved.out.startswith("course oval: fitness")
     wrong = gaframe("eval", "--controller", out, "--env", "maze")
-    assert wrong.code == 2 and "n=5, k=2, m=1" in wrong.err and "needs n=4, k=2, m=1" in wrong.err  # the maze at the controller's m
+    # the maze, at the controller's m
+    assert wrong.code == 2 and "n=5, k=2, m=1" in wrong.err and "needs n=4, k=2, m=1" in wrong.err
 
 
 def test_slim_never_overwrites_a_file(runs, gaframe, tmp_path):
