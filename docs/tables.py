@@ -109,6 +109,8 @@ def percent(share: float) -> str:
 
 
 def table(words: list[str], vary: dict[str, list[str]], out: Path) -> str:
+    from gaframe.sweep import wilson
+
     with open(out / "summary.csv", newline="", encoding="utf-8") as fh:
         rows = list(csv.DictReader(fh))
     keys = list(vary)
@@ -120,7 +122,7 @@ def table(words: list[str], vary: dict[str, list[str]], out: Path) -> str:
         values = split_setting(row["setting"], keys)
         runs = row["runs"]
         cells = [values[k] for k in keys] + [
-            f"{row['solved']}/{runs} ({float(row['solved_low']):.2f}-{float(row['solved_high']):.2f})",
+            "{}/{} ({:.2f}-{:.2f})".format(row["solved"], runs, *wilson(int(row["solved"]), int(runs))),
             f"{row['solved_gen1']}/{runs}",
             f"{float(row['median_generations']):g}" if row["median_generations"] else "-",
             row["median_seconds"] or "-",
