@@ -41,6 +41,7 @@ from gaframe.errors import GaframeError
 FIELDS = set(RunConfig.field_names()) - {"options", "env", "seed"}
 COLUMNS = ["setting", "runs", "solved", "solved_low", "solved_high", "solved_gen1", "gen1_low", "gen1_high",
            "median_generations", "median_seconds", "median_best_fitness"]
+HELD_OUT = "median_test_fitness"  # a column only where the runs hold scenarios out (env option test=)
 RECORD = "sweep.json"
 RECORD_FORMAT = 1
 
@@ -87,7 +88,7 @@ class Planned:
 
 
 def plan(base: RunConfig, variations: list[Variation], seeds: list[int], out: Path) -> list[Planned]:
-    """Every run of the sweep, each validated (built, not played) before any runs."""
+    """Every run of the sweep; each setting is validated (built, not played) before any runs."""
     from gaframe.run import Run
 
     settings = list(itertools.product(*[[(v, x) for x in v.values] for v in variations])) or [()]
@@ -97,10 +98,9 @@ def plan(base: RunConfig, variations: list[Variation], seeds: list[int], out: Pa
         for variation, value in setting:
             config = variation.apply(config, value)
         label = ",".join(f"{v.key}={x}" for v, x in setting) or "base"
+        Run(config.replace(seed=seeds[0]))  # validate every setting before running any (a seed changes nothing)
         for seed in seeds:
-            run_config = config.replace(seed=seed)
-            Run(run_config)  # validate every combination before running any
-            runs.append(Planned(label, run_config, out / label.replace("/", "_") / f"seed-{seed}"))
+            runs.append(Planned(label, config.replace(seed=seed), out / label.replace("/", "_") / f"seed-{seed}"))
     return runs
 
 
@@ -158,6 +158,9 @@ def summarize(runs: list[Planned]) -> list[dict[str, Any]]:
             "median_generations": statistics.median(r["generation_solved"] for r in solved) if solved else "",
             "median_seconds": round(statistics.median(r["wall_seconds"] for r in solved), 3) if solved else "",
             "median_best_fitness": round(statistics.median(r["best_fitness"] for r in mine), 4),
+            # the elitists on the held-out scenarios (env option test=); blank without them
+            "median_test_fitness": (round(statistics.median(r["test_fitness"] for r in mine), 4)
+                                    if all(r.get("test_fitness") is not None for r in mine) else ""),
         })
     return rows
 
@@ -252,7 +255,8 @@ def sweep(base: RunConfig, variations: list[Variation], seeds: list[int], out: P
             finished(r)
     rows = summarize(runs)
     with open(out / "summary.csv", "w", newline="", encoding="utf-8") as fh:
-        writer = csv.DictWriter(fh, fieldnames=COLUMNS, lineterminator="\n")
+        held_out = [HELD_OUT] if any(row.get(HELD_OUT, "") != "" for row in rows) else []
+        writer = csv.DictWriter(fh, fieldnames=COLUMNS + held_out, lineterminator="\n", extrasaction="ignore")
         writer.writeheader()
         writer.writerows(rows)
     return rows
