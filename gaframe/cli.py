@@ -307,7 +307,8 @@ def sweep_(env: str, config_file: str | None, seeds: int, vary: tuple[str, ...],
         interval = f"{row['solved_low']:.2f}-{row['solved_high']:.2f}"
         click.echo(f"{row['setting']:<{width}} {row['solved']:>4}/{row['runs']:<3} {interval:>13} "
                    f"{row['solved_gen1']:>3}/{row['runs']:<3} {row['median_generations']!s:>12} "
-                   f"{row['median_seconds']!s:>9} {row['median_best_fitness']:>12}")
+                   f"{row['median_seconds']!s:>9} {row['median_best_fitness']:>12}"
+                   + (f"  held-out median {row['median_test_fitness']}" if row.get("median_test_fitness") != "" else ""))
     click.echo(f"summary: {Path(out) / 'summary.csv'}")
 
 

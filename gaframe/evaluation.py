@@ -11,8 +11,10 @@ never on which worker evaluated it.
 
 from __future__ import annotations
 
+import dataclasses
 import inspect
 import os
+import re
 import signal
 import warnings
 from concurrent.futures import ProcessPoolExecutor
@@ -27,6 +29,22 @@ from gaframe.errors import GaframeError, PluginError
 from gaframe.gamedata import scenario_names as names_of
 from gaframe.rollout import Episode, Episodes, alarm, rollout
 from gaframe.table import TableLayout
+
+
+def expand_ranges(names: list[str]) -> list[str]:
+    """``["generated:0-2", "oval"]`` -> ``["generated:0", "generated:1", "generated:2", "oval"]``."""
+    out: list[str] = []
+    for name in names:
+        match = re.fullmatch(r"([A-Za-z_][\w-]*):(\d+)-(\d+)", name)
+        if match is None:
+            out.append(name)
+            continue
+        stem, low, high = match.group(1), int(match.group(2)), int(match.group(3))
+        if high < low or high - low >= 1000:
+            raise GaframeError(f"{name!r}: a range of seeds is {stem}:LOW-HIGH with LOW <= HIGH and at most "
+                               f"1000 of them, e.g. {stem}:0-9")
+        out.extend(f"{stem}:{i}" for i in range(low, high + 1))
+    return out
 
 
 def episode_seed(seed: int, scenario: int, episode: int) -> int:
@@ -118,18 +136,44 @@ class Problem:
         aggregate = options.pop("aggregate", "mean")
         if aggregate not in ("mean", "min"):
             raise GaframeError(f"aggregate must be 'mean' or 'min', got {aggregate!r}")
+        options.pop("test", None)  # the held-out scenarios: see held_out()
+        if "train" in options:  # train= is another name for the scenario option
+            options[option] = options.pop("train")
         if option not in options:  # the factory's own default scenario
             default = inspect.signature(item.spec.load()).parameters.get(option)
             if default is None or default.default is inspect.Parameter.empty:
                 return [registry.create("environment", self.env, options)], [], aggregate
             options[option] = default.default
         value = options[option]
-        names = ([str(v) for v in value] if isinstance(value, (list, tuple))
-                 else names_of(value, option))
+        names = expand_ranges([str(v) for v in value] if isinstance(value, (list, tuple))
+                              else names_of(value, option))
         if not names:
             raise GaframeError(f"{option} must name at least one, e.g. {option}=NAME or {option}=A,B")
         return ([registry.create("environment", self.env, {**options, option: name}) for name in names],
                 [f"{option} {name}" for name in names], aggregate)
+
+    def held_out(self, registry: Any = None) -> Problem | None:
+        """The problem of the held-out scenarios (env option ``test=``), or None without one.
+
+        ``--set course=oval --set test=chicane,hairpin`` (``train=`` is another name for the
+        game's scenario option): the elitist trains on the first and is scored on the second
+        when the run ends (``result.json``'s ``test_fitness``); the test scenarios play no
+        part in training. ``NAME:A-B`` names the seeds A..B of a game's generated scenarios
+        (``map=generated:0-9``).
+        """
+        from gaframe.registry import get_registry
+
+        env = self.component_options("env")
+        if "test" not in env:
+            return None
+        registry = registry or self.registry or get_registry()
+        option = registry.spec("environment", self.env).scenario_option
+        if not option:
+            raise GaframeError(f"{registry.label('environment', self.env)} names no scenario option (course, "
+                               f"level, map): it has no scenarios to hold out with test=")
+        test = env.pop("test")
+        env.pop("train", None)
+        return dataclasses.replace(self, options={**self.options, "env": {**env, option: test}})
 
     def _batch(self, env: Any, perception: Any, codec: Any, spec: Any, labels: dict[str, str]) -> bool:
         """Whether the game's batch path plays these components: its own declaration decides."""

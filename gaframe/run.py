@@ -76,6 +76,9 @@ class RunResult:
     evaluation_path: str = "reference"
     round: int = 1
     round_starts: list[int] = field(default_factory=lambda: [0])
+    test_fitness: float | None = None  # the elitist on the held-out scenarios (env option test=)
+    test_scenario_fitness: list[float] = field(default_factory=list)
+    test_scenarios: list[str] = field(default_factory=list)
 
 
 class RunView:
@@ -250,6 +253,16 @@ class Run:
         self.layout = self.task.layout
         self.layout.check_population_fits(cfg.population)
         self.deterministic = self.task.deterministic
+        held_out = self.problem.held_out(reg)  # built now: a bad test= is refused before anything runs
+        try:
+            self.test_task: Task | None = held_out.build(reg) if held_out is not None else None
+        except GaframeError as exc:
+            if isinstance(exc, PluginError):
+                raise
+            raise GaframeError(f"test=: {exc}") from None
+        if self.test_task is not None and self.test_task.layout != self.layout:
+            raise GaframeError(f"test= scenarios need a table of {self.test_task.layout.genome_length} bits, "
+                               f"training's has {self.layout.genome_length}: hold out scenarios of the same game")
         opts = cfg.options
         checked = {kind: Checked(reg.create(kind, getattr(cfg, kind), opts.get(kind)), kind,
                                  reg.label(kind, getattr(cfg, kind)))
@@ -681,6 +694,22 @@ class Run:
         # the first episode of each scenario
         self.task.draw(self.episodes[::self.task.episodes_per_scenario], self.directory.path / "trajectory.png")
 
+    def _held_out(self) -> dict[str, Any]:
+        """The elitist on the held-out scenarios: played once for a deterministic game, else the mean over
+        ``validation`` held-out seeds (at least one)."""
+        test = self.test_task
+        if test is None:
+            return {}
+        genome = self.best_genome
+        if test.deterministic:
+            per = test.scenario_fitness(test.play(genome, self.best_seed))
+        else:
+            seeds = [validation_seed(self.config.seed, i) for i in range(max(1, self.config.validation))]
+            per = np.mean([test.scenario_fitness(test.play(genome, s)) for s in seeds], axis=0).tolist()
+        combined = float(np.mean(per) if test.aggregate == "mean" else np.min(per))
+        return {"test_fitness": combined, "test_scenario_fitness": [float(v) for v in per],
+                "test_scenarios": [test.scenario_name(i) for i in range(test.scenarios)]}
+
     def save(self, path: str | Path) -> RunDirectory:
         """Write the run directory ``gaframe run`` would have written (an in-memory run's, to ``path``)."""
         if self.best_genome is None:
@@ -710,6 +739,7 @@ class Run:
             return cls(config, progress=progress, _directory=directory)
         run = cls.load(path, generations, progress=progress)
         config, directory = run.config, run.directory
+            **self._held_out(),
         if run.exhausted and run.generation_solved is None and run.finished:
             if config.rounds > 1 or config.stagnation is not None:
                 last = run.engine.generation

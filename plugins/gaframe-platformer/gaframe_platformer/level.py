@@ -155,6 +155,8 @@ def load(spec: str, difficulty: int = 1, level_seed: int = 0) -> Level:
     """A built-in level by name, ``generated`` (``difficulty``, ``level_seed``), or a ``.level`` file."""
     if spec == "generated":
         return generate(level_seed, difficulty)
+    if spec.startswith("generated:") and spec[10:].isdigit():  # generated:7 is generated with level_seed 7
+        return generate(int(spec[10:]), difficulty)
     text, where = read_data_file(spec, package="gaframe_platformer", folder="levels", suffix=".level",
                                  builtin=BUILTIN, what="level", also=("generated",))
     return parse(text, where)
