@@ -601,8 +601,10 @@ class Run:
             "config": self._played_config(),
         }
         self._unsaved = (arrays, meta, len(self.history))
-        if at_most_every is None or time.monotonic() - self._saved_at >= at_most_every:
+        if at_most_every is None:
             self._flush_checkpoint()
+        elif time.monotonic() - self._saved_at >= at_most_every and not self._writing():
+            self._flush_checkpoint(background=True)
 
     def _kept(self, key: str, array: np.ndarray) -> np.ndarray:
         """An engine's state array as the checkpoint keeps it until written: a copy where the engine
@@ -620,26 +622,66 @@ class Run:
             self._played = (self.config, played_config(self.config))
         return self._played[1]
 
-    def _flush_checkpoint(self, quiet: bool = False) -> None:
-        """Write the state :meth:`_checkpoint` took, if it is not written yet. ``quiet``: on the way out of
-        an error or a signal, where a failed write must not hide what stopped the run."""
+    def _flush_checkpoint(self, quiet: bool = False, background: bool = False) -> None:
+        """Write the state :meth:`_checkpoint` took, if it is not written yet, after the write in flight.
+
+        ``background``: in a thread of its own (the once-a-second writes, whose fsyncs would
+        otherwise stall the loop; the state it writes is never changed afterwards), its error
+        raised by the next flush. ``quiet``: on the way out of an error or a signal, where a
+        failed write must not hide what stopped the run.
+        """
+        try:
+            self._join_writer()
+        except Exception:  # noqa: BLE001
+            if not quiet:
+                raise
         if self._unsaved is None or self.directory is None:
             return
         arrays, meta, rows = self._unsaved
         history = self.history[:rows]
+        self._unsaved = None
+        self._saved_at = time.monotonic()
+        if background:
+            from concurrent.futures import ThreadPoolExecutor
+
+            if getattr(self, "_writer_pool", None) is None:
+                self._writer_pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="gaframe-checkpoint")
+            self._writer = self._writer_pool.submit(self._write_checkpoint, arrays, meta, history)
+            return
         try:
-            self.directory.write_checkpoint(arrays, {**meta, "history": history})
-            self.directory.write_history(history)
+            self._write_checkpoint(arrays, meta, history)
         except Exception:  # noqa: BLE001
             if quiet:
                 return
             raise
-        self._unsaved = None
-        self._saved_at = time.monotonic()
+        finally:
+            pool, self._writer_pool = getattr(self, "_writer_pool", None), None
+            if pool is not None:  # nothing in flight (joined above): the thread goes
+                pool.shutdown(wait=False)
+
+    def _write_checkpoint(self, arrays: dict[str, np.ndarray], meta: dict[str, Any], history: list) -> None:
+        assert self.directory is not None
+        self.directory.write_checkpoint(arrays, {**meta, "history": history})
+        self.directory.write_history(history)
         self._checkpointed = history[-1]["generation"]
         if self._config_pending:  # a resume's new generation limit, recorded once it has played on
             self.directory.write_text("config.toml", self.config.to_toml())
             self._config_pending = False
+
+    def _writing(self) -> bool:
+        writer = getattr(self, "_writer", None)
+        return writer is not None and not writer.done()
+
+    def _join_writer(self) -> None:
+        """Wait for the checkpoint being written in the background; raise its error."""
+        writer = getattr(self, "_writer", None)
+        if writer is None:
+            return
+        try:
+            writer.result()
+        finally:
+            if writer.done():
+                self._writer = None
 
     def versions(self) -> dict[str, str]:
         cfg = self.config
