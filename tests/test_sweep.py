@@ -161,13 +161,19 @@ def run_files(run):
     return result, (run / "elitist.json").read_text(), history
 
 
+@pytest.fixture(scope="module")
+def uncut(tmp_path_factory):
+    """The sweep the killed ones are compared with, never interrupted."""
+    out = tmp_path_factory.mktemp("uncut") / "sweep"
+    assert sweep_process(out).wait(timeout=300) == 0
+    return out
+
+
 @pytest.mark.parametrize("jobs", ["1", "2"])
-def test_a_killed_sweep_resumes_without_redoing_finished_runs(tmp_path, jobs):
+def test_a_killed_sweep_resumes_without_redoing_finished_runs(tmp_path, jobs, uncut):
     """SIGKILL (the whole process group) while a run is part-way, then --resume: finished runs
     are kept as they are, the part-way one goes on from its checkpoint, and every run ends up
     exactly as in a sweep that was never interrupted."""
-    uncut = tmp_path / "uncut"
-    assert sweep_process(uncut).wait(timeout=300) == 0
     out = tmp_path / "cut"
     process = sweep_process(out, "--jobs", jobs)
     runs = [out / "series_length=4" / f"seed-{s}" for s in range(6)]
