@@ -6,7 +6,12 @@ elitist with ``gaframe.explain`` (the ablation of ``gaframe explain``) and print
 tables of ``docs/explain.md`` as Markdown. Finished runs under ``--out`` are reused, an
 unfinished one is resumed, so an interrupted measurement picks up where it stopped.
 
-    .venv/bin/python benchmarks/explain_games.py --out sweeps/explain --seeds 20 --jobs 2
+    .venv/bin/python benchmarks/explain_games.py --out sweeps/explain --seeds 20 --jobs 2 [--table entries]
+
+``--table entries`` prints only the first table, ``--table move-back`` only the
+platformer's (give ``--games platformer`` to play no other game's runs for it);
+``docs/explain.md`` holds one output block of each, which ``python docs/tables.py
+docs/explain.md`` rewrites.
 """
 
 from __future__ import annotations
@@ -72,6 +77,7 @@ def main() -> None:
     parser.add_argument("--seeds", type=int, default=20)
     parser.add_argument("--jobs", type=int, default=2, help="runs at once")
     parser.add_argument("--games", default="vehicle,platformer,maze")
+    parser.add_argument("--table", choices=("both", "entries", "move-back"), default="both")
     opts = parser.parse_args()
     games = opts.games.split(",")
     plan = [(game, label, args, opts.out / game / folder(label) / f"seed-{seed}", seed)
@@ -90,7 +96,18 @@ def main() -> None:
         rows[(game, label)].append((result, explain(path)))
     print(file=sys.stderr)
 
-    print("| game | setting | runs solved | solved in generation 1 | entries | used: median (range) "
+    if opts.table != "move-back":
+        entries_table(rows)
+    if opts.table != "entries":
+        if opts.table == "both":
+            print()
+        move_back_table(rows)
+
+
+def entries_table(rows: dict) -> None:
+    from gaframe.sweep import wilson
+
+    print("| game | setting | solved (95% interval) | solved in generation 1 | entries | used: median (range) "
           "| essential: median (range) | essential share of used |")
     print("| --- | --- | --- | --- | --- | --- | --- | --- |")
     for (game, label), items in rows.items():
@@ -101,13 +118,16 @@ def main() -> None:
         share = statistics.median(e.essential / e.used for _, e in items if e.used)
         fitness = label.rsplit(", ", 1)[1]
         mark = " (the paper's)" if fitness in PAPER else " (shaped)"
-        print(f"| {game} | {label}{mark} | {solved}/{len(items)} | {first}/{len(items)} | "
+        low, high = wilson(solved, len(items))
+        print(f"| {game} | {label}{mark} | {solved}/{len(items)} ({low:.2f}-{high:.2f}) | {first}/{len(items)} | "
               f"{items[0][1].layout.entries} | {span(used)} | {span(essential)} | {share:.0%} |")
 
+
+
+def move_back_table(rows: dict) -> None:
     platformer = [(label, items) for (game, label), items in rows.items() if game == "platformer"]
     if not platformer:
         return
-    print()
     print("| level | elitists (solved) | use a move-back entry | depend on one | move back, then jump "
           "| the perceptions of the move-back entries they depend on (elitists) |")
     print("| --- | --- | --- | --- | --- | --- |")
