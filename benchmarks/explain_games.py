@@ -10,6 +10,7 @@ unfinished one is resumed, so an interrupted measurement picks up where it stopp
 
 ``--table entries`` prints only the first table, ``--table move-back`` only the
 platformer's (give ``--games platformer`` to play no other game's runs for it);
+``--example`` prints only ``gaframe explain`` of the walls level's seed 1.
 ``docs/explain.md`` holds one output block of each, which ``python docs/tables.py
 docs/explain.md`` rewrites.
 """
@@ -45,6 +46,9 @@ SETTINGS = [
 
 PAPER = {"paper", "paper-progress", "collected"}
 
+#: The setting of docs/explain.md's example (its seed 1).
+EXAMPLE = "level walls, paper-progress"
+
 
 def folder(label: str) -> str:
     return label.replace(", ", "-").replace(" ", "_").replace("=", "")
@@ -78,7 +82,17 @@ def main() -> None:
     parser.add_argument("--jobs", type=int, default=2, help="runs at once")
     parser.add_argument("--games", default="vehicle,platformer,maze")
     parser.add_argument("--table", choices=("both", "entries", "move-back"), default="both")
+    parser.add_argument("--example", action="store_true",
+                        help="only print gaframe explain of the walls level's seed 1 (docs/explain.md's example)")
     opts = parser.parse_args()
+    if opts.example:
+        from gaframe.explain import explain
+
+        game, label, args = next(x for x in SETTINGS if x[1] == EXAMPLE)
+        path = opts.out / game / folder(label) / "seed-1"
+        ensure(game, args, path, 1)
+        print(explain(path).text())
+        return
     games = opts.games.split(",")
     plan = [(game, label, args, opts.out / game / folder(label) / f"seed-{seed}", seed)
             for game, label, args in SETTINGS if game in games for seed in range(opts.seeds)]
