@@ -30,7 +30,7 @@ from gaframe.errors import GaframeError, PluginError
 from gaframe.evaluation import Problem, Task, default_evaluator
 from gaframe.protocols import EngineSetup
 from gaframe.registry import Registry, check_options, deprecated, get_registry, say_once
-from gaframe.store import RunDirectory, default_run_path, file_error, json_default
+from gaframe.store import RunDirectory, default_run_path, file_error, json_default, replacing
 
 
 @dataclass(frozen=True)
@@ -694,6 +694,22 @@ class Run:
             out[provider.distribution] = provider.version
         return dict(sorted(out.items()))
 
+    def _held_out(self) -> dict[str, Any]:
+        """The elitist on the held-out scenarios: played once for a deterministic game, else the mean over
+        ``validation`` held-out seeds (at least one)."""
+        test = self.test_task
+        if test is None:
+            return {}
+        genome = self.best_genome
+        if test.deterministic:
+            per = test.scenario_fitness(test.play(genome, self.best_seed))
+        else:
+            seeds = [validation_seed(self.config.seed, i) for i in range(max(1, self.config.validation))]
+            per = np.mean([test.scenario_fitness(test.play(genome, s)) for s in seeds], axis=0).tolist()
+        combined = float(np.mean(per) if test.aggregate == "mean" else np.min(per))
+        return {"test_fitness": combined, "test_scenario_fitness": [float(v) for v in per],
+                "test_scenarios": [test.scenario_name(i) for i in range(test.scenarios)]}
+
     def _finish(self) -> RunResult:
         """Replay the elitist, re-score it on held-out seeds where that means something, write the files."""
         assert self.best_genome is not None
@@ -723,6 +739,7 @@ class Run:
             evaluation_path=self.task.path,
             round=self.round,
             round_starts=list(self.round_starts),
+            **self._held_out(),
         )
         self.elitist = describe_elitist(self.task, self.best_genome, self.best_fitness, episodes)
         if self.directory is not None:
@@ -731,26 +748,11 @@ class Run:
 
     def _write_final(self) -> None:
         assert self.directory is not None and self.result is not None
-        self.directory.write_json("result.json", asdict(self.result))
+        # the first episode of each scenario; result.json goes last: a run with it has all its files
+        with replacing(self.directory.path / "trajectory.png") as tmp:
+            self.task.draw(self.episodes[::self.task.episodes_per_scenario], tmp)
         self.directory.write_json("elitist.json", self.elitist)
-        # the first episode of each scenario
-        self.task.draw(self.episodes[::self.task.episodes_per_scenario], self.directory.path / "trajectory.png")
-
-    def _held_out(self) -> dict[str, Any]:
-        """The elitist on the held-out scenarios: played once for a deterministic game, else the mean over
-        ``validation`` held-out seeds (at least one)."""
-        test = self.test_task
-        if test is None:
-            return {}
-        genome = self.best_genome
-        if test.deterministic:
-            per = test.scenario_fitness(test.play(genome, self.best_seed))
-        else:
-            seeds = [validation_seed(self.config.seed, i) for i in range(max(1, self.config.validation))]
-            per = np.mean([test.scenario_fitness(test.play(genome, s)) for s in seeds], axis=0).tolist()
-        combined = float(np.mean(per) if test.aggregate == "mean" else np.min(per))
-        return {"test_fitness": combined, "test_scenario_fitness": [float(v) for v in per],
-                "test_scenarios": [test.scenario_name(i) for i in range(test.scenarios)]}
+        self.directory.write_json("result.json", asdict(self.result))
 
     def save(self, path: str | Path) -> RunDirectory:
         """Write the run directory ``gaframe run`` would have written (an in-memory run's, to ``path``)."""
@@ -781,7 +783,6 @@ class Run:
             return cls(config, progress=progress, _directory=directory)
         run = cls.load(path, generations, progress=progress)
         config, directory = run.config, run.directory
-            **self._held_out(),
         if run.exhausted and run.generation_solved is None and run.finished:
             if config.rounds > 1 or config.stagnation is not None:
                 last = run.engine.generation

@@ -167,6 +167,24 @@ def writing_new(path: Path, option: str) -> Any:
             os.unlink(tmp)
 
 
+@contextlib.contextmanager
+def replacing(path: Path) -> Any:
+    """Yield a temporary path beside ``path`` (same suffix) for a library to write, then rename it to
+    ``path``: a kill mid-write leaves the old file, or none, never half of one."""
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.stem[:40]}.", suffix=f"{TMP_SUFFIX}{path.suffix}", dir=path.parent)
+    os.close(fd)
+    try:
+        yield Path(tmp)
+        if os.path.getsize(tmp):
+            with open(tmp, "rb") as fh:
+                os.fsync(fh.fileno())
+            os.replace(tmp, path)
+            _fsync_folder(path.parent)
+    finally:
+        with contextlib.suppress(FileNotFoundError):
+            os.unlink(tmp)
+
+
 def default_run_path(env: str, root: str | Path = "runs") -> Path:
     stamp = time.strftime("%Y%m%d-%H%M%S")
     base = Path(root) / f"{env}-{stamp}"
@@ -213,7 +231,7 @@ class RunDirectory:
             except FileNotFoundError:
                 pass
             fh.close()
-        for stale in self.path.glob(f".*{TMP_SUFFIX}"):  # left by a writer killed mid-write
+        for stale in self.path.glob(f".*{TMP_SUFFIX}*"):  # left by a writer killed mid-write
             with contextlib.suppress(FileNotFoundError):
                 stale.unlink()
         fh.seek(0)

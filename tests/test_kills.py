@@ -1,0 +1,188 @@
+"""Real `gaframe run` processes killed at random moments, interrupted and terminated.
+
+* 20 SIGKILLs at random moments (from start-up to the final writes; half of the trials
+  kill the first resume as well): each run, resumed (or, when the kill left no directory,
+  run again), ends with exactly the uncut run's history, elitist and result.
+* Ctrl-C (SIGINT to the process group, as a terminal sends it) with the serial and the
+  processes evaluator: one line, exit status 130 within seconds, no process left behind.
+* SIGKILL of the run's process with the processes evaluator: its workers die with it.
+"""
+
+import csv
+import json
+import os
+import random
+import signal
+import subprocess
+import sys
+import time
+from collections import Counter
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+import pytest
+
+GAFRAME = str(Path(sys.executable).with_name("gaframe"))
+# 15 generations of the maze played one episode at a time: about a second, never solved early
+ARGS = ("--env", "maze", "-m", "1", "--rollout", "reference", "--evaluator", "serial", "--seed", "4",
+        "--population", "40", "--generations", "15", "--quiet")
+
+
+def outcome(run):
+    """What a finished run directory says, without wall times."""
+    result = json.loads((run / "result.json").read_text())
+    for key in ("wall_seconds", "directory"):
+        result.pop(key, None)
+    with open(run / "history.csv", newline="") as fh:
+        history = [{k: v for k, v in row.items() if k != "seconds"} for row in csv.DictReader(fh)]
+    return result, history, (run / "elitist.json").read_text(), (run / "trajectory.png").exists()
+
+
+def state(run):
+    if not run.exists():
+        return "nothing"
+    if all((run / name).exists() for name in ("result.json", "elitist.json", "trajectory.png")):
+        return "finished"
+    if (run / "checkpoint.npz").exists():
+        return "checkpointed"
+    return "config only"
+
+
+def start(*args, **kw):
+    return subprocess.Popen([GAFRAME, *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, **kw)
+
+
+def kill_when(proc, run, aim, extra):
+    """SIGKILL ``proc`` ``extra`` seconds after ``aim``: "start" (at once), "config" (config.toml is
+    there), or generation G (history.csv has G rows); sooner if it ends by itself."""
+    deadline = time.monotonic() + 120
+    while proc.poll() is None and time.monotonic() < deadline:
+        if aim == "start" or (aim == "config" and (run / "config.toml").exists()) or (
+                isinstance(aim, int) and (run / "history.csv").exists()
+                and len((run / "history.csv").read_text().splitlines()) > aim):
+            break
+        time.sleep(0.002)
+    try:
+        proc.wait(timeout=extra)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+    proc.communicate()
+
+
+def test_twenty_sigkills_at_random_moments_each_resume_to_the_uncut_result(tmp_path):
+    uncut = tmp_path / "uncut"
+    assert subprocess.run([GAFRAME, "run", *ARGS, "--out", str(uncut)], capture_output=True).returncode == 0
+    expected = outcome(uncut)
+    rng = random.Random(13)
+    # where each kill aims: during start-up, during generation 1, after generation g, during the final writes
+    aims = ([("start", rng.uniform(0.0, 0.5)) for _ in range(3)] + [("config", rng.uniform(0.0, 0.05)) for _ in range(3)]
+            + [(rng.randint(1, 14), rng.uniform(0.0, 0.08)) for _ in range(12)] + [(15, rng.uniform(0.0, 0.3))] * 2)
+    second_kills = [rng.uniform(0.2, 1.5) for _ in aims]
+
+    def trial(number):
+        run = tmp_path / f"cut{number}"
+        aim, extra = aims[number]
+        kill_when(start("run", *ARGS, "--out", str(run)), run, aim, extra)
+        where = state(run)
+        if number % 2 and where == "checkpointed":  # kill the resume too
+            kill_when(start("resume", str(run), "--quiet"), run, "start", second_kills[number])
+        if state(run) == "finished":  # nothing to resume: `resume` would say so
+            done = subprocess.run([GAFRAME, "show", str(run)], capture_output=True, text=True)
+        elif run.exists():
+            done = subprocess.run([GAFRAME, "resume", str(run), "--quiet"], capture_output=True, text=True)
+        else:
+            done = subprocess.run([GAFRAME, "run", *ARGS, "--out", str(run)], capture_output=True, text=True)
+        assert done.returncode == 0, (number, aim, where, done.stderr)
+        assert "Traceback" not in done.stderr
+        assert outcome(run) == expected, (number, aim, where)
+        return where
+
+    with ThreadPoolExecutor(2) as pool:  # two trials at a time: each is mostly a process waiting
+        seen = Counter(pool.map(trial, range(len(aims))))
+    print("killed with the run directory holding:", dict(seen))
+    assert seen["checkpointed"] >= 8 and seen["nothing"] + seen["config only"] >= 3, seen
+
+
+def descendants(pid):
+    """Every process below ``pid``, from /proc."""
+    parents = {}
+    for entry in Path("/proc").iterdir():
+        if entry.name.isdigit():
+            try:
+                fields = (entry / "stat").read_text().rsplit(")", 1)[1].split()
+            except OSError:
+                continue
+            parents.setdefault(int(fields[1]), []).append(int(entry.name))
+    found, todo = [], [pid]
+    while todo:
+        for child in parents.get(todo.pop(), []):
+            found.append(child)
+            todo.append(child)
+    return found
+
+
+def alive(pid):
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    try:  # a zombie waiting for its parent is gone for every purpose here
+        return (Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]) != "Z"
+    except OSError:
+        return False
+
+
+def wait_gone(pids, seconds=10.0):
+    deadline = time.monotonic() + seconds
+    while time.monotonic() < deadline and any(alive(p) for p in pids):
+        time.sleep(0.05)
+    return [p for p in pids if alive(p)]
+
+
+def started_generations(run, proc, count=1, seconds=60.0):
+    deadline = time.monotonic() + seconds
+    while time.monotonic() < deadline and proc.poll() is None:
+        if (run / "history.csv").exists() and len((run / "history.csv").read_text().splitlines()) > count:
+            return
+        time.sleep(0.05)
+    raise AssertionError(f"the run did not reach generation {count}: {proc.communicate()}")
+
+
+def resume_one_more(run):
+    done = len((run / "history.csv").read_text().splitlines()) - 1
+    return subprocess.run([GAFRAME, "resume", str(run), "--generations", str(done + 1), "--quiet"],
+                          capture_output=True, text=True)
+
+
+SLOW = ("--env", "platformer", "--rollout", "reference", "--seed", "2", "--generations", "500", "--quiet")
+
+
+@pytest.mark.parametrize("evaluator", ["serial", "processes"])
+def test_ctrl_c_is_one_line_exit_130_within_seconds_and_leaves_no_process(tmp_path, evaluator):
+    run = tmp_path / "run"
+    proc = start("run", *SLOW, "--evaluator", evaluator, "--out", str(run), start_new_session=True)
+    started_generations(run, proc)
+    below = descendants(proc.pid)
+    assert evaluator == "serial" or len(below) >= 2, below  # the workers (and multiprocessing's tracker)
+    os.killpg(proc.pid, signal.SIGINT)  # what a terminal does: the whole process group
+    begun = time.monotonic()
+    _out, err = proc.communicate(timeout=30)
+    assert time.monotonic() - begun < 10
+    assert proc.returncode == 130, err
+    lines = [line for line in err.splitlines() if line.strip() and not line.startswith("warning: ")]
+    assert lines == [lines[-1]] and lines[-1].startswith("interrupted: "), err
+    assert wait_gone(below) == [], f"left behind: {below}"
+    assert resume_one_more(run).returncode == 0
+
+
+def test_a_sigkilled_run_takes_its_workers_with_it(tmp_path):
+    run = tmp_path / "run"
+    proc = start("run", *SLOW, "--evaluator", "processes", "--out", str(run), start_new_session=True)
+    started_generations(run, proc)
+    below = descendants(proc.pid)
+    assert len(below) >= 2, below
+    proc.kill()
+    proc.communicate()
+    assert wait_gone(below) == [], f"outlived the run: {below}"
+    done = resume_one_more(run)
+    assert done.returncode == 0, done.stderr
