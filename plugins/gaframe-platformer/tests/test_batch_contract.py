@@ -146,3 +146,10 @@ def test_the_kernel_plays_the_defaults_on_the_batch_path_without_a_deprecation()
         task = Problem(env="platformer", perception="grid12", codec="controls", fitness="paper-progress",
                        series_length=1).build()
     assert task.fast
+
+
+def test_the_kit_passes_the_running_game_and_its_codec():
+    from gaframe.testing import check_plugin
+
+    check_plugin("environment", "platformer", env_options={"actions": "run"})
+    check_plugin("codec", "controls", env_options={"actions": "run"})
