@@ -27,6 +27,7 @@ Nothing here imports Pillow, imageio or a game until the command runs.
 from __future__ import annotations
 
 import contextlib
+import os
 import sys
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -323,6 +324,13 @@ def write_filmstrip(replay: Replay, path: Path) -> None:
     Image.fromarray(sheet).save(path, format="PNG", optimize=True)
 
 
+def _shareable(path: Path) -> None:
+    """The mode a new file gets from the umask (the temporary file beside it was made private)."""
+    mask = os.umask(0)
+    os.umask(mask)
+    os.chmod(path, 0o666 & ~mask)
+
+
 # -- the command -----------------------------------------------------------------------------------------
 def replay(run_dir: str | Path, out: str | Path | None = None, *, fps: float = 25.0, stride: int = 1,
            filmstrip: str | Path | None = None, progress: bool | None = None) -> list[Path]:
@@ -389,8 +397,11 @@ def replay(run_dir: str | Path, out: str | Path | None = None, *, fps: float = 2
             raise
         if writer is not None:
             writer.close()
+            _shareable(temporary)
         if still is not None:
-            write_filmstrip(rep, files.enter_context(writing_new(still, "--filmstrip")))
+            temporary = files.enter_context(writing_new(still, "--filmstrip"))
+            write_filmstrip(rep, temporary)
+            _shareable(temporary)
     return [path for path in (animation, still) if path is not None]
 
 

@@ -9,6 +9,8 @@ episode's first and last.
 
 from __future__ import annotations
 
+import os
+import stat
 import subprocess
 import sys
 
@@ -105,6 +107,10 @@ def test_the_gif_holds_every_state_of_every_scenario_first_and_last_as_rendered(
     assert code == 0, err
     assert printed.strip() == f"wrote {platformer_run / 'replay.gif'}"
     assert err == ""  # no progress bar when stderr is not a terminal
+    mask = os.umask(0)
+    os.umask(mask)
+    assert stat.S_IMODE((platformer_run / "replay.gif").stat().st_mode) == 0o666 & ~mask  # as any new file
+    assert not [p for p in platformer_run.iterdir() if p.name.startswith(".")]  # no temporary file left
     gif = PIL.open(platformer_run / "replay.gif")
     scenes = expected(platformer_run, keep=lambda steps: (0, steps))
     assert len(scenes) == 2
