@@ -16,7 +16,10 @@ DAMAGE = {
 @pytest.fixture(scope="module")
 def finished(tmp_path_factory):
     out = tmp_path_factory.mktemp("runs") / "run"
-    assert invoke("run", *RUN, "--out", out).code == 0
+    # two checkpoints, of generations 2 and 3 (a run writes one at most once a second, and at its stop)
+    two = [("2" if a == "3" and b == "--generations" else a) for b, a in zip(("",) + RUN, RUN)]
+    assert invoke("run", *two, "--out", out).code == 0
+    assert invoke("resume", out, "--generations", "3", "--quiet").code == 0
     return out
 
 
