@@ -68,8 +68,10 @@ class GenerationalGA:
         parents = np.asarray(self.selection(fitness, 2 * pairs, rng))
         a, b = pop[parents[:pairs]], pop[parents[pairs:]]
         cross = rng.random(pairs) < self.crossover_rate
-        swap = np.asarray(self.crossover(a, b, rng), dtype=bool) & cross[:, None]
-        diff = np.bitwise_and(a ^ b, swap.view(np.uint8))
+        swap = np.asarray(self.crossover(a, b, rng), dtype=bool)
+        diff = np.bitwise_xor(a, b)  # where the parents differ ...
+        np.bitwise_and(diff, swap.view(np.uint8), out=diff)  # ... and the mask swaps ...
+        diff[~cross] = 0  # ... in the pairs that cross (in place: one array, not four)
         nxt = np.empty_like(pop)
         nxt[:e] = pop[np.argsort(-fitness, kind="stable")[:e]]
         np.bitwise_xor(a, diff, out=nxt[e:e + pairs])

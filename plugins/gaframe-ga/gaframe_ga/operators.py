@@ -76,14 +76,18 @@ class BitFlip:
         scale = -1.0 / np.log1p(-rate)
         chunks, last = [], -1.0
         while last < total:
-            # geometric gaps by inversion: ceil(Exp(1) / -log(1 - rate)), at least 1
-            gaps = np.maximum(np.ceil(rng.standard_exponential(int(expected + 4 * np.sqrt(expected) + 16))
-                                      * scale), 1.0)
-            positions = last + np.cumsum(gaps)
+            # geometric gaps by inversion: ceil(Exp(1) / -log(1 - rate)), at least 1; in place, and the
+            # previous end added to the first gap before the sum (whole numbers: the same positions)
+            positions = rng.standard_exponential(int(expected + 4 * np.sqrt(expected) + 16))
+            positions *= scale
+            np.ceil(positions, out=positions)
+            np.maximum(positions, 1.0, out=positions)
+            positions[0] += last
+            np.cumsum(positions, out=positions)
             chunks.append(positions)
             last = float(positions[-1])
         positions = np.concatenate(chunks) if len(chunks) > 1 else chunks[0]
-        flat[positions[: np.searchsorted(positions, total)].astype(np.int64)] ^= 1
+        flat[positions[: np.searchsorted(positions, total)].astype(np.intp)] ^= 1
         return out
 
 
