@@ -13,6 +13,7 @@ resumed run continues exactly where it stopped.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import inspect
 import json
 import shutil
@@ -126,6 +127,7 @@ class _DirectoryView:
     path: Path | None
 
 
+@functools.lru_cache(maxsize=1024)  # asked twice a generation; a SeedSequence costs tens of microseconds
 def generation_seed(seed: int, generation: int) -> int:
     """The seed a generation's evaluations derive their episode seeds from (common random numbers)."""
     return int(np.random.SeedSequence([seed, 1, generation]).generate_state(1, np.uint32)[0])
