@@ -57,3 +57,16 @@ def test_a_bad_split_is_one_line_and_writes_nothing(gaframe, tmp_path, args, mes
     done = gaframe("run", *MAZE, *args, "--out", tmp_path / "x")
     assert done.code == 2 and done.err.startswith("error: ") and message in done.err, done.err
     assert len(done.err.strip().splitlines()) == 1 and not (tmp_path / "x").exists()
+
+
+def test_a_sweep_summary_gives_the_held_out_median_only_where_scenarios_are_held_out(gaframe, tmp_path):
+    import csv
+    import statistics
+
+    base = ("sweep", "--env", "maze", "--seeds", "3", "--generations", "3", "--vary", "series_length=4")
+    assert gaframe(*base, "--set", "test=rooms", "--out", tmp_path / "held").code == 0
+    assert gaframe(*base, "--out", tmp_path / "plain").code == 0
+    [row] = list(csv.DictReader(open(tmp_path / "held" / "summary.csv")))
+    runs = [result(tmp_path / "held" / "series_length=4" / f"seed-{s}") for s in range(3)]
+    assert float(row["median_test_fitness"]) == round(statistics.median(r["test_fitness"] for r in runs), 4)
+    assert "median_test_fitness" not in open(tmp_path / "plain" / "summary.csv").readline()
