@@ -475,6 +475,12 @@ def _summary(result: Any, target: float) -> None:
                 f"held-out evaluations")
     click.echo(f"best fitness {result.best_fitness:.4f}: {status}; "
                f"{result.evaluations} evaluations in {result.wall_seconds:.1f} s{held_out}")
+    if getattr(result, "round", 1) > 1:
+        click.echo(f"learning rounds: {result.round} (they began at generations "
+                   f"{', '.join(map(str, result.round_starts))})")
+    if getattr(result, "test_fitness", None) is not None:
+        click.echo(f"held out: fitness {result.test_fitness:.4f} on " + ", ".join(
+            f"{name} {value:.4f}" for name, value in zip(result.test_scenarios, result.test_scenario_fitness)))
     click.echo(f"run directory: {result.directory}")
 
 

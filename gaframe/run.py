@@ -517,7 +517,8 @@ class Run:
                 stopped = any(bool(r) for r in self._observe(hook, "gaframe_generation_done", stats=stats))
                 if self.on_generation is not None and self.on_generation(stats):
                     stopped = True
-            self._flush_checkpoint()  # every stop: the last generation's state
+            # every stop: the last generation's state, written while the elitist is replayed and drawn
+            self._flush_checkpoint(background=True)
             looped = True
         except PluginError as exc:
             self._flush_checkpoint(quiet=True)  # the last finished generation's, before saying which
@@ -525,17 +526,21 @@ class Run:
         except OSError as exc:  # a full disk, a folder made read-only under the run
             raise self._failed(file_error(exc), created) from None
         finally:
-            self._flush_checkpoint(quiet=True)  # Ctrl-C, SIGTERM, any error: the last finished generation's
+            if not looped:
+                self._flush_checkpoint(quiet=True)  # Ctrl-C, SIGTERM, any error: the last finished generation's
             evaluator.close()
             if not looped and self.directory is not None:  # failed or interrupted: let the next writer in
                 self.directory.unlock()
         try:
             result = self._finish()
+            self._join_writer(close=True)  # the last checkpoint is on disk before the run is done
         except PluginError as exc:  # replaying the elitist for the files: the checkpoint stands
+            self._join_writer(quiet=True)
             raise self._failed(exc, created=False) from exc.__cause__
         except OSError as exc:
             raise self._failed(file_error(exc), created=False) from None
         finally:
+            self._join_writer(quiet=True, close=True)
             if self.directory is not None:
                 self.directory.unlock()
         try:
@@ -674,16 +679,23 @@ class Run:
         writer = getattr(self, "_writer", None)
         return writer is not None and not writer.done()
 
-    def _join_writer(self) -> None:
-        """Wait for the checkpoint being written in the background; raise its error."""
+    def _join_writer(self, quiet: bool = False, close: bool = False) -> None:
+        """Wait for the checkpoint being written in the background; raise its error (not if ``quiet``).
+        ``close``: the run is over, the writer's thread goes."""
         writer = getattr(self, "_writer", None)
-        if writer is None:
-            return
         try:
-            writer.result()
+            if writer is not None:
+                writer.result()
+        except Exception:  # noqa: BLE001
+            if not quiet:
+                raise
         finally:
-            if writer.done():
+            if writer is not None and writer.done():
                 self._writer = None
+            pool = getattr(self, "_writer_pool", None)
+            if close and pool is not None and getattr(self, "_writer", None) is None:
+                self._writer_pool = None
+                pool.shutdown(wait=False)
 
     def versions(self) -> dict[str, str]:
         cfg = self.config
