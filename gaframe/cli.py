@@ -511,6 +511,9 @@ def main(argv: list[str] | None = None) -> None:
 
 
 def _main(argv: list[str] | None) -> None:
+    if any("\x00" in arg for arg in (sys.argv[1:] if argv is None else argv)):
+        click.echo("error: an argument holds a NUL byte (\\x00); no file name or value can", err=True)
+        sys.exit(2)
     try:
         cli.main(args=argv, prog_name="gaframe", standalone_mode=False)
     except GaframeError as exc:

@@ -30,6 +30,17 @@ HISTORY_EXTRA = {"round": 1}
 
 
 TMP_SUFFIX = ".gaframe-tmp"
+_UMASK = os.umask(0)
+os.umask(_UMASK)
+#: What a file gaframe writes may be read by: as ``open()`` would make it (mkstemp's are 0600).
+FILE_MODE = 0o666 & ~_UMASK
+
+
+def _temporary(path: Path, suffix: str) -> str:
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name[:40]}.", suffix=suffix, dir=path.parent)
+    os.fchmod(fd, FILE_MODE)
+    os.close(fd)
+    return tmp
 
 
 def atomic_write(path: Path, data: bytes) -> None:
@@ -38,9 +49,9 @@ def atomic_write(path: Path, data: bytes) -> None:
     A reader sees the old file or the new one, never half of one, and after a crash the
     new one is on disk once this returns.
     """
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=TMP_SUFFIX, dir=path.parent)
+    tmp = _temporary(path, TMP_SUFFIX)
     try:
-        with os.fdopen(fd, "wb") as fh:
+        with open(tmp, "wb") as fh:
             fh.write(data)
             fh.flush()
             os.fsync(fh.fileno())
@@ -150,8 +161,7 @@ def new_file(path: str | Path, suffixes: tuple[str, ...], option: str) -> Path:
 def writing_new(path: Path, option: str) -> Any:
     """Yield a temporary path beside ``path`` (same suffix) to write; then give it the name ``path``,
     which must still be free (a link, not a rename, so a file made meanwhile is never replaced)."""
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.stem[:40]}.", suffix=f"{TMP_SUFFIX}{path.suffix}", dir=path.parent)
-    os.close(fd)
+    tmp = _temporary(path, f"{TMP_SUFFIX}{path.suffix}")
     try:
         yield Path(tmp)
         with open(tmp, "rb") as fh:
@@ -171,8 +181,7 @@ def writing_new(path: Path, option: str) -> Any:
 def replacing(path: Path) -> Any:
     """Yield a temporary path beside ``path`` (same suffix) for a library to write, then rename it to
     ``path``: a kill mid-write leaves the old file, or none, never half of one."""
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.stem[:40]}.", suffix=f"{TMP_SUFFIX}{path.suffix}", dir=path.parent)
-    os.close(fd)
+    tmp = _temporary(path, f"{TMP_SUFFIX}{path.suffix}")
     try:
         yield Path(tmp)
         if os.path.getsize(tmp):
