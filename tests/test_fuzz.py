@@ -89,9 +89,10 @@ def command(root):
                 "--max-steps", "--episode-seconds", "--set", "--config", "--from", "--rounds"]
     small = {"--population", "--generations", "--series-length", "--episodes", "--validation", "--rounds"}
     run = st.tuples(st.just("run"), st.sampled_from(ENVS), options(root, run_opts, small), paths(root))
-    resume = st.tuples(st.just("resume"), paths(root), options(root, ["--generations"], {"--generations"}),
+    run_dir = st.one_of(st.just(str(root / "done")), paths(root))  # half the time the run that is there
+    resume = st.tuples(st.just("resume"), run_dir, options(root, ["--generations"], {"--generations"}),
                        st.just(None))
-    reading = st.tuples(st.sampled_from(["show", "eval", "plot", "explain", "slim", "replay"]), paths(root),
+    reading = st.tuples(st.sampled_from(["show", "eval", "plot", "explain", "slim", "replay"]), run_dir,
                         options(root, ["--set", "--png", "--out", "--format", "--fps", "--stride", "--default",
                                        "--controller", "--env", "--filmstrip", "--alternatives"],
                                 {"--fps", "--stride"}), st.just(None))
@@ -160,5 +161,5 @@ def test_the_fuzz_reached_every_command_and_both_outcomes():
     names = {name for name, _ in TALLY}
     assert {"run", "resume", "show", "eval", "plot", "explain", "slim", "replay", "sweep", "plugins"} <= names, TALLY
     assert sum(n for (name, code), n in TALLY.items() if code == 0 and name == "run") >= 20, TALLY
-    assert sum(n for (name, code), n in TALLY.items() if code == 0 and name != "run") >= 20, TALLY
+    assert sum(n for (name, code), n in TALLY.items() if code == 0 and name != "run") >= 100, TALLY
     assert sum(n for (_, code), n in TALLY.items() if code == 2) >= 500, TALLY
