@@ -298,6 +298,13 @@ def sweep_(env: str, config_file: str | None, seeds: int, vary: tuple[str, ...],
     try:
         rows = sweep(base, [Variation.parse(v) for v in vary], list(range(seeds)), Path(out), jobs,
                      resume=resume, progress=bar)
+    except (click.exceptions.Abort, KeyboardInterrupt) as exc:  # Ctrl-C or SIGTERM: say how to finish it
+        bar.close()
+        terminated = isinstance(exc, Terminated) or isinstance(exc.__cause__, Terminated)
+        click.echo(f"\n{'terminated' if terminated else 'interrupted'}: the sweep's finished runs are kept and "
+                   f"each unfinished one has its checkpoint; finish it with the same command and --resume",
+                   err=True)
+        sys.exit(143 if terminated else 130)
     finally:
         bar.close()
     width = max(len("setting"), *(len(r["setting"]) for r in rows))

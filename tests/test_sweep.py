@@ -285,3 +285,21 @@ def test_the_progress_bar_is_drawn_on_a_terminal_only():
 def test_the_sweep_prints_no_bar_when_stderr_is_not_a_terminal(echo_plugin, gaframe, tmp_path):
     code, printed, err = gaframe(*ECHO, "--out", tmp_path / "sweep")
     assert code == 0 and "runs," not in err and "\r" not in printed + err
+
+
+def test_ctrl_c_says_how_to_finish_the_sweep_and_resume_does(tmp_path, uncut):
+    out = tmp_path / "cut"
+    process = sweep_process(out, "--jobs", "2")
+    deadline = time.monotonic() + 120
+    while not list(out.glob("*/seed-*/checkpoint.npz")) and time.monotonic() < deadline:
+        time.sleep(0.005)
+    os.killpg(process.pid, signal.SIGINT)
+    printed, err = process.communicate(timeout=120)
+    assert process.returncode == 130 and printed == ""
+    assert err.strip() == ("interrupted: the sweep's finished runs are kept and each unfinished one has its "
+                           "checkpoint; finish it with the same command and --resume")
+    resumed = sweep_process(out, "--resume")
+    assert resumed.wait(timeout=300) == 0
+    for seed in range(6):
+        run = f"series_length=4/seed-{seed}"
+        assert run_files(out / run) == run_files(uncut / run), seed
