@@ -3,8 +3,8 @@
 * 20 SIGKILLs at random moments (from start-up to the final writes; half of the trials
   kill the first resume as well): each run, resumed (or, when the kill left no directory,
   run again), ends with exactly the uncut run's history, elitist and result.
-* Ctrl-C (SIGINT to the process group, as a terminal sends it) with the serial and the
-  processes evaluator: one line, exit status 130 within seconds, no process left behind.
+* Ctrl-C (SIGINT to the process group, as a terminal sends it) with the serial, the
+  processes and the dask evaluator (its LocalCluster): one line, exit status 130 within seconds, no process left behind.
 * SIGKILL of the run's process with the processes evaluator: its workers die with it.
 """
 
@@ -154,10 +154,11 @@ def resume_one_more(run):
                           capture_output=True, text=True)
 
 
-SLOW = ("--env", "platformer", "--rollout", "reference", "--seed", "2", "--generations", "500", "--quiet")
+SLOW = ("--env", "platformer", "--set", "level=gauntlet", "--rollout", "reference", "--seed", "2", "--population", "24",
+        "--generations", "500", "--quiet")
 
 
-@pytest.mark.parametrize("evaluator", ["serial", "processes"])
+@pytest.mark.parametrize("evaluator", ["serial", "processes", "dask"])
 def test_ctrl_c_is_one_line_exit_130_within_seconds_and_leaves_no_process(tmp_path, evaluator):
     run = tmp_path / "run"
     proc = start("run", *SLOW, "--evaluator", evaluator, "--out", str(run), start_new_session=True)

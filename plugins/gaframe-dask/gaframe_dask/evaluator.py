@@ -12,6 +12,9 @@ on how many workers there are or which one played which chunk.
 from __future__ import annotations
 
 import logging
+import warnings
+
+from typing import Any
 
 import numpy as np
 
@@ -20,17 +23,38 @@ from gaframe import GaframeError, Problem, Task, free_cores
 _tasks: dict[str, Task] = {}
 
 
-def _evaluate(problem: Problem, genomes: np.ndarray, seed: int) -> np.ndarray:
+def _evaluate(problem: Problem, genomes: np.ndarray, seed: int, first: int = 0) -> np.ndarray:
     key = repr(problem)
     if key not in _tasks:
-        _tasks[key] = problem.build()
-    return _tasks[key].evaluate(genomes, seed)
+        with warnings.catch_warnings():  # the run's own process has shown them already, in one line each
+            warnings.simplefilter("ignore")
+            _tasks[key] = problem.build()
+    return _tasks[key].evaluate(genomes, seed, first)
+
+
+def _cluster(workers: int) -> Any:
+    """A LocalCluster whose processes ignore Ctrl-C: a terminal sends it to the whole process group,
+    and the run's process decides what it means (checkpoint, one line, exit); workers that took
+    it too would each print a traceback. An ignored signal stays ignored in the processes started."""
+    import signal
+    import threading
+
+    from dask.distributed import LocalCluster
+
+    main = threading.current_thread() is threading.main_thread()
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN) if main else None
+    try:
+        return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None,
+                            silence_logs=logging.ERROR)
+    finally:
+        if main:
+            signal.signal(signal.SIGINT, previous)
 
 
 class DaskEvaluator:
     def __init__(self, problem: Problem, address: str = "", workers: int = 0, chunks_per_worker: int = 2,
                  timeout: float = 60.0) -> None:
-        from dask.distributed import Client, LocalCluster
+        from dask.distributed import Client
 
         if workers < 0 or chunks_per_worker < 1:
             raise GaframeError("evaluator 'dask': workers must be >= 0 and chunks_per_worker >= 1")
@@ -40,9 +64,7 @@ class DaskEvaluator:
             if address:
                 self.client = Client(address, timeout=timeout)
             else:
-                self.cluster = LocalCluster(n_workers=workers or free_cores(), threads_per_worker=1,
-                                            processes=True, dashboard_address=None,
-                                            silence_logs=logging.ERROR)
+                self.cluster = _cluster(workers or free_cores())
                 self.client = Client(self.cluster)
         except (OSError, TimeoutError) as exc:
             raise GaframeError(f"evaluator 'dask': cannot reach a scheduler at {address!r} ({exc})") from None
@@ -52,8 +74,15 @@ class DaskEvaluator:
 
     def evaluate(self, genomes: np.ndarray, seed: int) -> np.ndarray:
         parts = [p for p in np.array_split(genomes, min(self.chunks, len(genomes))) if len(p)]
-        futures = [self.client.submit(_evaluate, self.problem, p, seed, pure=False) for p in parts]
-        return np.concatenate(self.client.gather(futures))
+        firsts = np.cumsum([0] + [len(p) for p in parts[:-1]]).tolist()  # so an error names the genome
+        futures = [self.client.submit(_evaluate, self.problem, p, seed, f, pure=False) for p, f in zip(parts, firsts)]
+        try:
+            return np.concatenate(self.client.gather(futures))
+        except KeyboardInterrupt:  # Ctrl-C: the run says so in one line; Dask's own complaints would follow it
+            for name in ("asyncio", "distributed", "tornado"):
+                logging.getLogger(name).setLevel(logging.CRITICAL + 1)
+            self.client.cancel(futures)
+            raise
 
     def close(self) -> None:
         self.client.close()
