@@ -98,7 +98,7 @@ def test_a_bad_course_file_is_a_one_line_error(gaframe, tmp_path, box):
 
 
 @pytest.mark.parametrize("setting, message", [
-    ("laps=0", "laps must be an integer >= 1"),
+    ("laps=0", "laps must be an integer in [1, 100]"),
     ("speed=0.5", "speed must be in (0, radius=0.4)"),
     ("colour=red", "has no option 'colour'"),
 ])
