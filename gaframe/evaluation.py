@@ -339,7 +339,7 @@ class Task:
                 draw(episodes, path, envs=self.envs)
             else:
                 draw(episodes, path)
-        except GaframeError:
+        except (GaframeError, OSError):  # an OSError is the file's (a full disk), not the game's bug
             raise
         except Exception as exc:  # noqa: BLE001
             raise raised("environment", exc, " in draw").named(self.who("environment")) from exc

@@ -536,9 +536,9 @@ class Run:
             self._join_writer(close=True)  # the last checkpoint is on disk before the run is done
         except PluginError as exc:  # replaying the elitist for the files: the checkpoint stands
             self._join_writer(quiet=True)
-            raise self._failed(exc, created=False) from exc.__cause__
+            raise self._failed(exc, created) from exc.__cause__
         except OSError as exc:
-            raise self._failed(file_error(exc), created=False) from None
+            raise self._failed(file_error(exc), created) from None
         finally:
             self._join_writer(quiet=True, close=True)
             if self.directory is not None:

@@ -183,7 +183,10 @@ def replacing(path: Path) -> Any:
     ``path``: a kill mid-write leaves the old file, or none, never half of one."""
     tmp = _temporary(path, f"{TMP_SUFFIX}{path.suffix}")
     try:
-        yield Path(tmp)
+        try:
+            yield Path(tmp)
+        except OSError as exc:  # a library writing the file names the temporary, or nothing
+            raise OSError(exc.errno, exc.strerror, str(path)) from None
         if os.path.getsize(tmp):
             with open(tmp, "rb") as fh:
                 os.fsync(fh.fileno())
