@@ -129,7 +129,8 @@ def snapshot(root):
           suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow,
                                  HealthCheck.data_too_large])
 @given(data=st.data())
-def test_no_command_line_ends_in_a_traceback(place, data):
+def test_no_command_line_ends_in_a_traceback(place, data, monkeypatch):
+    monkeypatch.chdir(place)  # what a command writes by default (new-plugin's ./gaframe-NAME) lands here
     name, first, pairs, out = data.draw(command(place))
     args = flatten(name, first, pairs, out)
     before = snapshot(place)
