@@ -161,6 +161,7 @@ def test_the_fuzz_reached_every_command_and_both_outcomes():
     print("examples by command and exit status:", dict(sorted(TALLY.items())))
     names = {name for name, _ in TALLY}
     assert {"run", "resume", "show", "eval", "plot", "explain", "slim", "replay", "sweep", "plugins"} <= names, TALLY
-    assert sum(n for (name, code), n in TALLY.items() if code == 0 and name == "run") >= 20, TALLY
-    assert sum(n for (name, code), n in TALLY.items() if code == 0 and name != "run") >= 100, TALLY
-    assert sum(n for (_, code), n in TALLY.items() if code == 2) >= 500, TALLY
+    share = sum(TALLY.values()) / 2000  # the bounds are for the full 2,000 examples
+    assert sum(n for (name, code), n in TALLY.items() if code == 0 and name == "run") >= 20 * share, TALLY
+    assert sum(n for (name, code), n in TALLY.items() if code == 0 and name != "run") >= 100 * share, TALLY
+    assert sum(n for (_, code), n in TALLY.items() if code == 2) >= 500 * share, TALLY
