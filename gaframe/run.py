@@ -518,6 +518,11 @@ class Run:
                 if self.on_generation is not None and self.on_generation(stats):
                     stopped = True
             # every stop: the last generation's state, written while the elitist is replayed and drawn
+            if self._unsaved is None and self.directory is not None and self.history:
+                # nothing played here (a resume of a run killed during its final writes): history.csv
+                # may lag its checkpoint's, whose history this run holds: write it before the final files
+                self._join_writer()
+                self.directory.write_history(self.history)
             self._flush_checkpoint(background=True)
             looped = True
         except PluginError as exc:

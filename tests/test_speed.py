@@ -88,3 +88,22 @@ def test_a_run_cut_between_checkpoints_resumes_exactly(echo_plugin, tmp_path):
         assert a == b, name
     assert json.loads((tmp_path / "cut" / "result.json").read_text())["evaluations"] == whole.result.evaluations
     assert np.array_equal(resumed.best_genome, whole.best_genome)
+
+
+def test_a_kill_during_the_final_writes_leaves_a_resume_that_rewrites_history(echo_plugin, tmp_path):
+    """The last checkpoint is written while the elitist is replayed and drawn: a SIGKILL there can leave
+    the checkpoint of the last generation with an older history.csv and no result.json. The resume
+    plays nothing and writes history.csv from the checkpoint with the final files."""
+    from gaframe.config import RunConfig
+    from gaframe.run import Run
+
+    config = RunConfig(env="echo", evaluator="serial", population=2, generations=12, seed=3, target=1.0,
+                       mutation_rate=0.5, options={"env": {"fixed": True}})
+    out = tmp_path / "run"
+    Run(config, out=out).execute()
+    whole = {name: (out / name).read_text() for name in ("history.csv", "elitist.json")}
+    (out / "history.csv").write_text("\n".join(whole["history.csv"].splitlines()[:4]) + "\n")  # an older one
+    (out / "result.json").unlink()
+    Run.resume(out).execute()
+    assert (out / "history.csv").read_text() == whole["history.csv"]
+    assert (out / "elitist.json").read_text() == whole["elitist.json"]
