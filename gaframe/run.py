@@ -771,6 +771,7 @@ class Run:
         with replacing(self.directory.path / "trajectory.png") as tmp:
             self.task.draw(self.episodes[::self.task.episodes_per_scenario], tmp)
         self.directory.write_json("elitist.json", self.elitist)
+        self._join_writer()  # the last checkpoint and history.csv are on disk before result.json
         self.directory.write_json("result.json", asdict(self.result))
 
     def save(self, path: str | Path) -> RunDirectory:
