@@ -25,7 +25,8 @@ import numpy as np
 from gaframe.errors import GaframeError
 
 HISTORY_FIELDS = ("generation", "best", "mean", "std", "evaluations", "seconds")
-#: Columns after HISTORY_FIELDS, with the value a row (or a file) from before them reads as.
+#: Columns newer than HISTORY_FIELDS, with the value a row (or a file) from before them reads as;
+#: written before ``seconds``, which stays the last column (the one that differs between equal runs).
 HISTORY_EXTRA = {"round": 1}
 
 
@@ -344,7 +345,8 @@ class RunDirectory:
 
     def write_history(self, rows: list[Mapping[str, Any]]) -> None:
         buf = io.StringIO()
-        writer = csv.DictWriter(buf, fieldnames=(*HISTORY_FIELDS, *HISTORY_EXTRA), lineterminator="\n")
+        writer = csv.DictWriter(buf, fieldnames=(*HISTORY_FIELDS[:-1], *HISTORY_EXTRA, HISTORY_FIELDS[-1]),
+                                lineterminator="\n")
         writer.writeheader()
         for row in rows:
             writer.writerow({**{k: _csv_value(row[k]) for k in HISTORY_FIELDS},

@@ -36,11 +36,11 @@ def test_one_round_is_the_run_of_before_and_the_first_of_several(gaframe, tmp_pa
     assert gaframe("run", *MAZE, "--seed", "3", "--generations", "15", "--rounds", "3",
                    "--out", tmp_path / "three").code == 0
     plain, three = history(tmp_path / "plain"), history(tmp_path / "three")
-    assert plain[0] == ["generation", "best", "mean", "std", "evaluations", "seconds", "round"]
-    cut = lambda rows: [r[:5] + r[6:] for r in rows]  # noqa: E731  (seconds differ)
+    assert plain[0] == ["generation", "best", "mean", "std", "evaluations", "round", "seconds"]
+    cut = lambda rows: [r[:6] for r in rows]  # noqa: E731  (seconds differ)
     assert cut(history(tmp_path / "one")) == cut(plain)
     assert cut(three[:16]) == cut(plain)  # round 1 of three is the one-round run
-    assert [r[6] for r in three[1:]] == ["1"] * 15 + ["2"] * 15 + ["3"] * 15
+    assert [r[5] for r in three[1:]] == ["1"] * 15 + ["2"] * 15 + ["3"] * 15
     assert [int(r[0]) for r in three[1:]] == list(range(1, 46))  # generations go on counting
     done = result(tmp_path / "three")
     assert (done["generations"], done["round"], done["round_starts"], done["solved"]) == (45, 3, [0, 15, 30], False)
@@ -62,7 +62,7 @@ def test_stagnation_ends_a_round_when_the_best_has_not_improved(gaframe, tmp_pat
     out = tmp_path / "run"
     assert gaframe("run", *MAZE, "--seed", "2", "--generations", "100", "--rounds", "3", "--stagnation", "6",
                    "--out", out).code == 0
-    rows = [(int(r[0]), float(r[1]), int(r[6])) for r in history(out)[1:]]
+    rows = [(int(r[0]), float(r[1]), int(r[5])) for r in history(out)[1:]]
     done = result(out)
     starts = done["round_starts"]
     assert done["round"] == 3 and len(starts) == 3 and done["generations"] == rows[-1][0] < 300
@@ -103,7 +103,7 @@ def test_resume_after_a_kill_mid_round_gives_the_uncut_run(tmp_path):
     assert resumed.returncode == 0, resumed.stderr
     whole = tmp_path / "whole"
     assert subprocess.run([str(GAFRAME), "run", *args, "--out", str(whole)]).returncode == 0
-    cut = lambda rows: [r[:5] + r[6:] for r in rows]  # noqa: E731
+    cut = lambda rows: [r[:6] for r in rows]  # noqa: E731
     assert cut(history(out)) == cut(history(whole))
     assert (out / "elitist.json").read_text() == (whole / "elitist.json").read_text()
     a, b = result(out), result(whole)
@@ -143,7 +143,8 @@ def test_a_run_directory_from_before_rounds_still_shows_and_resumes(gaframe, tmp
     directory.write_checkpoint(arrays, meta)
     (old / "checkpoint.prev.npz").unlink()
     lines = (old / "history.csv").read_text().splitlines()
-    (old / "history.csv").write_text("\n".join(",".join(line.split(",")[:6]) for line in lines) + "\n")
+    (old / "history.csv").write_text("\n".join(",".join(line.split(",")[:5] + line.split(",")[6:]) for line in lines)
+                                     + "\n")
     data = result(old)
     del data["round"], data["round_starts"]
     (old / "result.json").write_text(json.dumps(data))
@@ -155,7 +156,7 @@ def test_a_run_directory_from_before_rounds_still_shows_and_resumes(gaframe, tmp
     assert RunDirectory.open(old).read_history()[-1]["round"] == 1
     assert gaframe("resume", old, "--generations", "9", "--quiet").code == 0
     assert gaframe("run", *args, "--generations", "9", "--out", tmp_path / "new").code == 0
-    cut = lambda rows: [r[:5] + r[6:] for r in rows]  # noqa: E731
+    cut = lambda rows: [r[:6] for r in rows]  # noqa: E731
     assert cut(history(old)) == cut(history(tmp_path / "new"))
     assert result(old)["round"] == 1
 

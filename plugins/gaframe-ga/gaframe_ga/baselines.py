@@ -1,6 +1,6 @@
 """Two engines to measure the GA against, with the same evaluation budget.
 
-``random-search``: every generation is a fresh population of random tables; nothing is
+``random-sampling``: every generation is a fresh population of random tables; nothing is
 learned from fitness. ``population x generations`` tables are played, as the GA plays
 (the kernel counts only new tables of a deterministic game, so a repeat costs nothing).
 

@@ -10,7 +10,7 @@ def gaframe_engines():
         factory="gaframe_ga.engine:GenerationalGA",
         summary="generational GA with elitism: select, cross over, mutate the whole population",
     )
-    yield EngineSpec(name="random-search", factory="gaframe_ga.baselines:RandomSearch",
+    yield EngineSpec(name="random-sampling", factory="gaframe_ga.baselines:RandomSearch",
                      summary="a control: a fresh random population every generation, the same budget as the GA")
     yield EngineSpec(name="one-plus-one", factory="gaframe_ga.baselines:OnePlusOne",
                      summary="a control: the (1+1) EA, a parent and its mutant (--population 2; budget = generations)")

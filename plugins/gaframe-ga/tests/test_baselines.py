@@ -54,6 +54,6 @@ def test_the_controls_run_through_the_kernel_with_their_budget(tmp_path):
     one = Run(RunConfig(env="maze", series_length=5, engine="one-plus-one", population=2, generations=200,
                         evaluator="serial", seed=1), write=False).execute()
     assert one.evaluations <= 201  # the parent's fitness is cached: one new table a generation
-    rand = Run(RunConfig(env="maze", series_length=5, engine="random-search", population=50, generations=4,
+    rand = Run(RunConfig(env="maze", series_length=5, engine="random-sampling", population=50, generations=4,
                          evaluator="serial", seed=1), write=False).execute()
     assert rand.evaluations == 200
