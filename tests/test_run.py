@@ -29,7 +29,7 @@ def test_run_writes_the_run_directory(echo_plugin, gaframe, tmp_path):
     assert res["seed"] == 3
     assert res["versions"]["gaframe-echo"] == "0.4.0" and "gaframe-ga" in res["versions"]
     history = (out / "history.csv").read_text().splitlines()
-    assert history[0] == "generation,best,mean,std,evaluations,seconds,round"
+    assert history[0] == "generation,best,mean,std,evaluations,round,seconds"
     assert len(history) - 1 == res["generations"]
     elitist = json.loads((out / "elitist.json").read_text())
     assert len(elitist["bits"]) == 2**3 * 2
