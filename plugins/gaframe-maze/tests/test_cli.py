@@ -106,14 +106,16 @@ def test_a_run_interrupted_with_ctrl_c_resumes_to_the_same_result(gaframe, tmp_p
     import time
     from pathlib import Path
 
-    args = ["run", "--env", "maze", "-m", "4", "--seed", "3", "--generations", "100", "--evaluator", "serial"]
+    # one episode at a time: slow enough that Ctrl-C lands mid-run (checkpoints come at most once a second)
+    args = ["run", "--env", "maze", "-m", "4", "--seed", "3", "--generations", "30", "--evaluator", "serial",
+            "--rollout", "reference"]
     exe = str(Path(sys.executable).with_name("gaframe"))
     cut = tmp_path / "cut"
     proc = subprocess.Popen([exe, *args, "--out", str(cut)], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                             text=True)
     history = cut / "history.csv"
     deadline = time.time() + 60
-    while time.time() < deadline and (not history.exists() or len(history.read_text().splitlines()) < 6):
+    while time.time() < deadline and (not history.exists() or len(history.read_text().splitlines()) < 2):
         time.sleep(0.02)
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=60)
@@ -121,7 +123,7 @@ def test_a_run_interrupted_with_ctrl_c_resumes_to_the_same_result(gaframe, tmp_p
     assert proc.returncode == 130, err
     last = err.strip().splitlines()[-1]  # warnings may come before it
     assert last.startswith("interrupted: ") and "gaframe resume" in last and "Traceback" not in err
-    assert 5 <= rows < 100 and not (cut / "result.json").exists()
+    assert 1 <= rows < 30 and not (cut / "result.json").exists()
     assert gaframe("resume", cut, "--quiet").code == 0
     assert gaframe(*args, "--out", tmp_path / "whole", "--quiet").code == 0
     cols = lambda d: [r.split(",")[:5] for r in (d / "history.csv").read_text().splitlines()]
