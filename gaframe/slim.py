@@ -139,18 +139,9 @@ def load(path: str | Path) -> Controller:
     def bad(what: str) -> GaframeError:
         return GaframeError(f"{path}: {what}; not a controller file written by gaframe slim, or a damaged one")
 
-    try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise GaframeError(f"controller file {str(path)!r} does not exist") from None
-    except IsADirectoryError:
-        raise GaframeError(f"{path}: is a directory, not a controller file") from None
-    except UnicodeDecodeError as exc:
-        raise bad(f"not UTF-8 text ({exc.reason} at byte {exc.start})") from None
-    except json.JSONDecodeError as exc:
-        raise bad(f"not valid JSON ({exc})") from None
-    except OSError as exc:
-        raise GaframeError(f"cannot read {path}: {exc.strerror}") from None
+    from gaframe.store import load_json
+
+    data = load_json(path, f"controller file {str(path)!r} does not exist", bad)
     if not isinstance(data, dict) or data.get("format") != FORMAT:
         raise bad(f"no \"format\": \"{FORMAT}\"")
     if data.get("version") != VERSION:

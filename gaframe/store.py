@@ -198,6 +198,23 @@ def replacing(path: Path) -> Any:
             os.unlink(tmp)
 
 
+def load_json(path: Path, absent: str, damaged: Any) -> Any:
+    """The JSON in ``path``: ``absent`` is the line for a missing file, ``damaged(what)`` the error for
+    one that is not UTF-8 JSON; any other trouble reading it is one line naming it."""
+    try:
+        return json.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise GaframeError(absent) from None
+    except IsADirectoryError:
+        raise GaframeError(f"{path}: is a folder, not a file") from None
+    except UnicodeDecodeError as exc:
+        raise damaged(f"not UTF-8 text ({exc.reason} at byte {exc.start})") from None
+    except json.JSONDecodeError as exc:
+        raise damaged(f"not valid JSON ({exc})") from None
+    except OSError as exc:
+        raise file_error(exc, "read") from None
+
+
 def default_run_path(env: str, root: str | Path = "runs") -> Path:
     stamp = time.strftime("%Y%m%d-%H%M%S")
     base = Path(root) / f"{env}-{stamp}"
@@ -327,16 +344,8 @@ class RunDirectory:
     def read_json(self, name: str, keys: tuple[str, ...] = ()) -> Any:
         """A JSON file of the run; ``keys`` it must hold, or one line naming the file and what is missing."""
         path = self.path / name
-        try:
-            data = json.loads(path.read_text(encoding="utf-8"))
-        except FileNotFoundError:
-            raise GaframeError(f"{str(self.path)!r} has no {name}: the run did not finish") from None
-        except UnicodeDecodeError as exc:
-            raise GaframeError(f"{path}: not UTF-8 text ({exc.reason} at byte {exc.start}); the file is damaged") from None
-        except json.JSONDecodeError as exc:
-            raise GaframeError(f"{path}: not valid JSON ({exc})") from None
-        except OSError as exc:
-            raise GaframeError(f"cannot read {path}: {exc.strerror}") from None
+        data = load_json(path, f"{str(self.path)!r} has no {name}: the run did not finish",
+                         lambda what: GaframeError(f"{path}: {what}; the file is damaged"))
         missing = [k for k in keys if not isinstance(data, dict) or k not in data]
         if missing:
             raise GaframeError(f"{path}: missing {', '.join(map(repr, missing))}; the file is damaged or was "
