@@ -14,14 +14,15 @@ Selection and crossover are not used.
 
 from __future__ import annotations
 
-from typing import Any, Mapping
+from typing import Any
 
 import numpy as np
 
 from gaframe import EngineSetup, GaframeError
+from gaframe_ga.engine import PopulationEngine
 
 
-class _Engine:
+class _Engine(PopulationEngine):
     def __init__(self, setup: EngineSetup) -> None:
         self.layout, self.size, self.rng = setup.layout, setup.population, setup.rng
         self.mutation, self.mutation_rate = setup.mutation, setup.mutation_rate
@@ -37,18 +38,6 @@ class _Engine:
 
     def ask(self) -> np.ndarray:
         return self.population
-
-    def state(self) -> dict[str, Any]:
-        return {"population": self.population, "generation": self.generation, "rng": self.rng.bit_generator.state}
-
-    def restore(self, state: Mapping[str, Any]) -> None:
-        population = np.asarray(state["population"], dtype=np.uint8)
-        if population.shape != (self.size, self.layout.genome_length):
-            raise GaframeError(f"checkpoint population has shape {population.shape}, expected "
-                               f"({self.size}, {self.layout.genome_length})")
-        self.population = population.copy()
-        self.generation = int(state["generation"])
-        self.rng.bit_generator.state = state["rng"]
 
     def _fitness(self, fitness: np.ndarray) -> np.ndarray:
         fitness = np.asarray(fitness, dtype=np.float64)

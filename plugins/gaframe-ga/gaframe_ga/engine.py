@@ -22,7 +22,34 @@ import numpy as np
 from gaframe import EngineSetup, GaframeError
 
 
-class GenerationalGA:
+class PopulationEngine:
+    """The state every engine of this distribution keeps, as plain data: its population (uint8,
+    ``size`` x genome length), the generation count and the generator's state."""
+
+    size: int
+    layout: Any
+    population: np.ndarray
+    generation: int
+    rng: np.random.Generator
+
+    def state(self) -> dict[str, Any]:
+        return {
+            "population": self.population,
+            "generation": self.generation,
+            "rng": self.rng.bit_generator.state,
+        }
+
+    def restore(self, state: Mapping[str, Any]) -> None:
+        population = np.asarray(state["population"], dtype=np.uint8)
+        if population.shape != (self.size, self.layout.genome_length):
+            raise GaframeError(f"checkpoint population has shape {population.shape}, expected "
+                               f"({self.size}, {self.layout.genome_length})")
+        self.population = population.copy()
+        self.generation = int(state["generation"])
+        self.rng.bit_generator.state = state["rng"]
+
+
+class GenerationalGA(PopulationEngine):
     """Built from one ``gaframe.EngineSetup``; it has no options of its own."""
 
     def __init__(self, setup: EngineSetup) -> None:
@@ -80,18 +107,3 @@ class GenerationalGA:
         self.population = nxt
         self.generation += 1
 
-    def state(self) -> dict[str, Any]:
-        return {
-            "population": self.population,
-            "generation": self.generation,
-            "rng": self.rng.bit_generator.state,
-        }
-
-    def restore(self, state: Mapping[str, Any]) -> None:
-        population = np.asarray(state["population"], dtype=np.uint8)
-        if population.shape != (self.size, self.layout.genome_length):
-            raise GaframeError(f"checkpoint population has shape {population.shape}, expected "
-                               f"({self.size}, {self.layout.genome_length})")
-        self.population = population.copy()
-        self.generation = int(state["generation"])
-        self.rng.bit_generator.state = state["rng"]
