@@ -14,8 +14,6 @@ Selection and crossover are not used.
 
 from __future__ import annotations
 
-from typing import Any
-
 import numpy as np
 
 from gaframe import EngineSetup, GaframeError
