@@ -298,13 +298,17 @@ class Task:
         name = getattr(self.env, "scenario_name", None)
         return name(scenario) if name is not None else f"scenario {scenario}"
 
+    def _where(self, scenario: int, seed: int) -> dict[str, Any]:
+        """Where an episode was played, for an error: its seed, and its scenario where there are several."""
+        if self.scenarios > 1 or self.scenario_names or self.kernel_scenarios:
+            return {"scenario": self.scenario_name(scenario), "seed": seed}
+        return {"seed": seed}
+
     def episodes(self, tables: np.ndarray, seed: int, scenario: int, first: int = 0) -> Episodes:
         """One episode per table on ``scenario`` with reset seed ``seed``; ``first`` is the index of
         ``tables[0]`` in what the caller evaluates, so an error names the right genome."""
         env, options, batch = self._on(scenario)
-        where: dict[str, Any] = {"seed": seed}
-        if self.scenarios > 1 or self.scenario_names or self.kernel_scenarios:
-            where["scenario"] = self.scenario_name(scenario)
+        where = self._where(scenario, seed)
         seconds = self.problem.episode_seconds
         try:
             if self.fast:
@@ -384,10 +388,7 @@ class Task:
                                           options=self._on(s)[1], record=True,
                                           step_limit=self.problem.max_steps, time_limit=seconds))
             except PluginError as exc:
-                where: dict[str, Any] = {"seed": s_seed}
-                if self.scenarios > 1 or self.scenario_names or self.kernel_scenarios:
-                    where["scenario"] = self.scenario_name(s)
-                raise self._named(exc).at(**where) from exc.__cause__
+                raise self._named(exc).at(**self._where(s, s_seed)) from exc.__cause__
         return played
 
     def scenario_fitness(self, episodes: list[Episode]) -> list[float]:
