@@ -159,43 +159,49 @@ def new_file(path: str | Path, suffixes: tuple[str, ...], option: str) -> Path:
 
 
 @contextlib.contextmanager
-def writing_new(path: Path, option: str) -> Any:
-    """Yield a temporary path beside ``path`` (same suffix) to write; then give it the name ``path``,
-    which must still be free (a link, not a rename, so a file made meanwhile is never replaced)."""
-    tmp = _temporary(path, f"{TMP_SUFFIX}{path.suffix}")
-    try:
-        yield Path(tmp)
-        with open(tmp, "rb") as fh:
-            os.fsync(fh.fileno())
-        try:
-            os.link(tmp, path)
-        except FileExistsError:
-            raise GaframeError(f"{shown(path)} appeared while it was being written; choose another "
-                               f"{option}") from None
-        _fsync_folder(path.parent)
-    finally:
-        with contextlib.suppress(FileNotFoundError):
-            os.unlink(tmp)
-
-
-@contextlib.contextmanager
-def replacing(path: Path) -> Any:
-    """Yield a temporary path beside ``path`` (same suffix) for a library to write, then rename it to
-    ``path``: a kill mid-write leaves the old file, or none, never half of one."""
+def _written_beside(path: Path, publish: Any) -> Any:
+    """Yield a temporary path beside ``path`` (same suffix) for a library to write; then fsync it and
+    ``publish(tmp)`` it under its name, and fsync the folder. An OSError names ``path``, not the
+    temporary; the temporary never outlives the block."""
     tmp = _temporary(path, f"{TMP_SUFFIX}{path.suffix}")
     try:
         try:
             yield Path(tmp)
         except OSError as exc:  # a library writing the file names the temporary, or nothing
             raise OSError(exc.errno, exc.strerror, str(path)) from None
-        if os.path.getsize(tmp):
-            with open(tmp, "rb") as fh:
-                os.fsync(fh.fileno())
-            os.replace(tmp, path)
+        with open(tmp, "rb") as fh:
+            os.fsync(fh.fileno())
+        if publish(tmp):
             _fsync_folder(path.parent)
     finally:
         with contextlib.suppress(FileNotFoundError):
             os.unlink(tmp)
+
+
+def writing_new(path: Path, option: str) -> Any:
+    """Yield a temporary path beside ``path`` (same suffix) to write; then give it the name ``path``,
+    which must still be free (a link, not a rename, so a file made meanwhile is never replaced)."""
+    def link(tmp: str) -> bool:
+        try:
+            os.link(tmp, path)
+        except FileExistsError:
+            raise GaframeError(f"{shown(path)} appeared while it was being written; choose another "
+                               f"{option}") from None
+        return True
+
+    return _written_beside(path, link)
+
+
+def replacing(path: Path) -> Any:
+    """Yield a temporary path beside ``path`` (same suffix) for a library to write, then rename it to
+    ``path`` if anything was written: a kill mid-write leaves the old file, or none, never half of one."""
+    def replace(tmp: str) -> bool:
+        if not os.path.getsize(tmp):
+            return False
+        os.replace(tmp, path)
+        return True
+
+    return _written_beside(path, replace)
 
 
 def load_json(path: Path, absent: str, damaged: Any) -> Any:
