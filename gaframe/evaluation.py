@@ -77,6 +77,7 @@ class Problem:
     def __getstate__(self) -> dict[str, Any]:
         state = dict(self.__dict__)
         state["registry"] = None
+        state.pop("_task", None)  # a built task stays in the process that built it
         return state
 
     def __setstate__(self, state: dict[str, Any]) -> None:
@@ -92,6 +93,17 @@ class Problem:
 
     def component_options(self, kind: str) -> dict[str, Any]:
         return dict(self.options.get(kind, {}))
+
+    def task(self) -> Task:
+        """This problem's task, built once in this process and shared by whoever asks for it
+        here: the run's own (its default-evaluator probe, the final replay, the validation) and
+        the serial evaluator's, which play one after the other. An evaluator that plays from
+        several threads at once calls :meth:`build` for a task of each thread's own."""
+        task = self.__dict__.get("_task")
+        if task is None:
+            task = self.build()
+            object.__setattr__(self, "_task", task)
+        return task
 
     def build(self, registry: Any = None) -> Task:
         from gaframe.registry import get_registry
@@ -406,7 +418,7 @@ class SerialEvaluator:
     """Evaluate in this process. The reference every other evaluator must match."""
 
     def __init__(self, problem: Problem) -> None:
-        self.task = problem.build()
+        self.task = problem.task()
 
     def evaluate(self, genomes: np.ndarray, seed: int) -> np.ndarray:
         return self.task.evaluate(genomes, seed)
@@ -470,7 +482,7 @@ class ProcessEvaluator:
             raise GaframeError("evaluator 'processes': workers must be >= 0 and chunks_per_worker >= 1")
         self.workers = workers or free_cores()
         self.chunks = self.workers * chunks_per_worker
-        problem.build()  # fail here, with a clear error, not in a worker
+        problem.task()  # fail here, with a clear error, not in a worker (built once: the run has it already)
         self.pool = ProcessPoolExecutor(
             max_workers=self.workers,
             mp_context=get_context("spawn"),

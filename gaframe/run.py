@@ -240,7 +240,7 @@ class Run:
                 reg.get(kind, getattr(cfg, kind))
         check_pairing(cfg, reg)
         self.problem = Problem.of(cfg, reg)
-        self.task: Task = self.problem.build()
+        self.task: Task = self.problem.task()  # the serial evaluator plays this one too
         if cfg.episodes > 1 and self.task.deterministic:
             say_once(f"{reg.label('environment', cfg.env)} is deterministic: its {cfg.episodes} episodes per "
                      f"scenario are the same episode, played {cfg.episodes} times; use --episodes 1")
