@@ -20,6 +20,8 @@ from typing import Any, Mapping
 import numpy as np
 
 from gaframe import EngineSetup, GaframeError
+from gaframe.contract import Checked
+from gaframe_ga.operators import BitFlip, OnePoint
 
 
 class PopulationEngine:
@@ -92,18 +94,48 @@ class GenerationalGA(PopulationEngine):
         e = self.elitism
         n_children = self.size - e
         pairs = (n_children + 1) // 2
+        length = pop.shape[1]
         parents = np.asarray(self.selection(fitness, 2 * pairs, rng))
-        a, b = pop[parents[:pairs]], pop[parents[pairs:]]
+        if parents.shape != (2 * pairs,) or parents.min() < 0 or parents.max() >= self.size:
+            raise GaframeError(f"selection returned {parents!r}: {2 * pairs} indices in [0, {self.size}) wanted")
+        # the parents, their differences and the swap mask go into buffers kept from one generation to
+        # the next (only the new population is a new array): fresh arrays of this size each generation
+        # cost the process page faults worth as much as the breeding itself
+        a, b, diff, mask, positions = self._buffers(pairs, length)
+        np.take(pop, parents[:pairs], axis=0, out=a, mode="clip")  # in range (checked): no buffered copy
+        np.take(pop, parents[pairs:], axis=0, out=b, mode="clip")
         cross = rng.random(pairs) < self.crossover_rate
-        swap = np.asarray(self.crossover(a, b, rng), dtype=bool)
-        diff = np.bitwise_xor(a, b)  # where the parents differ ...
+        crossover = _builtin(self.crossover)
+        if type(crossover) is OnePoint and length >= 2:
+            swap = OnePoint.mask(pairs, length, rng, out=mask, positions=positions)
+        else:
+            swap = np.asarray(self.crossover(a, b, rng), dtype=bool)
+        np.bitwise_xor(a, b, out=diff)  # where the parents differ ...
         np.bitwise_and(diff, swap.view(np.uint8), out=diff)  # ... and the mask swaps ...
-        diff[~cross] = 0  # ... in the pairs that cross (in place: one array, not four)
+        diff[~cross] = 0  # ... in the pairs that cross
         nxt = np.empty_like(pop)
         nxt[:e] = pop[np.argsort(-fitness, kind="stable")[:e]]
         np.bitwise_xor(a, diff, out=nxt[e:e + pairs])
         np.bitwise_xor(b[: n_children - pairs], diff[: n_children - pairs], out=nxt[e + pairs:])
-        nxt[e:] = self.mutation(nxt[e:], self.mutation_rate, rng, self.layout)
+        if type(_builtin(self.mutation)) is BitFlip:  # the built-in mutates the children where they are
+            BitFlip.flip(nxt[e:], self.mutation_rate, rng)
+        else:
+            nxt[e:] = self.mutation(nxt[e:], self.mutation_rate, rng, self.layout)
         self.population = nxt
         self.generation += 1
 
+    def _buffers(self, pairs: int, length: int) -> tuple[np.ndarray, ...]:
+        """The breeding's scratch arrays: parents a and b, their differences (uint8), the swap mask
+        (bool), each (pairs, length), and ``arange(length)``; never handed out."""
+        buffers = getattr(self, "_scratch", None)
+        if buffers is None or buffers[0].shape != (pairs, length):
+            buffers = self._scratch = (np.empty((pairs, length), np.uint8), np.empty((pairs, length), np.uint8),
+                                       np.empty((pairs, length), np.uint8), np.empty((pairs, length), bool),
+                                       np.arange(length))
+        return buffers
+
+
+def _builtin(component: Any) -> Any:
+    """The operator inside the kernel's ``Checked`` wrapper (whose checks a built-in operator, whose
+    output is right by construction, does not need), else the component itself."""
+    return component.component if type(component) is Checked else component

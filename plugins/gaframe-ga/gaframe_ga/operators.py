@@ -29,8 +29,15 @@ class OnePoint:
         pairs, length = a.shape
         if length < 2:
             return np.zeros(a.shape, dtype=bool)
+        return self.mask(pairs, length, rng)
+
+    @staticmethod
+    def mask(pairs: int, length: int, rng: np.random.Generator, out: np.ndarray | None = None,
+             positions: np.ndarray | None = None) -> np.ndarray:
+        """The swap mask for ``pairs`` pairs (``length`` >= 2), written into ``out`` where given
+        (the engine's buffer: no new array a generation); ``positions`` is ``np.arange(length)``."""
         cut = rng.integers(1, length, size=pairs)
-        return np.arange(length) >= cut[:, None]
+        return np.greater_equal(np.arange(length) if positions is None else positions, cut[:, None], out=out)
 
 
 class TwoPoint:
@@ -66,29 +73,47 @@ class BitFlip:
     def __call__(self, genomes: np.ndarray, rate: float, rng: np.random.Generator,
                  layout: TableLayout | None = None) -> np.ndarray:
         out = np.array(genomes, dtype=np.uint8, copy=True)
+        self.flip(out, rate, rng)
+        return out
+
+    @staticmethod
+    def flip(out: np.ndarray, rate: float, rng: np.random.Generator) -> None:
+        """Mutate the uint8 array ``out`` in place (what ``__call__`` does to its copy): the engine
+        mutates its children where they are, without a copy and a copy back."""
         if rate <= 0 or out.size == 0:
-            return out
+            return
         if rate >= 0.2:
-            return out ^ (rng.random(out.shape) < rate).astype(np.uint8)
+            np.bitwise_xor(out, (rng.random(out.shape) < rate).view(np.uint8), out=out)
+            return
         flat = out.reshape(-1)
         total = flat.size
         expected = total * rate
         scale = -1.0 / np.log1p(-rate)
-        chunks, last = [], -1.0
+        # whole-number gaps summed as int64 (exact, several times faster than a float64 cumsum) while
+        # they cannot overflow; a rate so low that a gap may not fit sums them as floats
+        whole = scale < 2.0 ** 40
+        chunks, last = [], -1
         while last < total:
             # geometric gaps by inversion: ceil(Exp(1) / -log(1 - rate)), at least 1; in place, and the
             # previous end added to the first gap before the sum (whole numbers: the same positions)
             positions = rng.standard_exponential(int(expected + 4 * np.sqrt(expected) + 16))
             positions *= scale
             np.ceil(positions, out=positions)
-            np.maximum(positions, 1.0, out=positions)
-            positions[0] += last
-            np.cumsum(positions, out=positions)
-            chunks.append(positions)
-            last = float(positions[-1])
+            if whole:
+                gaps = positions.astype(np.int64)
+                np.maximum(gaps, 1, out=gaps)
+                gaps[0] += last
+                np.cumsum(gaps, out=gaps)
+                chunks.append(gaps)
+                last = int(gaps[-1])
+            else:
+                np.maximum(positions, 1.0, out=positions)
+                positions[0] += last
+                np.cumsum(positions, out=positions)
+                chunks.append(positions)
+                last = float(positions[-1])
         positions = np.concatenate(chunks) if len(chunks) > 1 else chunks[0]
-        flat[positions[: np.searchsorted(positions, total)].astype(np.intp)] ^= 1
-        return out
+        flat[positions[: np.searchsorted(positions, total)].astype(np.intp, copy=False)] ^= 1
 
 
 class EntryMutation:
