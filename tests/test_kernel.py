@@ -374,3 +374,29 @@ def test_a_component_factory_that_takes_env_gets_the_built_game(registry):
     assert task.perception.n == 5 and task.layout.n == 5
     with pytest.raises(gaframe.GaframeError, match="has no option 'env'"):
         Problem.of(config(options={"perception": {"env": 1}}).resolved(registry), registry).build()
+
+
+BUILT: list[int] = []
+
+
+class CountedDice(Dice):
+    def __init__(self, **kw):
+        BUILT.append(1)
+        super().__init__(**kw)
+
+
+def test_a_serial_run_builds_its_game_once_and_a_worker_builds_its_own(registry, monkeypatch, tmp_path):
+    import pickle
+
+    monkeypatch.setattr(sys.modules[__name__], "Dice", CountedDice)
+    BUILT.clear()
+    run = Run(config(evaluator="serial"), tmp_path / "r", registry=registry)
+    run.execute()
+    # the run's task (probe, final replay, validation) and the serial evaluator's are one
+    assert sum(BUILT) == 1
+    problem = run.problem
+    assert problem.task() is run.task
+    again = pickle.loads(pickle.dumps(problem))  # what a process worker gets: no built task with it
+    assert "_task" not in again.__dict__ and again == problem and again.registry is None
+    object.__setattr__(again, "registry", registry)  # a worker's own registry: here, the test's
+    assert again.task() is not run.task and sum(BUILT) == 2
