@@ -29,6 +29,35 @@ class RangeSensors:
         return f"sensors {bits} ({', '.join(seen) if seen else 'clear'})"
 
 
+class TwoRangeSensors:
+    """The five sensors, each at two ranges: a wall within half the sensor range (1.0 m), and within
+    the whole (2.0 m): 10 bits, 1024 entries, of which 3^5 = 243 can occur (near implies far).
+
+    Per sensor, left to right, two bits, far then near: code = sum over sensors of
+    (far << 1 | near) << 2 * (4 - i). The far bits are ``range5``'s (the observation); the
+    near ones the game casts when asked (``observation.near``, rays of half the length from
+    the same pose, on the scenario the observation came from).
+    """
+
+    n = 10
+
+    def __call__(self, observation) -> int:
+        near = getattr(observation, "near", None)
+        if near is None:
+            raise ValueError(f"range5x2 reads the vehicle's readings (their near bits), got {observation!r}")
+        code = 0
+        for far_bit, near_bit in zip(observation, near):
+            code = code * 4 + int(far_bit) * 2 + int(near_bit)
+        return code
+
+    def describe(self, code: int) -> str:
+        pairs = [(code >> 2 * (4 - i)) & 0b11 for i in range(5)]
+        if any(p == 0b01 for p in pairs):
+            return f"sensors {format(code, '010b')} (never perceived: near without far)"
+        seen = [f"{name} {'near' if p == 0b11 else 'far'}" for name, p in zip(SENSOR_NAMES, pairs) if p]
+        return f"sensors {' '.join(format(p, '02b') for p in pairs)} ({', '.join(seen) if seen else 'clear'})"
+
+
 class Steering:
     """2-bit codes: 00 straight, 01 turn left 30 degrees, 10 turn right 30 degrees, 11 straight.
 

@@ -57,13 +57,54 @@ class Course:
 
     def directions(self) -> np.ndarray:
         """(12, 2): unit headings start + j * 30 degrees, shared by both simulators."""
-        h = math.radians(self.start[2])
-        return np.array([[math.cos(h + j * math.pi / 6), math.sin(h + j * math.pi / 6)] for j in range(12)])
+        return directions(self.start[2])
 
     def bounds(self) -> tuple[float, float, float, float]:
         xs = np.concatenate([self.walls[:, 0], self.walls[:, 2]])
         ys = np.concatenate([self.walls[:, 1], self.walls[:, 3]])
         return float(xs.min()), float(ys.min()), float(xs.max()), float(ys.max())
+
+
+def directions(heading: float) -> np.ndarray:
+    """(12, 2): unit headings ``heading + j * 30`` degrees (j = 0..11), shared by both simulators."""
+    h = math.radians(heading)
+    return np.array([[math.cos(h + j * math.pi / 6), math.sin(h + j * math.pi / 6)] for j in range(12)])
+
+
+def sideways(course: Course) -> tuple[float, float]:
+    """The unit vector to the left of the course's start heading: where ``start_jitter`` moves the start."""
+    h = math.radians(course.start[2])
+    return -math.sin(h), math.cos(h)
+
+
+def clearance(course: Course, half_width: float) -> tuple[float, int]:
+    """The least distance from the start line (the start moved up to ``half_width`` either way
+    sideways) to a wall, and that wall's index: segment-to-segment distances, vectorized."""
+    x, y, _ = course.start
+    sx, sy = sideways(course)
+    p = np.array([x - half_width * sx, y - half_width * sy])
+    q = np.array([x + half_width * sx, y + half_width * sy])
+    w = course.walls
+    a, b = w[:, :2], w[:, 2:]
+
+    def to_segments(pt, a, b):  # a point to each wall
+        d = b - a
+        t = np.clip(np.einsum("ij,ij->i", pt - a, d) / np.einsum("ij,ij->i", d, d), 0.0, 1.0)
+        return np.hypot(*(pt - a - t[:, None] * d).T)
+
+    def to_line(pts):  # each wall end to the start line
+        d = q - p
+        length2 = float(d @ d)
+        t = np.clip(((pts - p) @ d) / length2, 0.0, 1.0) if length2 > 0 else np.zeros(len(pts))
+        return np.hypot(*(pts - p - t[:, None] * d).T)
+
+    dist = np.minimum.reduce([to_segments(p[None, :], a, b), to_segments(q[None, :], a, b), to_line(a), to_line(b)])
+    cross = lambda o, u, v: (u[..., 0] - o[..., 0]) * (v[..., 1] - o[..., 1]) - (u[..., 1] - o[..., 1]) * (v[..., 0] - o[..., 0])  # noqa: E731
+    meet = ((np.sign(cross(a, b, p[None, :])) * np.sign(cross(a, b, q[None, :])) < 0)
+            & (np.sign(cross(p[None, :], q[None, :], a)) * np.sign(cross(p[None, :], q[None, :], b)) < 0))
+    dist = np.where(meet, 0.0, dist)
+    i = int(np.argmin(dist))
+    return float(dist[i]), i
 
 
 def point_segment_distance(px: float, py: float, seg: np.ndarray) -> float:

@@ -10,6 +10,7 @@ use ``crosses`` (the function the game itself calls), compiled.
 
 from __future__ import annotations
 
+import math
 import sys
 
 import numba
@@ -53,7 +54,7 @@ class WallGrid:
     """
 
     def __init__(self, walls: np.ndarray, reach: float, radius: float, dirs: np.ndarray,
-                 cells_per_reach: int = 4) -> None:
+                 cells_per_reach: int = 4, spread: float = 0.0) -> None:
         walls = np.asarray(walls, dtype=np.float64)
         cell = reach / cells_per_reach
         wlo, whi = np.minimum(walls[:, :2], walls[:, 2:]), np.maximum(walls[:, :2], walls[:, 2:])
@@ -88,7 +89,11 @@ class WallGrid:
         ray_starts, ray_items = [], []
         for d in range(len(dirs)):
             ray = reach * np.asarray(dirs[d], dtype=np.float64)
-            starts, items = lists(np.maximum(-ray, 0.0), np.maximum(ray, 0.0))
+            if spread > 0.0:  # any heading within ``spread`` radians of dirs[d]: the arc's bounding box
+                lo_reach, hi_reach = arc_reach(math.atan2(ray[1], ray[0]), spread, reach)
+                starts, items = lists(lo_reach, hi_reach)
+            else:
+                starts, items = lists(np.maximum(-ray, 0.0), np.maximum(ray, 0.0))
             ray_starts.append(starts)
             ray_items.append(items)
         offsets = np.cumsum([0] + [len(items) for items in ray_items[:-1]])
@@ -100,17 +105,33 @@ class WallGrid:
                 self.nx, self.ny)
 
 
+def arc_reach(angle: float, spread: float, reach: float) -> tuple[np.ndarray, np.ndarray]:
+    """How far (x, y) below and above its start a ray of length ``reach`` can end when its
+    direction is within ``spread`` radians of ``angle``: the largest of -reach * d and of
+    reach * d over the arc (its ends and the axis directions inside it), a hair wider."""
+    spread = min(spread, math.pi) + 1e-9
+    angles = [angle - spread, angle + spread]
+    k = math.ceil((angle - spread) / (math.pi / 2))
+    while k * math.pi / 2 <= angle + spread:
+        angles.append(k * math.pi / 2)
+        k += 1
+    ends = reach * np.array([[math.cos(a), math.sin(a)] for a in angles])
+    return np.maximum(-ends.min(axis=0), 0.0), np.maximum(ends.max(axis=0), 0.0)
+
+
 _GRIDS: dict[bytes, tuple] = {}
 
 
-def wall_grid(walls: np.ndarray, reach: float, radius: float, dirs: np.ndarray) -> tuple:
-    """``WallGrid(...).arrays()``, built once per course and sizes in a process (envs of one course share it)."""
+def wall_grid(walls: np.ndarray, reach: float, radius: float, dirs: np.ndarray, spread: float = 0.0) -> tuple:
+    """``WallGrid(...).arrays()``, built once per course and sizes in a process (envs of one course share it).
+
+    ``spread`` (radians): the grid serves every heading within it of ``dirs`` (the jittered starts)."""
     walls, dirs = np.ascontiguousarray(walls, dtype=np.float64), np.ascontiguousarray(dirs, dtype=np.float64)
-    key = walls.tobytes() + dirs.tobytes() + np.array([reach, radius], dtype=np.float64).tobytes()
+    key = walls.tobytes() + dirs.tobytes() + np.array([reach, radius, spread], dtype=np.float64).tobytes()
     if key not in _GRIDS:
         if len(_GRIDS) >= 32:
             _GRIDS.clear()
-        _GRIDS[key] = WallGrid(walls, reach, radius, dirs).arrays()
+        _GRIDS[key] = WallGrid(walls, reach, radius, dirs, spread=spread).arrays()
     return _GRIDS[key]
 
 
@@ -167,19 +188,23 @@ def _touches(x, y, radius, walls, near):
 
 
 @numba.njit(cache=True)
-def _sense(x, y, j, dirs, sensor_range, offsets, walls, normals, ray_starts, ray_items, c):
+def _sense(x, y, j, dirs, ranges, offsets, walls, normals, ray_starts, ray_items, c):
+    """Per sensor (left to right) one bit per range (in ``ranges``' order), most significant first."""
     code = 0
     for i in range(offsets.shape[0]):
         d = (j + offsets[i]) % 12
-        ex, ey = x + sensor_range * dirs[d, 0], y + sensor_range * dirs[d, 1]
         near = ray_items[ray_starts[d, c]:ray_starts[d, c + 1]]
-        code = code * 2 + (1 if _ray_hits(x, y, ex, ey, walls, normals, near) else 0)
+        for r in range(ranges.shape[0]):
+            ex, ey = x + ranges[r] * dirs[d, 0], y + ranges[r] * dirs[d, 1]
+            code = code * 2 + (1 if _ray_hits(x, y, ex, ey, walls, normals, near) else 0)
     return code
 
 
 @numba.njit(cache=True)
-def simulate(tables, walls, normals, grid, gates, forward, dirs, x0, y0, speed, radius, sensor_range, offsets,
+def simulate(tables, walls, normals, grid, gates, forward, dirs, x0, y0, speed, radius, ranges, offsets,
              turns, required, max_steps, record):
+    """The population from the start (x0, y0) heading dirs[0]; ``ranges``: each sensor's ranges, the
+    grid's reach the largest (one range: RangeSensors; two: TwoRangeSensors)."""
     ray_starts, ray_items, touch_starts, touch_items, gx0, gy0, cell, gnx, gny = grid
     n, _, m = tables.shape
     g = gates.shape[0]
@@ -195,7 +220,7 @@ def simulate(tables, walls, normals, grid, gates, forward, dirs, x0, y0, speed, 
         x, y, j, t, p = x0, y0, 0, 0, 0
         done = False
         while not done:
-            s = _sense(x, y, j, dirs, sensor_range, offsets, walls, normals, ray_starts, ray_items,
+            s = _sense(x, y, j, dirs, ranges, offsets, walls, normals, ray_starts, ray_items,
                        _cell(x, y, gx0, gy0, cell, gnx, gny))
             visited[i, s] = True
             for a in range(m):

@@ -9,7 +9,7 @@ def gaframe_environments():
         name="vehicle",
         factory="gaframe_vehicle.env:VehicleEnv",
         summary="drive laps without touching a wall; five range sensors, pymunk (options: course, laps, "
-                "sensor_range; course=A,B: several courses, with aggregate=mean|min)",
+                "sensor_range, start_jitter, heading_jitter; course=A,B: several courses, with aggregate=mean|min)",
         perception="range5", codec="steering", fitness="progress", series_length=1,
         deterministic=True, scenario_option="course",
         # pillars: about 1 in 10,000 random tables drives its laps (the oval: 28%), so the GA has work
@@ -23,6 +23,9 @@ def gaframe_environments():
 def gaframe_perceptions():
     yield PerceptionSpec(name="range5", factory="gaframe_vehicle.components:RangeSensors",
                          summary="five binary range sensors at +60, +30, 0, -30, -60 degrees (n=5)",
+                         environments=("vehicle",))
+    yield PerceptionSpec(name="range5x2", factory="gaframe_vehicle.components:TwoRangeSensors",
+                         summary="the five sensors at two ranges each, half the sensor range and all of it (n=10)",
                          environments=("vehicle",))
 
 

@@ -13,7 +13,7 @@ import pytest
 
 from gaframe import Episodes, GaframeDeprecationWarning, Problem, rollout
 from gaframe.testing import check_same_episodes
-from gaframe_vehicle.components import RangeSensors, Steering
+from gaframe_vehicle.components import RangeSensors, Steering, TwoRangeSensors
 from gaframe_vehicle.course import BUILTIN
 from gaframe_vehicle.env import VehicleEnv
 
@@ -33,6 +33,28 @@ def test_batch_path_gives_the_reference_paths_columns_and_values(course, m):
     batch = env.rollout_batch(tables, seed=0)
     reference = Episodes.stack([rollout(env, perception, t, codec, seed=0) for t in tables])
     check_same_episodes(batch, reference)
+
+
+@pytest.mark.parametrize("perception", [RangeSensors(), TwoRangeSensors()], ids=["range5", "range5x2"])
+@pytest.mark.parametrize("course", BUILTIN)
+def test_jittered_starts_give_the_same_columns_and_values_on_both_paths(course, perception):
+    env = VehicleEnv(course=course, start_jitter=1.0, heading_jitter=60)
+    tables = np.random.default_rng(BUILTIN.index(course)).integers(0, 4, size=(20, 1 << perception.n, 1))
+    for seed in (1, 2024):
+        batch = env.rollout_batch(tables, seed=seed)
+        reference = Episodes.stack([rollout(env, perception, t, Steering(), seed=seed) for t in tables])
+        check_same_episodes(batch, reference)
+
+
+@pytest.mark.filterwarnings("ignore:.*playing one episode at a time")
+def test_the_kernel_plays_jittered_starts_alike_on_both_paths_and_each_seed_its_own():
+    options = {"course": "oval,pillars", "start_jitter": 1.0, "heading_jitter": 30}
+    fast, reference = problem("batch", **options).build(), problem("reference", **options).build()
+    assert fast.fast and not fast.deterministic and not reference.fast
+    genomes = np.random.default_rng(3).integers(0, 2, size=(30, fast.layout.genome_length)).astype(np.uint8)
+    one, other = fast.evaluate(genomes, 11), fast.evaluate(genomes, 12)
+    assert np.array_equal(one, reference.evaluate(genomes, 11)) and np.array_equal(one, fast.evaluate(genomes, 11))
+    assert not np.array_equal(one, other)
 
 
 def problem(rollout_path: str, **env_options) -> Problem:
@@ -82,6 +104,7 @@ class Reversed(Steering):
 def test_supports_batch_claims_exactly_its_own_perception_and_codec():
     env = VehicleEnv()
     assert env.supports_batch(RangeSensors(), Steering()) is True
+    assert env.supports_batch(TwoRangeSensors(), Steering()) is True
     assert env.supports_batch(Inverted(), Steering()) is False
     assert env.supports_batch(RangeSensors(), Reversed()) is False
     maze = pytest.importorskip("gaframe_maze.components")

@@ -90,6 +90,25 @@ def test_same_seed_same_run_with_any_number_of_workers(gaframe, tmp_path):
         assert elitist(name) == elitist("serial"), name
 
 
+def test_jittered_starts_same_seed_same_run_with_any_number_of_workers(gaframe, tmp_path):
+    """Random starts drawn from each generation's seeds: the same run serially and with 2 workers,
+    and a held-out score on start seeds never trained on."""
+    args = ("run", "--env", "vehicle", "--set", "course=pillars", "--set", "start_jitter=1.5", "--set",
+            "heading_jitter=30", "--episodes", "3", "--validation", "4", "--set", "test=pillars", "--seed", "5",
+            "--generations", "4", "--perception", "range5x2", "--quiet")
+    for name, evaluator in {"serial": ("--evaluator", "serial"),
+                            "two": ("--evaluator", "processes", "--set", "evaluator.workers=2")}.items():
+        code, _, err = gaframe(*args, *evaluator, "--out", tmp_path / name)
+        assert code == 0, err
+    read = lambda d, f: (tmp_path / d / f).read_text()  # noqa: E731
+    rows = lambda d: [r.split(",")[:5] for r in read(d, "history.csv").splitlines()]  # noqa: E731
+    assert rows("two") == rows("serial") and read("two", "elitist.json") == read("serial", "elitist.json")
+    result = json.loads(read("serial", "result.json"))
+    assert result["deterministic"] is False and result["evaluation_path"] == "batch"
+    assert 0 < result["test_fitness"] <= 1 and result["validation_evaluations"] == 4
+    assert result["test_fitness"] == json.loads(read("two", "result.json"))["test_fitness"]
+
+
 def test_a_bad_course_file_is_a_one_line_error(gaframe, tmp_path, box):
     path = box("wall 1 2 three 4")
     code, _, err = gaframe("run", "--env", "vehicle", "--set", f"course={path}", "--out", tmp_path / "never")
@@ -101,6 +120,9 @@ def test_a_bad_course_file_is_a_one_line_error(gaframe, tmp_path, box):
     ("laps=0", "laps must be an integer in [1, 100]"),
     ("speed=0.5", "speed must be in (0, radius=0.4)"),
     ("colour=red", "has no option 'colour'"),
+    ("start_jitter=3", "vehicle: start_jitter=3 would start the vehicle within its radius 0.4 of wall"),
+    ("heading_jitter=-5", "vehicle: heading_jitter must be a number of degrees in [0, 180]"),
+    ("heading_jitter=wide", "option 'heading_jitter' must be a finite number, got 'wide'"),
 ])
 def test_bad_vehicle_options_are_one_line_errors(gaframe, tmp_path, setting, message):
     code, _, err = gaframe("run", "--env", "vehicle", "--set", setting, "--out", tmp_path / "never")

@@ -246,3 +246,102 @@ def test_both_fitness_functions_pass_the_conformance_check_and_a_bad_one_fails()
     check_fitness(PaperFitness(), episodes)
     with pytest.raises(AssertionError, match=r"gave \d+\.0 for episode \d+ of 30; values must be finite numbers in \[0, 1\]"):
         check_fitness(lambda e: np.asarray(e.info["progress"], dtype=float), episodes)  # gates, not a fraction
+
+
+# -- jittered starts ---------------------------------------------------------------------------
+
+def test_without_jitter_every_reset_starts_on_the_course_start():
+    env = VehicleEnv(course="pillars")
+    assert env.deterministic
+    for seed in (None, 0, 99):
+        _, info = env.reset(seed=seed)
+        assert (info["x"], info["y"], info["heading"]) == (0.0, -7.5, 0.0)
+
+
+def test_a_jittered_start_is_drawn_from_the_reset_seed_within_its_bounds():
+    env = VehicleEnv(course="pillars", start_jitter=1.5, heading_jitter=40)
+    assert not env.deterministic
+    starts = {}
+    for seed in range(200):
+        _, info = env.reset(seed=seed)
+        starts[seed] = (info["x"], info["y"], info["heading"])
+    assert VehicleEnv(course="pillars", start_jitter=1.5, heading_jitter=40).reset(seed=17)[1]["heading"] \
+        == starts[17][2]  # the same seed, the same start, in a fresh env too
+    assert env.reset(seed=17)[1]["y"] == starts[17][1]
+    xs, ys, hs = (np.array(v) for v in zip(*starts.values()))
+    assert np.all(xs == 0.0)  # sideways of a start heading east: only y moves
+    assert np.all(np.abs(ys + 7.5) <= 1.5) and np.ptp(ys) > 2.5
+    turn = (hs + 180) % 360 - 180
+    assert np.all(np.abs(turn) <= 40) and np.ptp(turn) > 70
+    assert len(set(starts.values())) == 200
+
+
+def test_a_jittered_heading_turns_the_sensors_with_it(box):
+    # a wall 1.5 ahead of the start, 0.6 wide: seen by the middle sensor, until the heading turns away
+    env = VehicleEnv(course=str(box("wall 1.5 -0.3 1.5 0.3")), heading_jitter=90)
+    seen = {}
+    for seed in range(60):
+        obs, info = env.reset(seed=seed)
+        seen[seed] = (obs[2], info["heading"])
+    turned = [(bit, (h + 180) % 360 - 180) for bit, h in seen.values()]
+    assert all(bit == 1 for bit, h in turned if abs(h) < 5) and all(bit == 0 for bit, h in turned if abs(h) > 20)
+    assert {bit for bit, _ in turned} == {0, 1}
+
+
+@pytest.mark.parametrize("options, message", [
+    ({"start_jitter": 2.7}, "start_jitter=2.7 would start the vehicle within its radius 0.4 of wall"),
+    ({"start_jitter": -0.1}, "start_jitter must be a number of metres in [0, 200]"),
+    ({"heading_jitter": 181}, "heading_jitter must be a number of degrees in [0, 180]"),
+    ({"heading_jitter": float("nan")}, "heading_jitter must be a number"),
+    ({"start_jitter": True}, "start_jitter must be a number"),
+])
+def test_bad_jitter_is_refused_naming_the_option(options, message):
+    with pytest.raises(GaframeError, match=None) as info:
+        VehicleEnv(course="pillars", **options)
+    assert message in str(info.value) and str(info.value).startswith("vehicle: ")
+
+
+def test_the_largest_start_jitter_the_error_names_is_allowed():
+    with pytest.raises(GaframeError) as info:
+        VehicleEnv(course="oval", start_jitter=10)
+    most = float(str(info.value).rsplit("at most ", 1)[1].split()[0])
+    VehicleEnv(course="oval", start_jitter=most * 0.99)
+
+
+# -- range5x2: each sensor at two ranges -------------------------------------------------------
+
+@pytest.mark.parametrize("distance, bits", [(0.8, 0b11), (1.5, 0b10), (2.5, 0b00)])
+def test_two_ranges_tell_a_near_wall_from_a_far_one(box, distance, bits):
+    from gaframe_vehicle.components import TwoRangeSensors
+
+    env = VehicleEnv(course=str(box(f"wall {distance} -0.3 {distance} 0.3")), sensor_range=2.0)
+    obs, _ = env.reset()
+    code = TwoRangeSensors()(obs)
+    assert code == bits << 4  # the middle sensor (third of five) only
+    assert RangeSensors()(obs) == (0b00100 if bits else 0)  # the paper's perception reads the far bits
+
+
+def test_two_ranges_describe_and_refuse_a_plain_tuple():
+    from gaframe_vehicle.components import TwoRangeSensors
+
+    p = TwoRangeSensors()
+    assert p.describe(0b11_10_00_00_00) == "sensors 11 10 00 00 00 (left 60 near, left 30 far)"
+    assert "never perceived" in p.describe(0b01_00_00_00_00)
+    with pytest.raises(ValueError, match="range5x2 reads the vehicle's readings"):
+        p((1, 0, 0, 0, 0))
+
+
+def test_two_ranges_read_the_course_of_their_own_scenario():
+    """An observation's near bits are cast where it was read, whatever its env or another did since."""
+    from gaframe_vehicle.components import TwoRangeSensors
+
+    oval, pillars = VehicleEnv(course="oval"), VehicleEnv(course="pillars", start_jitter=2, heading_jitter=30)
+    obs, info = pillars.reset(seed=4)
+    expected = pillars._rays(info["x"], info["y"], 0, pillars.dirs, 1.0)
+    code = TwoRangeSensors()(pillars.reset(seed=4)[0])
+    oval.reset()
+    pillars.reset(seed=5)
+    for _ in range(3):
+        pillars.step(1)
+    assert obs.near == expected and TwoRangeSensors()(obs) == code
+    check_plugin("perception", "range5x2")
