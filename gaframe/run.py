@@ -673,8 +673,10 @@ class Run:
 
     def _write_checkpoint(self, arrays: dict[str, np.ndarray], meta: dict[str, Any], history: list) -> None:
         assert self.directory is not None
-        self.directory.write_checkpoint(arrays, {**meta, "history": history})
-        self.directory.write_history(history)
+        # one fsync of the folder for both names (FSYNC-ONCE): each file's data is fsynced on its own
+        self.directory.write_checkpoint(arrays, {**meta, "history": history}, folder=False)
+        self.directory.write_history(history, folder=False)
+        self.directory.sync()
         self._checkpointed = history[-1]["generation"]
         if self._config_pending:  # a resume's new generation limit, recorded once it has played on
             self.directory.write_text("config.toml", self.config.to_toml())
@@ -770,7 +772,8 @@ class Run:
         # the first episode of each scenario; result.json goes last: a run with it has all its files
         with replacing(self.directory.path / "trajectory.png") as tmp:
             self.task.draw(self.episodes[::self.task.episodes_per_scenario], tmp)
-        self.directory.write_json("elitist.json", self.elitist)
+        self.directory.write_json("elitist.json", self.elitist, folder=False)
+        self.directory.sync()  # the picture's and the elitist's names at once (FSYNC-ONCE)
         self._join_writer()  # the last checkpoint and history.csv are on disk before result.json
         self.directory.write_json("result.json", asdict(self.result))
 

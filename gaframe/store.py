@@ -44,11 +44,13 @@ def _temporary(path: Path, suffix: str) -> str:
     return tmp
 
 
-def atomic_write(path: Path, data: bytes) -> None:
+def atomic_write(path: Path, data: bytes, *, folder: bool = True) -> None:
     """Write to a temporary file of a unique name beside ``path``, fsync it, rename it, fsync the folder.
 
     A reader sees the old file or the new one, never half of one, and after a crash the
-    new one is on disk once this returns.
+    new one is on disk once this returns. ``folder=False`` leaves the folder's fsync to the
+    caller, who writes several files and then fsyncs their folder once
+    (:meth:`RunDirectory.sync`): until then a crash may lose the new name, never the data.
     """
     tmp = _temporary(path, TMP_SUFFIX)
     try:
@@ -63,7 +65,8 @@ def atomic_write(path: Path, data: bytes) -> None:
         if isinstance(exc, OSError) and exc.filename != str(path):  # say which file: a full disk names none
             raise OSError(exc.errno, exc.strerror, str(path)) from None
         raise
-    _fsync_folder(path.parent)
+    if folder:
+        _fsync_folder(path.parent)
 
 
 def _fsync_folder(path: Path) -> None:
@@ -159,10 +162,11 @@ def new_file(path: str | Path, suffixes: tuple[str, ...], option: str) -> Path:
 
 
 @contextlib.contextmanager
-def _written_beside(path: Path, publish: Any) -> Any:
+def _written_beside(path: Path, publish: Any, folder: bool = True) -> Any:
     """Yield a temporary path beside ``path`` (same suffix) for a library to write; then fsync it and
-    ``publish(tmp)`` it under its name, and fsync the folder. An OSError names ``path``, not the
-    temporary; the temporary never outlives the block."""
+    ``publish(tmp)`` it under its name, and fsync the folder (not with ``folder=False``: the
+    caller does, once for several files). An OSError names ``path``, not the temporary; the
+    temporary never outlives the block."""
     tmp = _temporary(path, f"{TMP_SUFFIX}{path.suffix}")
     try:
         try:
@@ -171,7 +175,7 @@ def _written_beside(path: Path, publish: Any) -> Any:
             raise OSError(exc.errno, exc.strerror, str(path)) from None
         with open(tmp, "rb") as fh:
             os.fsync(fh.fileno())
-        if publish(tmp):
+        if publish(tmp) and folder:
             _fsync_folder(path.parent)
     finally:
         with contextlib.suppress(FileNotFoundError):
@@ -192,16 +196,17 @@ def writing_new(path: Path, option: str) -> Any:
     return _written_beside(path, link)
 
 
-def replacing(path: Path) -> Any:
+def replacing(path: Path, folder: bool = True) -> Any:
     """Yield a temporary path beside ``path`` (same suffix) for a library to write, then rename it to
-    ``path`` if anything was written: a kill mid-write leaves the old file, or none, never half of one."""
+    ``path`` if anything was written: a kill mid-write leaves the old file, or none, never half of one.
+    ``folder=False``: the caller fsyncs the folder (see :func:`atomic_write`)."""
     def replace(tmp: str) -> bool:
         if not os.path.getsize(tmp):
             return False
         os.replace(tmp, path)
         return True
 
-    return _written_beside(path, replace)
+    return _written_beside(path, replace, folder)
 
 
 def load_json(path: Path, absent: str, damaged: Any) -> Any:
@@ -341,11 +346,16 @@ class RunDirectory:
     def config_path(self) -> Path:
         return self.path / "config.toml"
 
-    def write_text(self, name: str, text: str) -> None:
-        atomic_write(self.path / name, text.encode("utf-8"))
+    def write_text(self, name: str, text: str, *, folder: bool = True) -> None:
+        """Write one file of the run atomically; ``folder=False``: :meth:`sync` follows (see :func:`atomic_write`)."""
+        atomic_write(self.path / name, text.encode("utf-8"), folder=folder)
 
-    def write_json(self, name: str, data: Any) -> None:
-        self.write_text(name, json.dumps(data, indent=2, default=json_default) + "\n")
+    def write_json(self, name: str, data: Any, *, folder: bool = True) -> None:
+        self.write_text(name, json.dumps(data, indent=2, default=json_default) + "\n", folder=folder)
+
+    def sync(self) -> None:
+        """fsync the run directory: the names of the files written with ``folder=False`` are on disk."""
+        _fsync_folder(self.path)
 
     def read_json(self, name: str, keys: tuple[str, ...] = ()) -> Any:
         """A JSON file of the run; ``keys`` it must hold, or one line naming the file and what is missing."""
@@ -358,7 +368,7 @@ class RunDirectory:
                                f"written by something else")
         return data
 
-    def write_history(self, rows: list[Mapping[str, Any]]) -> None:
+    def write_history(self, rows: list[Mapping[str, Any]], *, folder: bool = True) -> None:
         buf = io.StringIO()
         writer = csv.DictWriter(buf, fieldnames=(*HISTORY_FIELDS[:-1], *HISTORY_EXTRA, HISTORY_FIELDS[-1]),
                                 lineterminator="\n")
@@ -366,7 +376,7 @@ class RunDirectory:
         for row in rows:
             writer.writerow({**{k: _csv_value(row[k]) for k in HISTORY_FIELDS},
                              **{k: _csv_value(row.get(k, v)) for k, v in HISTORY_EXTRA.items()}})
-        self.write_text("history.csv", buf.getvalue())
+        self.write_text("history.csv", buf.getvalue(), folder=folder)
 
     def read_history(self) -> list[dict[str, float]]:
         path = self.path / "history.csv"
@@ -390,13 +400,14 @@ class RunDirectory:
             raise GaframeError(f"{path}: a row that is not numbers ({exc}); the file is damaged") from None
 
     # -- checkpoint ---------------------------------------------------------------------------
-    def write_checkpoint(self, arrays: Mapping[str, np.ndarray], meta: Mapping[str, Any]) -> None:
+    def write_checkpoint(self, arrays: Mapping[str, np.ndarray], meta: Mapping[str, Any], *,
+                         folder: bool = True) -> None:
         buf = io.BytesIO()
         np.savez(buf, meta=np.array(json.dumps(meta, default=json_default)), **arrays)
         current = self.path / "checkpoint.npz"
         if current.exists():  # the last two are kept: one damaged file loses at most one generation
             os.replace(current, self.path / "checkpoint.prev.npz")
-        atomic_write(current, buf.getvalue())
+        atomic_write(current, buf.getvalue(), folder=folder)
 
     def read_checkpoint(self) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
         """The last checkpoint; if it is damaged, the one before it (with a warning), else one line."""
