@@ -131,12 +131,13 @@ def check_mutated(out: Any, genomes: np.ndarray) -> np.ndarray:
     return out
 
 
-def check_genomes(genomes: Any, population: int, length: int) -> np.ndarray:
-    """What an engine's ``ask()`` returns: ``population`` genomes of ``length`` 0/1 bits (uint8)."""
+def check_genomes(genomes: Any, population: int, length: int, bits: bool = True) -> np.ndarray:
+    """What an engine's ``ask()`` returns: ``population`` genomes of ``length`` 0/1 bits (uint8).
+    ``bits=False``: the shape and dtype only (no pass over the genomes)."""
     if not isinstance(genomes, np.ndarray) or genomes.shape != (population, length) or genomes.dtype != np.uint8:
         raise PluginError("engine", f"ask() must return a uint8 array of shape ({population}, {length}), "
                                     f"got {show(genomes)}")
-    if genomes.size and genomes.max() > 1:
+    if bits and genomes.size and genomes.max() > 1:
         raise PluginError("engine", f"ask() returned bit value {int(genomes.max())}; genomes hold only 0 and 1")
     return genomes
 

@@ -15,6 +15,7 @@ from __future__ import annotations
 import dataclasses
 import functools
 import inspect
+import itertools
 import json
 import shutil
 import sys
@@ -53,7 +54,22 @@ class GenerationStats:
         return self.seconds / self.generation * (self.generations - self.generation)
 
     def row(self) -> dict[str, Any]:
-        return {f.name: getattr(self, f.name) for f in dataclasses.fields(self) if f.name != "generations"}
+        return {name: getattr(self, name) for name in _row_names(type(self))}
+
+
+@functools.cache
+def _row_names(cls: type) -> tuple[str, ...]:
+    return tuple(f.name for f in dataclasses.fields(cls) if f.name != "generations")
+
+
+def mean_std(values: np.ndarray) -> tuple[float, float]:
+    """``(values.mean(), values.std())`` of a 1-d float64 array, the same numbers as numpy's (the same
+    sums, in the same order), at a quarter of the calls' overhead."""
+    count = values.shape[0]
+    mean = np.add.reduce(values) / count
+    deviations = values - mean
+    np.multiply(deviations, deviations, out=deviations)
+    return float(mean), float(np.sqrt(np.add.reduce(deviations) / count))
 
 
 @dataclass
@@ -158,19 +174,23 @@ class FitnessCache:
 
     ``rows`` are the genomes' packed bits ((U, B) uint8, in the order they first appeared),
     ``values`` their fitness. A genome is found by a 64-bit hash of its packed row (the row's
-    bytes as words times fixed odd constants, summed: one vectorized pass, no per-genome
-    bytes objects) and every hit is confirmed by comparing the rows themselves; a true
-    collision falls back to exact ``bytes`` keys for that generation. The arrays are new
-    each generation, never changed afterwards, so a checkpoint can keep them as they are.
+    bytes as words times fixed odd constants, summed: one dot product, no per-genome bytes
+    objects) and every hit is confirmed by comparing the rows themselves; a true collision
+    falls back to exact ``bytes`` keys for that generation. The arrays are new each
+    generation, never changed afterwards, so a checkpoint can keep them as they are.
     """
 
     _MULTIPLIERS = np.random.Generator(np.random.PCG64(20261213)).integers(
         1, 2**63, size=1 << 14, dtype=np.uint64) * np.uint64(2) + np.uint64(1)
 
-    def __init__(self, rows: np.ndarray | None = None, values: np.ndarray | None = None) -> None:
+    def __init__(self, rows: np.ndarray | None = None, values: np.ndarray | None = None,
+                 keys: list[int] | None = None) -> None:
+        """``keys``: the rows' hashes, where the caller has them already."""
         self.rows = np.zeros((0, 0), np.uint8) if rows is None else np.ascontiguousarray(rows, dtype=np.uint8)
         self.values = np.zeros(0, np.float64) if values is None else np.asarray(values, dtype=np.float64)
-        self._at = {h: i for i, h in enumerate(self.hashes(self.rows).tolist())} if len(self.rows) else {}
+        if keys is None:
+            keys = self.hashes(self.rows).tolist() if len(self.rows) else []
+        self._at = dict(zip(keys, range(len(keys))))
 
     @classmethod
     def hashes(cls, packed: np.ndarray) -> np.ndarray:
@@ -181,18 +201,33 @@ class FitnessCache:
         multipliers = cls._MULTIPLIERS
         if words.shape[1] > len(multipliers):
             multipliers = np.resize(multipliers, words.shape[1])
-        return (words * multipliers[:words.shape[1]]).sum(axis=1, dtype=np.uint64)
+        return np.dot(words, multipliers[:words.shape[1]])  # the products' sum modulo 2**64
 
-    def lookup(self, packed: np.ndarray) -> tuple[np.ndarray, list[int], list[int]] | None:
+    def lookup(self, packed: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, list[int]] | None:
         """(source per genome: a cache row >= 0, or -1 - k for the k-th fresh genome; the fresh genomes'
-        indices, first occurrences; the indices of this generation's distinct genomes), or None on a
-        hash collision."""
+        indices, first occurrences; the indices of this generation's distinct genomes, None when all are;
+        the genomes' hashes), or None on a hash collision."""
         known = self._at if self.rows.shape[1:] == packed.shape[1:] else {}
+        keys = self.hashes(packed).tolist()
+        count = len(keys)
+        if len(set(keys)) < count:  # the same genome twice (or a collision): one at a time
+            return self._lookup_repeats(packed, keys, known)
+        # all distinct (the usual case): the cached ones found by the dict in one pass, the rest fresh
+        source = np.fromiter(map(known.get, keys, itertools.repeat(-1)), np.int64, count=count)
+        cached = source >= 0
+        fresh = np.flatnonzero(~cached)
+        source[fresh] = np.arange(-1, -1 - len(fresh), -1)
+        if len(fresh) < count and not np.array_equal(self.rows[source[cached]], packed[cached]):
+            return None
+        return source, fresh, None, keys
+
+    def _lookup_repeats(self, packed: np.ndarray, keys: list[int], known: dict[int, int]
+                        ) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, list[int]] | None:
         source = np.empty(len(packed), np.int64)
         fresh: dict[int, int] = {}
         fresh_index: list[int] = []
         first: dict[int, int] = {}
-        for i, h in enumerate(self.hashes(packed).tolist()):
+        for i, h in enumerate(keys):
             if h not in first:
                 first[h] = i
             j = known.get(h)
@@ -211,7 +246,7 @@ class FitnessCache:
             reference[~cached] = packed[np.asarray(fresh_index, np.int64)[-1 - source[~cached]]]
         if not np.array_equal(reference, packed):
             return None
-        return source, fresh_index, list(first.values())
+        return source, np.asarray(fresh_index, np.int64), np.asarray(list(first.values()), np.int64), keys
 
 
 class Run:
@@ -281,6 +316,8 @@ class Run:
         self._setup = setup
         self.engine = create_engine(reg, cfg.engine, opts.get("engine"), setup)
         self.engine_label = reg.label("engine", cfg.engine)
+        self._trusted_engine = reg.provider_of("engine", cfg.engine).distribution in TRUSTED_ENGINES
+        self._scanned: Any = None  # the engine whose population was last checked bit for bit
         evaluator_factory = reg.spec("evaluator", cfg.evaluator).load()
         check_options(evaluator_factory, opts.get("evaluator", {}), f"evaluator {cfg.evaluator!r}",
                       reserved={"problem"})
@@ -374,18 +411,27 @@ class Run:
         found = self._cache.lookup(packed)
         if found is None:  # two genomes' hashes collided: exact keys this once
             return self._evaluate_by_bytes(evaluator, genomes, packed, seed, generation)
-        source, index, distinct = found
-        values = np.zeros(0, np.float64)
-        if index:
+        source, index, distinct, keys = found
+        count = len(index)
+        if count:
             # the fresh genomes in one piece where they are one (the elitist first, the rest fresh)
-            part = genomes[index[0]:index[-1] + 1] if index[-1] - index[0] + 1 == len(index) else genomes[index]
-            values = self._checked_fitness(self._evaluated(evaluator, part, seed, generation, index), len(index))
-            self.evaluations += len(index)
-        cached = source >= 0
-        fitness = np.empty(len(genomes), np.float64)
-        fitness[cached] = self._cache.values[source[cached]]
-        fitness[~cached] = values[-1 - source[~cached]]
-        self._cache = FitnessCache(packed[distinct], fitness[distinct])  # keep one generation: bounded memory
+            first, last = int(index[0]), int(index[-1])
+            part = genomes[first:last + 1] if last - first + 1 == count else genomes[index]
+            values = self._checked_fitness(self._evaluated(evaluator, part, seed, generation, index), count)
+            self.evaluations += count
+        if count == len(genomes):  # all fresh and distinct: in their order
+            fitness = values
+        else:
+            cached = source >= 0
+            fitness = np.empty(len(genomes), np.float64)
+            fitness[cached] = self._cache.values[source[cached]]
+            if count:
+                fitness[~cached] = values[-1 - source[~cached]]
+        # keep one generation: bounded memory (the values copied: an engine may change what it is told)
+        if distinct is None:
+            self._cache = FitnessCache(packed, fitness.copy(), keys)
+        else:
+            self._cache = FitnessCache(packed[distinct], fitness[distinct], [keys[i] for i in distinct.tolist()])
         return fitness
 
     def _evaluate_by_bytes(self, evaluator: Any, genomes: np.ndarray, packed: np.ndarray, seed: int,
@@ -413,7 +459,7 @@ class Run:
 
     @staticmethod
     def _evaluated(evaluator: Any, genomes: np.ndarray, seed: int, generation: int,
-                   index: list[int] | None) -> Any:
+                   index: Any) -> Any:
         """The evaluator's values; an error says which genome of the population, in which generation."""
         try:
             return evaluator.evaluate(genomes, seed)
@@ -421,7 +467,7 @@ class Run:
             where: dict[str, Any] = {"generation": generation + 1}  # as history.csv counts them
             genome = exc.where.pop("genome", None)
             if genome is not None:
-                where["genome"] = index[genome] if index is not None and 0 <= genome < len(index) else genome
+                where["genome"] = int(index[genome]) if index is not None and 0 <= genome < len(index) else genome
             raise exc.at(**where) from exc.__cause__
 
     def _checked_fitness(self, values: Any, count: int) -> np.ndarray:
@@ -439,10 +485,15 @@ class Run:
             raise
         except Exception as exc:  # noqa: BLE001
             raise raised("engine", exc, " in ask()").named(self.engine_label) from exc
+        # every bit of the first population an engine hands out (new, seeded, restored); later ones of an
+        # engine that breeds only from checked operators' outputs: their shape and dtype
+        bits = not self._trusted_engine or self._scanned is not self.engine
         try:
-            return check_genomes(genomes, self.config.population, self.layout.genome_length)
+            checked = check_genomes(genomes, self.config.population, self.layout.genome_length, bits)
         except PluginError as exc:
             raise exc.named(self.engine_label) from None
+        self._scanned = self.engine
+        return checked
 
     def _tell(self, fitness: np.ndarray) -> None:
         before = self.engine.generation
@@ -483,6 +534,7 @@ class Run:
             elif self.directory is not None:
                 self.directory.lock()
             self._observe(hook, "gaframe_run_started")
+            observed = hook.gaframe_generation_done
             start = time.perf_counter() - self.elapsed
             while self.generation_solved is None and not stopped:
                 if self.round_over:
@@ -504,17 +556,19 @@ class Run:
                 self.elapsed = time.perf_counter() - start
                 if self.best_fitness >= cfg.target:
                     self.generation_solved = generation
+                mean, std = mean_std(fitness)
                 stats = GenerationStats(
-                    generation=generation, best=float(fitness.max()), mean=float(fitness.mean()),
-                    std=float(fitness.std()), evaluations=self.evaluations,
-                    seconds=round(self.elapsed, 4), generations=cfg.generations * cfg.rounds, round=self.round,
+                    generation=generation, best=float(fitness[best]), mean=mean, std=std,
+                    evaluations=self.evaluations, seconds=round(self.elapsed, 4),
+                    generations=cfg.generations * cfg.rounds, round=self.round,
                 )
                 self.history.append(stats.row())
                 if self.directory is not None:
                     self._checkpoint(at_most_every=CHECKPOINT_SECONDS)
                 if self.progress:
                     self.progress(stats)
-                stopped = any(bool(r) for r in self._observe(hook, "gaframe_generation_done", stats=stats))
+                if observed.get_hookimpls():  # no observer installed: no hook call a generation
+                    stopped = any(bool(r) for r in self._observe(hook, "gaframe_generation_done", stats=stats))
                 if self.on_generation is not None and self.on_generation(stats):
                     stopped = True
             # every stop: the last generation's state, written while the elitist is replayed and drawn
@@ -580,43 +634,64 @@ class Run:
 
         The fitness cache goes in too, so a resumed run plays (and counts) exactly the
         episodes the uncut run would have. With ``at_most_every`` (seconds) the state is taken
-        now (copies: the engine may reuse its arrays) and written only if that long has passed
-        since the last write; the run writes what is left at every stop, error and signal
-        (:meth:`_flush_checkpoint`), so a resume continues from the last finished generation,
-        or after a kill from at most that long before it.
+        now and written only if that long has passed since the last write; the run writes what
+        is left at every stop, error and signal (:meth:`_flush_checkpoint`), so a resume
+        continues from the last finished generation, or after a kill from at most that long
+        before it. Taking the state is cheap: the engine's state (its arrays copied only where
+        the engine may change them in place) and references to values never changed
+        afterwards; the checkpoint's contents are put together only when it is written.
         """
         assert self.directory is not None and self.best_genome is not None
         try:
             state = dict(self.engine.state())
-            json.dumps({k: v for k, v in state.items() if not isinstance(v, np.ndarray)}, default=json_default)
         except GaframeError:
             raise
         except Exception as exc:  # noqa: BLE001
-            raise raised("engine", exc, " in state(): it must hold numpy arrays and JSON values only"
-                         ).named(self.engine_label) from exc
-        arrays = {f"engine.{k}": self._kept(k, v) for k, v in state.items() if isinstance(v, np.ndarray)}
-        arrays["best_genome"] = self.best_genome
-        arrays["cache_keys"] = self._cache.rows  # new arrays each generation, never changed: no copy
-        arrays["cache_values"] = self._cache.values
-        meta = {
-            "engine": {k: v for k, v in state.items() if not isinstance(v, np.ndarray)},
-            "best_fitness": self.best_fitness,
-            "best_seed": self.best_seed,
-            "generation_solved": self.generation_solved,
-            "evaluations": self.evaluations,
-            "elapsed": self.elapsed,
-            "seed_from": self.seed_from,
-            "rounds": {"round": self.round, "start": self.round_start, "improved_at": self.improved_at,
-                       "starts": list(self.round_starts)},
-            "history": self.history,
-            "format": CHECKPOINT_FORMAT,
-            "config": self._played_config(),
-        }
-        self._unsaved = (arrays, meta, len(self.history))
+            raise raised("engine", exc, " in state()").named(self.engine_label) from exc
+        arrays = {k: self._kept(k, v) for k, v in state.items() if isinstance(v, np.ndarray)}
+        plain = {k: v for k, v in state.items() if k not in arrays}
+        if self._unsaved is None and self._checkpointed is None:
+            self._engine_plain(plain)  # the first generation's: a state the file cannot hold fails at once
+        self._unsaved = (arrays, plain, self.best_genome, self._cache,
+                         (self.best_fitness, self.best_seed, self.generation_solved, self.evaluations,
+                          self.elapsed, self.round, self.round_start, self.improved_at, tuple(self.round_starts)),
+                         len(self.history))
         if at_most_every is None:
             self._flush_checkpoint()
         elif time.monotonic() - self._saved_at >= at_most_every and not self._writing():
             self._flush_checkpoint(background=True)
+
+    def _engine_plain(self, plain: dict[str, Any]) -> dict[str, Any]:
+        """The engine state's values other than arrays, which must be JSON."""
+        try:
+            json.dumps(plain, default=json_default)
+        except Exception as exc:  # noqa: BLE001
+            raise raised("engine", exc, " in state(): it must hold numpy arrays and JSON values only"
+                         ).named(self.engine_label) from exc
+        return plain
+
+    def _contents(self, taken: tuple) -> tuple[dict[str, np.ndarray], dict[str, Any], int]:
+        """The checkpoint's arrays and metadata from the state :meth:`_checkpoint` took."""
+        engine_arrays, plain, best_genome, cache, scalars, rows = taken
+        best_fitness, best_seed, solved, evaluations, elapsed, round_, start, improved_at, starts = scalars
+        arrays = {f"engine.{k}": v for k, v in engine_arrays.items()}
+        arrays["best_genome"] = best_genome
+        arrays["cache_keys"] = cache.rows  # new arrays each generation, never changed: no copy
+        arrays["cache_values"] = cache.values
+        meta = {
+            "engine": self._engine_plain(plain),
+            "best_fitness": best_fitness,
+            "best_seed": best_seed,
+            "generation_solved": solved,
+            "evaluations": evaluations,
+            "elapsed": elapsed,
+            "seed_from": self.seed_from,
+            "rounds": {"round": round_, "start": start, "improved_at": improved_at, "starts": list(starts)},
+            "history": self.history,
+            "format": CHECKPOINT_FORMAT,
+            "config": self._played_config(),
+        }
+        return arrays, meta, rows
 
     def _kept(self, key: str, array: np.ndarray) -> np.ndarray:
         """An engine's state array as the checkpoint keeps it until written: a copy where the engine
@@ -649,7 +724,12 @@ class Run:
                 raise
         if self._unsaved is None or self.directory is None:
             return
-        arrays, meta, rows = self._unsaved
+        try:
+            arrays, meta, rows = self._contents(self._unsaved)
+        except Exception:  # noqa: BLE001
+            if not quiet:
+                raise
+            return
         history = self.history[:rows]
         self._unsaved = None
         self._saved_at = time.monotonic()
@@ -770,7 +850,7 @@ class Run:
     def _write_final(self) -> None:
         assert self.directory is not None and self.result is not None
         # the first episode of each scenario; result.json goes last: a run with it has all its files
-        with replacing(self.directory.path / "trajectory.png") as tmp:
+        with replacing(self.directory.path / "trajectory.png", folder=False) as tmp:
             self.task.draw(self.episodes[::self.task.episodes_per_scenario], tmp)
         self.directory.write_json("elitist.json", self.elitist, folder=False)
         self.directory.sync()  # the picture's and the elitist's names at once (FSYNC-ONCE)
@@ -923,6 +1003,11 @@ def _reported(task: Task, kind: str, method: Any, name: str) -> Any:
 
     return call
 
+
+#: Distributions whose engines breed only from the outputs of the operators the kernel checks (or of
+#: built-in ones, right by construction): after the first population of an engine, their ``ask()`` is
+#: checked for shape and dtype, not bit for bit (a pass over the population a generation).
+TRUSTED_ENGINES = frozenset({"gaframe-ga"})
 
 #: The checkpoint's layout: 2 adds "format" and "config" (the configuration that made it).
 CHECKPOINT_FORMAT = 2
