@@ -14,6 +14,9 @@ def gaframe_engines():
                      summary="a control: a fresh random population every generation, the same budget as the GA")
     yield EngineSpec(name="one-plus-one", factory="gaframe_ga.baselines:OnePlusOne",
                      summary="a control: the (1+1) EA, a parent and its mutant (--population 2; budget = generations)")
+    yield EngineSpec(name="crowding", factory="gaframe_ga.crowding:DeterministicCrowding",
+                     summary="deterministic crowding: random pairs, each child replaces its nearer parent when "
+                             "as fit (option: ties=child|parent)")
 
 
 @hookimpl
