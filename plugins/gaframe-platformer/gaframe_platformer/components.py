@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from gaframe import Episodes
-from gaframe_platformer.physics import ENEMY_NAMES, RUN_NAMES, WALL_NAMES, WALK_NAMES
+from gaframe_platformer.physics import AHEAD_CELLS, ENEMY_NAMES, RUN_NAMES, WALL_NAMES, WALK_NAMES
 
 
 class GridSensors:
@@ -26,6 +26,29 @@ class GridSensors:
         bits = format(code, "012b")
         return (f"enemy/hole {bits[:7]} ({', '.join(enemy) or 'none'}), "
                 f"wall {bits[7:]} ({', '.join(wall) or 'none'})")
+
+
+class GridAhead:
+    """14 bits: grid12's, then an enemy-or-hole bit two columns right (the cells at the character's
+    row and the one below: ``AHEAD_CELLS``), then whether the character stands on the ground
+    (so a jump would start): code = grid12 << 2 | ahead << 1 | on_ground. 16,384 entries.
+
+    The game casts the two extra bits when asked (``observation.ahead``), from the state the
+    observation was read in.
+    """
+
+    n = 14
+
+    def __call__(self, observation) -> int:
+        ahead = getattr(observation, "ahead", None)
+        if ahead is None:
+            raise ValueError(f"grid14 reads the platformer's readings (their look-ahead bits), got {observation!r}")
+        return int(observation) << 2 | int(ahead)
+
+    def describe(self, code: int) -> str:
+        extra = [f"danger 2 right ({', '.join(f'{r:+d},{c:+d}' for r, c in AHEAD_CELLS)})"] if code & 0b10 else []
+        return (f"{GridSensors().describe(code >> 2)}; {', '.join(extra) + '; ' if extra else ''}"
+                f"{'on the ground' if code & 1 else 'in the air'}")
 
 
 class Controls:

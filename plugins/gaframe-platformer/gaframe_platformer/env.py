@@ -26,7 +26,7 @@ import numpy as np
 from gaframe import Episode, Episodes, GaframeError, one_scenario
 from gaframe_platformer import level as levels
 from gaframe_platformer import physics as P
-from gaframe_platformer.components import Controls, GridSensors
+from gaframe_platformer.components import Controls, GridAhead, GridSensors
 from gaframe_platformer.level import Level
 
 
@@ -49,6 +49,20 @@ def enemy_paths(lv: Level, ticks: int) -> tuple[np.ndarray, np.ndarray, np.ndarr
                 if y >= bottom:
                     live = False
     return xs, ys, alive
+
+
+class Reading(int):
+    """grid12's code (a plain int to ``grid12``), and ``ahead``: grid14's two more bits, cast when
+    asked from the state the code was read in."""
+
+    def __new__(cls, code: int, state: tuple) -> Reading:
+        self = super().__new__(cls, code)
+        self._state = state
+        return self
+
+    @property
+    def ahead(self) -> int:
+        return P.sense_ahead(*self._state)
 
 
 class PlatformerEnv:
@@ -126,9 +140,11 @@ class PlatformerEnv:
         truncated = not terminated and self.t >= self.cap
         return self._obs(), 0.0, terminated, truncated, self._info()
 
-    def _obs(self) -> int:
+    def _obs(self) -> Reading:
         ex, ey, alive = self._enemies()
-        return P.sense(self.level.solid, self.holes, self.x, self.y, ex, ey, alive)
+        solid = self.level.solid
+        return Reading(P.sense(solid, self.holes, self.x, self.y, ex, ey, alive),
+                       (solid, self.holes, self.x, self.y, ex, ey, alive, self.on_ground))
 
     def _info(self) -> dict[str, Any]:
         progress = (self.max_x - self.x0) / (self.goal - self.x0)
@@ -140,7 +156,8 @@ class PlatformerEnv:
         """Does ``rollout_batch`` play exactly this perception with this codec?
 
         The compiled ``simulate`` computes the 12-bit grid code itself (``physics.sense``,
-        which ``GridSensors`` passes on unchanged) and plays an action code as
+        which ``GridSensors`` passes on unchanged; ``GridAhead``'s two more bits with
+        ``physics.sense_ahead``, told apart by the table's 16,384 entries) and plays an action code as
         ``ACTION_VX`` and ``ACTION_JUMP`` (``Controls``, whose decode is the identity), so it
         answers True only for those two classes themselves: ``type(...) is``, not
         ``isinstance``, because a subclass may perceive or decode differently and is then
@@ -149,7 +166,7 @@ class PlatformerEnv:
         builds the problem.
         """
         codes = range(1 << codec.k) if type(codec) is Controls else ()
-        return (type(perception) is GridSensors and type(codec) is Controls and codec.k <= 3
+        return (type(perception) in (GridSensors, GridAhead) and type(codec) is Controls and codec.k <= 3
                 and [codec.decode(c) for c in codes] == list(codes))
 
     def rollout_batch(self, tables: np.ndarray, *, seed: int | None = None,
@@ -157,11 +174,14 @@ class PlatformerEnv:
         from gaframe_platformer.fast import simulate
 
         lv = self.level
-        n = len(tables)
+        n, entries = len(tables), np.shape(tables)[1]
+        if entries not in (1 << GridSensors.n, 1 << GridAhead.n):
+            raise GaframeError(f"platformer: the batch path plays tables of {1 << GridSensors.n} or "
+                               f"{1 << GridAhead.n} entries (grid12, grid14), got {entries}")
         steps, xs, ys, max_x, flag, died, visited, codes = simulate(
             np.ascontiguousarray(tables, dtype=np.int64), lv.solid, self.holes, self.ex, self.ey, self.ealive,
             self.enemy_x0, self.x0, (lv.start[0] + 1) * P.TILE - P.CH, self.goal, self.cap,
-            self.cap if record_codes else 0)
+            self.cap if record_codes else 0, entries == 1 << GridAhead.n)
         progress = np.where(flag, 1.0, np.minimum((max_x - self.x0) / (self.goal - self.x0), 1.0))
         names = np.array(["", "hole", "enemy"])
         info = {"x": xs, "y": ys, "progress": progress, "flag": flag, "died": names[died], "dead": died > 0,

@@ -8,7 +8,7 @@ import numba
 
 from gaframe_platformer import physics as P
 
-RULES = ("blocked", "move", "overlaps", "sense", "simulate")
+RULES = ("blocked", "move", "overlaps", "sense", "danger", "sense_ahead", "simulate")
 
 
 def _compiled_rules() -> dict:

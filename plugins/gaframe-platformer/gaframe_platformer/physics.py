@@ -36,6 +36,7 @@ ENEMY_CELLS = ((-1, -1), (-1, 1), (0, -1), (0, 1), (1, -1), (1, 0), (1, 1))   # 
 WALL_CELLS = ((-1, -1), (-1, 0), (-1, 1), (0, -1), (0, 1))                     # 5 bits: UL U UR L R
 ENEMY_NAMES = ("up-left", "up-right", "left", "right", "down-left", "down", "down-right")
 WALL_NAMES = ("up-left", "up", "up-right", "left", "right")
+AHEAD_CELLS = ((0, 2), (1, 2))  # grid14's look-ahead: an enemy or a hole in either, two columns right
 # action code -> (horizontal speed, jump). Codes 0-3 walk (``actions=walk``, the default, k = 2);
 # ``actions=run`` adds 4-7, running (k = 3): the codes 0-3 play the same in both
 ACTION_VX = (-SPEED, SPEED, 0, SPEED, -RUN_SPEED, RUN_SPEED, -RUN_SPEED, RUN_SPEED)
@@ -112,8 +113,34 @@ def sense(solid, holes, x, y, ex, ey, alive):
     return code
 
 
-def simulate(tables, solid, holes, ex, ey, ealive, enemy_x0, x0, y0, goal, cap, record):
-    """A whole population, one individual after another: the training path (compiled by fast.py)."""
+def danger(solid, holes, r, c, ex, ey, alive):
+    """An enemy or a hole in cell (r, c), or below the level's bottom: one enemy-or-hole bit."""
+    rows, cols = solid.shape
+    if r >= rows:
+        return 1
+    if 0 <= r and 0 <= c < cols and holes[r, c]:
+        return 1
+    for e in range(ex.shape[0]):
+        if alive[e] and overlaps(c * TILE, r * TILE, TILE, TILE, ex[e], ey[e], EW, EH):
+            return 1
+    return 0
+
+
+def sense_ahead(solid, holes, x, y, ex, ey, alive, on_ground):
+    """grid14's two bits after grid12's: danger two columns right (``AHEAD_CELLS``), then on the ground."""
+    cr = (y + CH // 2) // TILE
+    cc = (x + CW // 2) // TILE
+    bit = 0
+    for i in range(2):
+        if danger(solid, holes, cr + AHEAD_CELLS[i][0], cc + AHEAD_CELLS[i][1], ex, ey, alive) == 1:
+            bit = 1
+    return bit * 2 + (1 if on_ground else 0)
+
+
+def simulate(tables, solid, holes, ex, ey, ealive, enemy_x0, x0, y0, goal, cap, record, ahead=False):
+    """A whole population, one individual after another: the training path (compiled by fast.py).
+
+    ``ahead``: grid14's codes (grid12's, then ``sense_ahead``'s two bits)."""
     n, _, m = tables.shape
     count = ex.shape[1]
     bottom = solid.shape[0] * TILE
@@ -141,6 +168,8 @@ def simulate(tables, solid, holes, ex, ey, ealive, enemy_x0, x0, y0, goal, cap, 
                 age = t - active[e] if active[e] >= 0 else 0
                 cur_x[e], cur_y[e], cur_alive[e] = ex[age, e], ey[age, e], ealive[age, e]
             s = sense(solid, holes, x, y, cur_x, cur_y, cur_alive)
+            if ahead:
+                s = s * 4 + sense_ahead(solid, holes, x, y, cur_x, cur_y, cur_alive, on_ground)
             visited[i, s] = True
             for a in range(m):
                 if record > 0:

@@ -21,6 +21,9 @@ def gaframe_perceptions():
     yield PerceptionSpec(name="grid12", factory="gaframe_platformer.components:GridSensors",
                          summary="enemy-or-hole bits of 7 neighbour cells, wall bits of 5 (n=12)",
                          environments=("platformer",))
+    yield PerceptionSpec(name="grid14", factory="gaframe_platformer.components:GridAhead",
+                         summary="grid12, then an enemy-or-hole bit two columns right and an on-the-ground bit (n=14)",
+                         environments=("platformer",))
 
 
 @hookimpl

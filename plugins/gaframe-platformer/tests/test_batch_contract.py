@@ -14,7 +14,7 @@ import pytest
 
 from gaframe import Episodes, GaframeDeprecationWarning, Problem, rollout
 from gaframe.testing import check_same_episodes
-from gaframe_platformer.components import Controls, GridSensors
+from gaframe_platformer.components import Controls, GridAhead, GridSensors
 from gaframe_platformer.env import PlatformerEnv
 from gaframe_platformer.level import BUILTIN
 
@@ -35,6 +35,41 @@ def test_batch_path_gives_the_reference_paths_columns_and_values(level, m):
     batch = env.rollout_batch(tables, seed=0)
     reference = Episodes.stack([rollout(env, perception, t, codec, seed=0) for t in tables])
     check_same_episodes(batch, reference)
+
+
+@pytest.mark.parametrize("m", [1, 3])
+@pytest.mark.parametrize("level", LEVELS)
+def test_grid14_is_played_alike_by_both_paths_code_for_code(level, m):
+    """grid14 (grid12, danger two columns right, on the ground): the same episodes and codes at every tick."""
+    env = PlatformerEnv(level=level, difficulty=4)
+    perception, codec = GridAhead(), Controls()
+    assert env.supports_batch(perception, codec)
+    rng = np.random.default_rng(LEVELS.index(level) * 10 + m + 900)
+    tables = rng.integers(0, 4, size=(30, 1 << GridAhead.n, m))
+    tables[:10] = rng.choice([1, 3, 3, 3], size=(10, 1 << GridAhead.n, m))  # walkers and jumpers that go far
+    batch = env.rollout_batch(tables, seed=0, record_codes=True)
+    reference = [rollout(env, perception, t, codec, seed=0, record=True) for t in tables]
+    codes = batch.info.pop("codes")
+    check_same_episodes(batch, Episodes.stack(reference))
+    seen = set()
+    for i, episode in enumerate(reference):
+        ticks = [t["code"] for t in episode.trace[1:]]
+        assert codes[i, :episode.steps].tolist() == ticks
+        seen.update(ticks)
+    assert {c & 1 for c in seen} == {0, 1}  # in the air and on the ground
+
+
+def test_grid14_extends_grid12_by_two_bits():
+    env = PlatformerEnv(level="gaps")
+    obs, _ = env.reset()
+    assert GridAhead()(obs) >> 2 == GridSensors()(obs) == int(obs)
+    assert GridAhead()(obs) & 1 == 1  # it starts on the ground
+    assert "on the ground" in GridAhead().describe(GridAhead()(obs))
+    with pytest.raises(ValueError, match="grid14 reads the platformer's readings"):
+        GridAhead()(5)
+    from gaframe.testing import check_plugin
+
+    check_plugin("perception", "grid14")
 
 
 @pytest.mark.parametrize("m", [1, 3])
@@ -133,6 +168,7 @@ class Mirrored(Controls):
 def test_supports_batch_claims_exactly_its_own_perception_and_codec():
     env = PlatformerEnv()
     assert env.supports_batch(GridSensors(), Controls()) is True
+    assert env.supports_batch(GridAhead(), Controls()) is True
     assert env.supports_batch(Flipped(), Controls()) is False
     assert env.supports_batch(GridSensors(), Mirrored()) is False
     vehicle = pytest.importorskip("gaframe_vehicle.components")
