@@ -15,14 +15,13 @@ from __future__ import annotations
 import dataclasses
 import functools
 import inspect
-import itertools
 import json
 import shutil
 import sys
 import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any, Callable, NamedTuple
 
 import numpy as np
 
@@ -169,6 +168,17 @@ def load_elitist_bits(path: str | Path) -> np.ndarray:
     return np.frombuffer(bits.encode(), dtype=np.uint8) - ord("0")
 
 
+class Found(NamedTuple):
+    """What :meth:`FitnessCache.lookup` found of a generation's genomes."""
+
+    fresh: np.ndarray | None  # the genomes to evaluate, first occurrences in order; None: all of them
+    hits: list[int]  # genomes found in the cache (all distinct) ...
+    rows: list[int]  # ... at these rows of it
+    source: np.ndarray | None  # with repeats: per genome a cache row >= 0, or -1 - k for the k-th fresh one
+    distinct: np.ndarray | None  # with repeats: the first occurrence of each distinct genome
+    keys: list[int]  # the genomes' hashes
+
+
 class FitnessCache:
     """One generation's fitness by genome, for a deterministic game, held as plain arrays.
 
@@ -203,26 +213,33 @@ class FitnessCache:
             multipliers = np.resize(multipliers, words.shape[1])
         return np.dot(words, multipliers[:words.shape[1]])  # the products' sum modulo 2**64
 
-    def lookup(self, packed: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, list[int]] | None:
-        """(source per genome: a cache row >= 0, or -1 - k for the k-th fresh genome; the fresh genomes'
-        indices, first occurrences; the indices of this generation's distinct genomes, None when all are;
-        the genomes' hashes), or None on a hash collision."""
+    def lookup(self, packed: np.ndarray) -> Found | None:
+        """Which genomes of ``packed`` (this generation's, packed) are cached, which to evaluate; None on a
+        hash collision."""
         known = self._at if self.rows.shape[1:] == packed.shape[1:] else {}
         keys = self.hashes(packed).tolist()
         count = len(keys)
-        if len(set(keys)) < count:  # the same genome twice (or a collision): one at a time
+        distinct = set(keys)
+        if len(distinct) < count:  # the same genome twice (or a collision): one at a time
             return self._lookup_repeats(packed, keys, known)
-        # all distinct (the usual case): the cached ones found by the dict in one pass, the rest fresh
-        source = np.fromiter(map(known.get, keys, itertools.repeat(-1)), np.int64, count=count)
-        cached = source >= 0
-        fresh = np.flatnonzero(~cached)
-        source[fresh] = np.arange(-1, -1 - len(fresh), -1)
-        if len(fresh) < count and not np.array_equal(self.rows[source[cached]], packed[cached]):
+        # all distinct (the usual case): a few cached (the elitist), the rest fresh
+        common = known.keys() & distinct
+        if not common:
+            return Found(None, [], [], None, None, keys)
+        hits = sorted(keys.index(k) for k in common) if len(common) <= 8 else \
+            [i for i, k in enumerate(keys) if k in common]
+        rows = [known[keys[i]] for i in hits]
+        if not np.array_equal(self.rows[rows], packed[hits]):
             return None
-        return source, fresh, None, keys
+        if hits[-1] == len(hits) - 1:  # the first ones (the elitists): the rest in one piece
+            fresh = np.arange(len(hits), count)
+        else:
+            mask = np.ones(count, bool)
+            mask[hits] = False
+            fresh = np.flatnonzero(mask)
+        return Found(fresh, hits, rows, None, None, keys)
 
-    def _lookup_repeats(self, packed: np.ndarray, keys: list[int], known: dict[int, int]
-                        ) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, list[int]] | None:
+    def _lookup_repeats(self, packed: np.ndarray, keys: list[int], known: dict[int, int]) -> Found | None:
         source = np.empty(len(packed), np.int64)
         fresh: dict[int, int] = {}
         fresh_index: list[int] = []
@@ -246,7 +263,8 @@ class FitnessCache:
             reference[~cached] = packed[np.asarray(fresh_index, np.int64)[-1 - source[~cached]]]
         if not np.array_equal(reference, packed):
             return None
-        return source, np.asarray(fresh_index, np.int64), np.asarray(list(first.values()), np.int64), keys
+        return Found(np.asarray(fresh_index, np.int64), [], [], source, np.asarray(list(first.values()), np.int64),
+                     keys)
 
 
 class Run:
@@ -411,23 +429,32 @@ class Run:
         found = self._cache.lookup(packed)
         if found is None:  # two genomes' hashes collided: exact keys this once
             return self._evaluate_by_bytes(evaluator, genomes, packed, seed, generation)
-        source, index, distinct, keys = found
-        count = len(index)
+        count = len(genomes) if found.fresh is None else len(found.fresh)
         if count:
-            # the fresh genomes in one piece where they are one (the elitist first, the rest fresh)
-            first, last = int(index[0]), int(index[-1])
-            part = genomes[first:last + 1] if last - first + 1 == count else genomes[index]
+            index = found.fresh
+            if index is None:
+                part = genomes
+            else:  # the fresh genomes in one piece where they are one (the elitist first, the rest fresh)
+                first, last = int(index[0]), int(index[-1])
+                part = genomes[first:last + 1] if last - first + 1 == count else genomes[index]
             values = self._checked_fitness(self._evaluated(evaluator, part, seed, generation, index), count)
             self.evaluations += count
-        if count == len(genomes):  # all fresh and distinct: in their order
+        source = found.source
+        if found.fresh is None:  # all fresh and distinct: in their order
             fitness = values
-        else:
+        elif source is None:  # all distinct, some cached
+            fitness = np.empty(len(genomes), np.float64)
+            fitness[found.hits] = self._cache.values[found.rows]
+            if count:
+                fitness[found.fresh] = values
+        else:  # repeats
             cached = source >= 0
             fitness = np.empty(len(genomes), np.float64)
             fitness[cached] = self._cache.values[source[cached]]
             if count:
                 fitness[~cached] = values[-1 - source[~cached]]
         # keep one generation: bounded memory (the values copied: an engine may change what it is told)
+        distinct, keys = found.distinct, found.keys
         if distinct is None:
             self._cache = FitnessCache(packed, fitness.copy(), keys)
         else:

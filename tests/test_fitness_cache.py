@@ -1,0 +1,61 @@
+"""The run's fitness cache against the plain definition: a deterministic game's genome seen this
+generation or the last is not evaluated again, every other one is, once, and every genome gets its
+own fitness, whatever mix of repeats, cached genomes and hash collisions a generation holds."""
+
+import numpy as np
+import pytest
+
+from gaframe.config import RunConfig
+from gaframe.run import FitnessCache, Run
+
+
+class Recorder:
+    """Fitness a fixed function of the genome; records the genomes it was asked to evaluate."""
+
+    def __init__(self):
+        self.seen = []
+
+    def evaluate(self, genomes, seed):
+        self.seen.extend(bytes(g) for g in genomes)
+        weights = np.arange(1, genomes.shape[1] + 1)
+        return (genomes @ weights) / weights.sum()
+
+
+def generations(rng, population, length, count):
+    """Populations with repeats inside a generation and genomes carried over from the last one."""
+    last = rng.integers(0, 2, (population, length), dtype=np.uint8)
+    for _ in range(count):
+        pop = rng.integers(0, 2, (population, length), dtype=np.uint8)
+        kept = rng.random(population) < 0.3
+        pop[kept] = last[rng.integers(0, population, kept.sum())]  # carried over
+        twins = rng.random(population) < 0.2
+        pop[twins] = pop[rng.integers(0, population, twins.sum())]  # repeated in this generation
+        if 2 ** length >= 4 * population and rng.random() < 0.3:  # now and then all fresh and distinct
+            pop = rng.permutation(np.unique(rng.integers(0, 2, (population * 2, length), dtype=np.uint8),
+                                            axis=0))[:population]
+        yield pop
+        last = pop
+
+
+@pytest.mark.parametrize("length", [3, 16, 24, 200])
+@pytest.mark.parametrize("buckets", [None, 3, 97])
+def test_the_cache_evaluates_exactly_the_genomes_not_seen_this_generation_or_the_last(length, buckets,
+                                                                                     monkeypatch):
+    if buckets:  # the hashes in few buckets: collisions inside a generation (3), or mostly with the last one's
+        real = FitnessCache.hashes.__func__
+        monkeypatch.setattr(FitnessCache, "hashes",
+                            classmethod(lambda cls, packed: real(cls, packed) % np.uint64(buckets)))
+    run = Run(RunConfig(env="maze", population=12, seed=1), write=False)
+    assert run.deterministic
+    evaluator, rng = Recorder(), np.random.default_rng(length)
+    previous: set[bytes] = set()
+    for generation, pop in enumerate(generations(rng, 12, length, 25)):
+        evaluator.seen.clear()
+        before = run.evaluations
+        fitness = run._evaluate(evaluator, pop, generation)
+        keys = [bytes(g) for g in pop]
+        expected_fresh = list(dict.fromkeys(k for k in keys if k not in previous))
+        assert evaluator.seen == expected_fresh
+        assert run.evaluations - before == len(expected_fresh)
+        assert np.array_equal(fitness, Recorder().evaluate(pop, 0))
+        previous = set(keys)
