@@ -176,31 +176,62 @@ class Found(NamedTuple):
     rows: list[int]  # ... at these rows of it
     source: np.ndarray | None  # with repeats: per genome a cache row >= 0, or -1 - k for the k-th fresh one
     distinct: np.ndarray | None  # with repeats: the first occurrence of each distinct genome
-    keys: list[int]  # the genomes' hashes
+    sampled: list[int] | None  # the genomes' sampled hashes, where they tell every genome apart
+
+
+@functools.lru_cache(maxsize=16)
+def _sampled_columns(words: int, count: int) -> np.ndarray:
+    """``count`` word columns of ``words``: runs of 4 adjacent words (half a cache line) spread evenly."""
+    runs = max(1, count // 4)
+    starts = np.linspace(0, words - 4, runs).astype(np.intp)
+    return (starts[:, None] + np.arange(4)).ravel()
 
 
 class FitnessCache:
     """One generation's fitness by genome, for a deterministic game, held as plain arrays.
 
-    ``rows`` are the genomes' packed bits ((U, B) uint8, in the order they first appeared),
-    ``values`` their fitness. A genome is found by a 64-bit hash of its packed row (the row's
-    bytes as words times fixed odd constants, summed: one dot product, no per-genome bytes
-    objects) and every hit is confirmed by comparing the rows themselves; a true collision
-    falls back to exact ``bytes`` keys for that generation. The arrays are new each
-    generation, never changed afterwards, so a checkpoint can keep them as they are.
+    ``rows`` are the genomes ((U, L) uint8 bits, distinct, in the order they first appeared;
+    never changed afterwards, so a checkpoint can keep them as they are), ``values`` their
+    fitness. A genome is looked up in two steps, both exact:
+
+    - sampled: a 64-bit hash of 32 of the genome's 8-byte words (8 runs of 4, spread over it: a
+      few microseconds for a whole population). Where these tell every genome of the generation
+      apart, and every cached one, a genome whose sampled hash no cached row has is not
+      cached, and one whose hash a row has is cached exactly if it equals that row (compared);
+    - otherwise (repeated genomes, genomes alike on the sample, tables under 512 bits or not
+      whole words): a hash of all the packed bits, every hit compared row for row, the
+      repeats resolved one at a time, and a true collision of full hashes falls back to exact
+      ``bytes`` keys for that generation.
     """
 
     _MULTIPLIERS = np.random.Generator(np.random.PCG64(20261213)).integers(
         1, 2**63, size=1 << 14, dtype=np.uint64) * np.uint64(2) + np.uint64(1)
+    SAMPLED_WORDS = 32
 
     def __init__(self, rows: np.ndarray | None = None, values: np.ndarray | None = None,
-                 keys: list[int] | None = None) -> None:
-        """``keys``: the rows' hashes, where the caller has them already."""
+                 sampled: list[int] | None = None) -> None:
+        """``sampled``: the rows' sampled hashes, where the caller has them already."""
         self.rows = np.zeros((0, 0), np.uint8) if rows is None else np.ascontiguousarray(rows, dtype=np.uint8)
         self.values = np.zeros(0, np.float64) if values is None else np.asarray(values, dtype=np.float64)
-        if keys is None:
-            keys = self.hashes(self.rows).tolist() if len(self.rows) else []
-        self._at = dict(zip(keys, range(len(keys))))
+        if sampled is None and len(self.rows):
+            hashed = self.sampled_hashes(self.rows)
+            sampled = hashed.tolist() if hashed is not None else None
+        self._sampled = dict(zip(sampled, range(len(sampled)))) if sampled is not None else None
+        if self._sampled is not None and len(self._sampled) < len(self.rows):
+            self._sampled = None  # two cached genomes alike on the sample
+        self._full: dict[int, int] | None = None  # the full hashes' index, made when first needed
+
+    @classmethod
+    def from_packed(cls, packed: np.ndarray, values: np.ndarray, length: int) -> FitnessCache:
+        """The cache a checkpoint holds (packed rows) for genomes of ``length`` bits."""
+        packed = np.asarray(packed, dtype=np.uint8)
+        if packed.ndim != 2 or packed.shape[1] != (length + 7) // 8 or len(packed) != len(values):
+            return cls()
+        return cls(np.unpackbits(packed, axis=1, count=length), values)
+
+    def packed(self) -> np.ndarray:
+        """The rows' bits packed, as a checkpoint keeps them."""
+        return np.packbits(self.rows, axis=1)
 
     @classmethod
     def hashes(cls, packed: np.ndarray) -> np.ndarray:
@@ -213,31 +244,68 @@ class FitnessCache:
             multipliers = np.resize(multipliers, words.shape[1])
         return np.dot(words, multipliers[:words.shape[1]])  # the products' sum modulo 2**64
 
-    def lookup(self, packed: np.ndarray) -> Found | None:
-        """Which genomes of ``packed`` (this generation's, packed) are cached, which to evaluate; None on a
-        hash collision."""
-        known = self._at if self.rows.shape[1:] == packed.shape[1:] else {}
+    @classmethod
+    def sampled_hashes(cls, genomes: np.ndarray) -> np.ndarray | None:
+        """A hash of SAMPLED_WORDS 8-byte words of each genome, in runs spread evenly; None where the
+        genomes are short (under 512 bits, where the full hash is as cheap) or not whole words."""
+        length = genomes.shape[1]
+        if length < 512 or length % 8 or not genomes.flags.c_contiguous:
+            return None
+        columns = _sampled_columns(length // 8, cls.SAMPLED_WORDS)
+        return np.dot(np.take(genomes.view(np.uint64), columns, axis=1), cls._MULTIPLIERS[:len(columns)])
+
+    def lookup(self, genomes: np.ndarray) -> Found | None:
+        """Which of this generation's genomes are cached, which to evaluate; None on a full-hash
+        collision."""
+        same = self.rows.shape[1:] == genomes.shape[1:]
+        count = len(genomes)
+        hashed = self.sampled_hashes(genomes)
+        if hashed is not None and (self._sampled is not None or not same or not len(self.rows)):
+            keys = hashed.tolist()
+            distinct = set(keys)
+            if len(distinct) == count:  # the sample tells them apart: exact by the sample
+                known = self._sampled if same and self._sampled is not None else {}
+                common = known.keys() & distinct
+                hits = sorted((keys.index(k), known[k]) for k in common)
+                if len(hits) > 8:
+                    index, rows = [i for i, _ in hits], [j for _, j in hits]
+                    equal = (self.rows[rows] == genomes[index]).all(axis=1).tolist()
+                else:
+                    equal = [self.rows[j].tobytes() == genomes[i].tobytes() for i, j in hits]
+                hits = [h for h, e in zip(hits, equal) if e]  # alike on the sample only: fresh
+                return self._found(hits, count, keys)
+        return self._lookup_full(np.packbits(genomes, axis=1), same)
+
+    @staticmethod
+    def _found(hits: list[tuple[int, int]], count: int, sampled: list[int] | None) -> Found:
+        if not hits:
+            return Found(None, [], [], None, None, sampled)
+        index, rows = [i for i, _ in hits], [j for _, j in hits]
+        if index[-1] == len(index) - 1:  # the first ones (the elitists): the rest in one piece
+            fresh = np.arange(len(index), count)
+        else:
+            mask = np.ones(count, bool)
+            mask[index] = False
+            fresh = np.flatnonzero(mask)
+        return Found(fresh, index, rows, None, None, sampled)
+
+    def _lookup_full(self, packed: np.ndarray, same: bool) -> Found | None:
+        if not same:
+            known: dict[int, int] = {}
+        else:
+            if self._full is None:
+                self._full = dict(zip(self.hashes(self.packed()).tolist(), range(len(self.rows))))
+            known = self._full
         keys = self.hashes(packed).tolist()
         count = len(keys)
         distinct = set(keys)
         if len(distinct) < count:  # the same genome twice (or a collision): one at a time
             return self._lookup_repeats(packed, keys, known)
-        # all distinct (the usual case): a few cached (the elitist), the rest fresh
         common = known.keys() & distinct
-        if not common:
-            return Found(None, [], [], None, None, keys)
-        hits = sorted(keys.index(k) for k in common) if len(common) <= 8 else \
-            [i for i, k in enumerate(keys) if k in common]
-        rows = [known[keys[i]] for i in hits]
-        if not np.array_equal(self.rows[rows], packed[hits]):
+        hits = sorted((keys.index(k), known[k]) for k in common)
+        if hits and not np.array_equal(self.packed()[[j for _, j in hits]], packed[[i for i, _ in hits]]):
             return None
-        if hits[-1] == len(hits) - 1:  # the first ones (the elitists): the rest in one piece
-            fresh = np.arange(len(hits), count)
-        else:
-            mask = np.ones(count, bool)
-            mask[hits] = False
-            fresh = np.flatnonzero(mask)
-        return Found(fresh, hits, rows, None, None, keys)
+        return self._found(hits, count, None)
 
     def _lookup_repeats(self, packed: np.ndarray, keys: list[int], known: dict[int, int]) -> Found | None:
         source = np.empty(len(packed), np.int64)
@@ -258,13 +326,13 @@ class FitnessCache:
         cached = source >= 0
         reference = np.empty_like(packed)
         if cached.any():
-            reference[cached] = self.rows[source[cached]]
+            reference[cached] = self.packed()[source[cached]]
         if not cached.all():
             reference[~cached] = packed[np.asarray(fresh_index, np.int64)[-1 - source[~cached]]]
         if not np.array_equal(reference, packed):
             return None
         return Found(np.asarray(fresh_index, np.int64), [], [], source, np.asarray(list(first.values()), np.int64),
-                     keys)
+                     None)
 
 
 class Run:
@@ -333,8 +401,8 @@ class Run:
                             elitism=cfg.elitism, rng=rng, initial=initial)
         self._setup = setup
         self.engine = create_engine(reg, cfg.engine, opts.get("engine"), setup)
+        self._fresh_populations = trusted_engine(self.engine)  # (decided where the run makes its engine)
         self.engine_label = reg.label("engine", cfg.engine)
-        self._trusted_engine = reg.provider_of("engine", cfg.engine).distribution in TRUSTED_ENGINES
         self._scanned: Any = None  # the engine whose population was last checked bit for bit
         evaluator_factory = reg.spec("evaluator", cfg.evaluator).load()
         check_options(evaluator_factory, opts.get("evaluator", {}), f"evaluator {cfg.evaluator!r}",
@@ -418,6 +486,7 @@ class Run:
         initial = self._seeded_population(self.best_genome, rng, f"round {self.round}")
         setup = dataclasses.replace(self._setup, rng=rng, initial=initial)
         self.engine = create_engine(self.registry, self.config.engine, self.config.options.get("engine"), setup)
+        self._fresh_populations = trusted_engine(self.engine)
 
     # -- the loop ---------------------------------------------------------------------------
     def _evaluate(self, evaluator: Any, genomes: np.ndarray, generation: int) -> np.ndarray:
@@ -425,10 +494,9 @@ class Run:
         if not self.deterministic:
             self.evaluations += len(genomes)
             return self._checked_fitness(self._evaluated(evaluator, genomes, seed, generation, None), len(genomes))
-        packed = np.packbits(genomes, axis=1)
-        found = self._cache.lookup(packed)
-        if found is None:  # two genomes' hashes collided: exact keys this once
-            return self._evaluate_by_bytes(evaluator, genomes, packed, seed, generation)
+        found = self._cache.lookup(genomes)
+        if found is None:  # two genomes' full hashes collided: exact keys this once
+            return self._evaluate_by_bytes(evaluator, genomes, seed, generation)
         count = len(genomes) if found.fresh is None else len(found.fresh)
         if count:
             index = found.fresh
@@ -453,19 +521,19 @@ class Run:
             fitness[cached] = self._cache.values[source[cached]]
             if count:
                 fitness[~cached] = values[-1 - source[~cached]]
-        # keep one generation: bounded memory (the values copied: an engine may change what it is told)
-        distinct, keys = found.distinct, found.keys
-        if distinct is None:
-            self._cache = FitnessCache(packed, fitness.copy(), keys)
+        # keep one generation: bounded memory. The rows as they are where the engine hands out a new array
+        # each generation and never changes it, else copied; the values copied (an engine may change them)
+        if found.distinct is None:
+            rows = genomes if self._fresh_populations else genomes.copy()
+            self._cache = FitnessCache(rows, fitness.copy(), found.sampled)
         else:
-            self._cache = FitnessCache(packed[distinct], fitness[distinct], [keys[i] for i in distinct.tolist()])
+            self._cache = FitnessCache(genomes[found.distinct], fitness[found.distinct])
         return fitness
 
-    def _evaluate_by_bytes(self, evaluator: Any, genomes: np.ndarray, packed: np.ndarray, seed: int,
-                           generation: int) -> np.ndarray:
+    def _evaluate_by_bytes(self, evaluator: Any, genomes: np.ndarray, seed: int, generation: int) -> np.ndarray:
         """The fitness cache with exact bytes keys: where two genomes' hashes collide."""
         cache = {row.tobytes(): float(v) for row, v in zip(self._cache.rows, self._cache.values)}
-        keys = [row.tobytes() for row in packed]
+        keys = [row.tobytes() for row in genomes]
         fresh: dict[bytes, int] = {}
         for i, key in enumerate(keys):
             if key not in cache and key not in fresh:
@@ -481,7 +549,7 @@ class Run:
         for i, key in enumerate(keys):
             first.setdefault(key, i)
         distinct = list(first.values())
-        self._cache = FitnessCache(packed[distinct], fitness[distinct])
+        self._cache = FitnessCache(genomes[distinct], fitness[distinct])
         return fitness
 
     @staticmethod
@@ -514,7 +582,7 @@ class Run:
             raise raised("engine", exc, " in ask()").named(self.engine_label) from exc
         # every bit of the first population an engine hands out (new, seeded, restored); later ones of an
         # engine that breeds only from checked operators' outputs: their shape and dtype
-        bits = not self._trusted_engine or self._scanned is not self.engine
+        bits = not self._fresh_populations or self._scanned is not self.engine
         try:
             checked = check_genomes(genomes, self.config.population, self.layout.genome_length, bits)
         except PluginError as exc:
@@ -703,7 +771,7 @@ class Run:
         best_fitness, best_seed, solved, evaluations, elapsed, round_, start, improved_at, starts = scalars
         arrays = {f"engine.{k}": v for k, v in engine_arrays.items()}
         arrays["best_genome"] = best_genome
-        arrays["cache_keys"] = cache.rows  # new arrays each generation, never changed: no copy
+        arrays["cache_keys"] = cache.packed()
         arrays["cache_values"] = cache.values
         meta = {
             "engine": self._engine_plain(plain),
@@ -982,7 +1050,7 @@ class Run:
         run.improved_at = int(rounds.get("improved_at", 0))
         run.round_starts = [int(g) for g in rounds.get("starts", [0])]
         run.history = list(meta["history"])
-        run._cache = FitnessCache(arrays["cache_keys"], arrays["cache_values"])
+        run._cache = FitnessCache.from_packed(arrays["cache_keys"], arrays["cache_values"], run.layout.genome_length)
         run._checkpointed = run.generation
         return run
 
@@ -1031,10 +1099,18 @@ def _reported(task: Task, kind: str, method: Any, name: str) -> Any:
     return call
 
 
-#: Distributions whose engines breed only from the outputs of the operators the kernel checks (or of
-#: built-in ones, right by construction): after the first population of an engine, their ``ask()`` is
-#: checked for shape and dtype, not bit for bit (a pass over the population a generation).
-TRUSTED_ENGINES = frozenset({"gaframe-ga"})
+#: Engines (module:class, exactly, not subclasses) that hand out a new population array each generation
+#: and never change one handed out, bred only from the outputs of the operators the kernel checks (or of
+#: built-in ones, right by construction). After the first population of such an engine, its ``ask()`` is
+#: checked for shape and dtype, not bit for bit, and the fitness cache keeps its population as it is.
+#: Any other engine's population is checked bit for bit and copied.
+TRUSTED_ENGINES = frozenset({"gaframe_ga.engine:GenerationalGA", "gaframe_ga.baselines:RandomSearch",
+                             "gaframe_ga.baselines:OnePlusOne"})
+
+
+def trusted_engine(engine: Any) -> bool:
+    cls = type(engine)
+    return f"{cls.__module__}:{cls.__qualname__}" in TRUSTED_ENGINES
 
 #: The checkpoint's layout: 2 adds "format" and "config" (the configuration that made it).
 CHECKPOINT_FORMAT = 2

@@ -30,6 +30,10 @@ def generations(rng, population, length, count):
         pop[kept] = last[rng.integers(0, population, kept.sum())]  # carried over
         twins = rng.random(population) < 0.2
         pop[twins] = pop[rng.integers(0, population, twins.sum())]  # repeated in this generation
+        for i in np.flatnonzero(rng.random(population) < 0.2):  # one bit away from another genome
+            source = last if rng.random() < 0.5 else pop
+            pop[i] = source[rng.integers(0, population)]
+            pop[i, rng.integers(0, length)] ^= 1
         if 2 ** length >= 4 * population and rng.random() < 0.3:  # now and then all fresh and distinct
             pop = rng.permutation(np.unique(rng.integers(0, 2, (population * 2, length), dtype=np.uint8),
                                             axis=0))[:population]
@@ -37,22 +41,28 @@ def generations(rng, population, length, count):
         last = pop
 
 
-@pytest.mark.parametrize("length", [3, 16, 24, 200])
+@pytest.mark.parametrize("length", [3, 16, 24, 200, 1000, 1001, 8192])
 @pytest.mark.parametrize("buckets", [None, 3, 97])
-def test_the_cache_evaluates_exactly_the_genomes_not_seen_this_generation_or_the_last(length, buckets,
+@pytest.mark.parametrize("fresh", [True, False])
+def test_the_cache_evaluates_exactly_the_genomes_not_seen_this_generation_or_the_last(length, buckets, fresh,
                                                                                      monkeypatch):
     if buckets:  # the hashes in few buckets: collisions inside a generation (3), or mostly with the last one's
-        real = FitnessCache.hashes.__func__
-        monkeypatch.setattr(FitnessCache, "hashes",
-                            classmethod(lambda cls, packed: real(cls, packed) % np.uint64(buckets)))
+        for name in ("hashes", "sampled_hashes"):
+            real = getattr(FitnessCache, name).__func__
+            monkeypatch.setattr(FitnessCache, name, classmethod(
+                lambda cls, rows, real=real: None if (h := real(cls, rows)) is None else h % np.uint64(buckets)))
     run = Run(RunConfig(env="maze", population=12, seed=1), write=False)
-    assert run.deterministic
+    assert run.deterministic and run._fresh_populations
+    run._fresh_populations = fresh  # an engine that may change its arrays: the cache copies them
     evaluator, rng = Recorder(), np.random.default_rng(length)
     previous: set[bytes] = set()
     for generation, pop in enumerate(generations(rng, 12, length, 25)):
         evaluator.seen.clear()
         before = run.evaluations
-        fitness = run._evaluate(evaluator, pop, generation)
+        handed = pop.copy()
+        fitness = run._evaluate(evaluator, handed, generation)
+        if not fresh:
+            handed ^= 1  # the engine breeds the next generation in the same array
         keys = [bytes(g) for g in pop]
         expected_fresh = list(dict.fromkeys(k for k in keys if k not in previous))
         assert evaluator.seen == expected_fresh
