@@ -28,6 +28,7 @@ shares of ``benchmarks/random_tables.py``). Everything outside the blocks is lef
     cd SCRATCH && python /path/to/docs/tables.py                # every page
     python docs/tables.py docs/maze.md                          # one page
     python docs/tables.py --only-output docs/vehicle.md          # only the output blocks (no sweep)
+    python docs/tables.py --only-output --match generalization.py docs/maze.md  # only blocks whose command has it
     python docs/tables.py --check                                # only: every block has its command
     python docs/tables.py held-out [DIR]                         # the vehicle's leave-one-out table
 """
@@ -133,9 +134,10 @@ def table(words: list[str], vary: dict[str, list[str]], out: Path) -> str:
     return "\n".join(lines) + "\n"
 
 
-def regenerate(page: Path, gaframe: str, sweeps: bool = True) -> None:
+def regenerate(page: Path, gaframe: str, sweeps: bool = True, only: str = "") -> None:
+    """``only``: rewrite just the blocks whose command contains it (every block when empty)."""
     text = page.read_text(encoding="utf-8")
-    found = blocks(text) if sweeps else []
+    found = [b for b in blocks(text) if only in b[1]] if sweeps else []
     if not found and not blocks(text, OUTPUT):
         raise SystemExit(f"error: {page} has no results block")
     pieces, last = [], 0
@@ -155,6 +157,8 @@ def regenerate(page: Path, gaframe: str, sweeps: bool = True) -> None:
     text = "".join(pieces)
     pieces, last = [], 0
     for match, command in blocks(text, OUTPUT):
+        if only not in command:
+            continue
         words = shlex.split(command)
         if not words:
             raise SystemExit(f"error: {page}: an output block holds no ```sh command")
@@ -214,6 +218,7 @@ def main() -> None:
     parser.add_argument("pages", nargs="*", type=Path, help=f"pages to rewrite [default: {', '.join(PAGES)}]")
     parser.add_argument("--only-output", action="store_true", help="rewrite only the output blocks")
     parser.add_argument("--check", action="store_true", help="only check that every block holds its command")
+    parser.add_argument("--match", default="", help="only the blocks whose command contains this text")
     args = parser.parse_args()
     pages = args.pages or [DOCS / p for p in PAGES]
     gaframe = str(Path(sys.executable).with_name("gaframe"))
@@ -226,7 +231,7 @@ def main() -> None:
                 if not command:
                     raise SystemExit(f"error: {page}: an output block holds no ```sh command")
             continue
-        regenerate(page, gaframe, sweeps=not args.only_output)
+        regenerate(page, gaframe, sweeps=not args.only_output, only=args.match)
 
 
 if __name__ == "__main__":
