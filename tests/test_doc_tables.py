@@ -73,3 +73,13 @@ def test_the_pages_give_the_paper_fitness_beside_the_shaped_one():
                                 ("platformer.md", "paper-progress", "kept-progress")):
         varied = [tables.parse(command)[1] for _, command in tables.blocks((ROOT / "docs" / page).read_text())]
         assert any({paper, shaped} <= set(vary.get("fitness", ())) for vary in varied), page
+
+
+def test_match_rewrites_only_the_output_blocks_whose_command_has_it(tmp_path):
+    page = tmp_path / "page.md"
+    block = "<!-- output: begin -->\n```sh\npython -c \"print('| {0} |')\"\n```\n\nold {0}\n<!-- output: end -->\n"
+    page.write_text("intro\n" + block.format("first") + "between\n" + block.format("second") + "end\n")
+    tables.regenerate(page, "gaframe", sweeps=False, only="second")
+    text = page.read_text()
+    assert "old first" in text and "old second" not in text and "| second |" in text
+    assert text.startswith("intro\n") and "between\n" in text and text.endswith("end\n")

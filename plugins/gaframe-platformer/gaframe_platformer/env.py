@@ -55,7 +55,7 @@ class Reading(int):
     """grid12's code (a plain int to ``grid12``), and ``ahead``: grid14's two more bits, cast when
     asked from the state the code was read in."""
 
-    def __new__(cls, code: int, state: tuple) -> Reading:
+    def __new__(cls, code: int = 0, state: tuple = ()) -> Reading:  # (copied and pickled with its state)
         self = super().__new__(cls, code)
         self._state = state
         return self

@@ -54,9 +54,10 @@ class Readings(tuple):
     """The five range-sensor bits (a plain tuple to ``range5``), and ``near``: the same five rays at
     half the sensor range, cast when asked, from the pose and on the course they were read on."""
 
-    def __new__(cls, bits, env: VehicleEnv, x: float, y: float, j: int, dirs: np.ndarray) -> Readings:
+    def __new__(cls, bits=(), env: VehicleEnv | None = None, x: float = 0.0, y: float = 0.0, j: int = 0,
+                dirs: np.ndarray | None = None) -> Readings:
         self = super().__new__(cls, bits)
-        self._pose = (env, x, y, j, dirs)
+        self._pose = (env, x, y, j, dirs)  # (copied and pickled with the bits: a tuple subclass's __dict__)
         return self
 
     @property
