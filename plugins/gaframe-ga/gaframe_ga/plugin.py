@@ -17,6 +17,9 @@ def gaframe_engines():
     yield EngineSpec(name="crowding", factory="gaframe_ga.crowding:DeterministicCrowding",
                      summary="deterministic crowding: random pairs, each child replaces its nearer parent when "
                              "as fit (option: ties=child|parent)")
+    yield EngineSpec(name="restricted-tournament", factory="gaframe_ga.replacement:RestrictedTournament",
+                     summary="the GA's breeding; each child replaces the nearest of `window` random members when "
+                             "as fit (options: window=2, ties=child|parent)")
 
 
 @hookimpl

@@ -1,4 +1,6 @@
-"""Deterministic crowding: each child against its nearer parent, ties to the child; state as plain data."""
+"""The niching engines: deterministic crowding (each child against its nearer parent) and restricted tournament
+replacement (each child against the nearest of a window of members), ties to the child; state as plain data; through
+the kernel: same seed same run whatever the evaluator and the sweep's jobs, and a resume after a kill is the uncut run."""
 
 import json
 import signal
@@ -14,6 +16,8 @@ import pytest
 from gaframe import EngineSetup, GaframeError, TableLayout
 from gaframe_ga.crowding import DeterministicCrowding
 from gaframe_ga.operators import BitFlip, OnePoint
+from gaframe_ga.replacement import RestrictedTournament
+from gaframe_selection.schemes import Tournament
 
 LAYOUT = TableLayout(6, 2, 1)
 GAFRAME = Path(sys.executable).with_name("gaframe")
@@ -106,14 +110,16 @@ def test_bad_options_and_states_name_the_engine():
         engine().restore(state)
 
 
-MAZE = ("--env", "maze", "-m", "3", "--fitness", "collected", "--engine", "crowding", "--quiet")
+MAZE = ("--env", "maze", "-m", "3", "--fitness", "collected", "--quiet")
+ENGINES = pytest.mark.parametrize("name", ["crowding", "restricted-tournament"])
 
 
-def test_same_seed_same_run_whatever_the_evaluator_and_the_sweep_jobs(tmp_path):
+@ENGINES
+def test_same_seed_same_run_whatever_the_evaluator_and_the_sweep_jobs(tmp_path, name):
     from gaframe.config import RunConfig
     from gaframe.run import Run
 
-    runs = [Run(RunConfig(env="maze", series_length=3, fitness="collected", engine="crowding", generations=12,
+    runs = [Run(RunConfig(env="maze", series_length=3, fitness="collected", engine=name, generations=12,
                           rounds=2, seed=5, evaluator=evaluator), write=False) for evaluator in ("serial", "processes")]
     for run in runs:
         run.execute()
@@ -124,7 +130,7 @@ def test_same_seed_same_run_whatever_the_evaluator_and_the_sweep_jobs(tmp_path):
     for jobs in (1, 2):
         out = tmp_path / f"sweep-{jobs}"
         done = subprocess.run([str(GAFRAME), "sweep", "--env", "maze", "--seeds", "3", "--vary", "series_length=4",
-                               "--vary", "engine=crowding|generational", "--vary", "fitness=collected",
+                               "--vary", f"engine={name}|generational", "--vary", "fitness=collected",
                                "--generations", "15", "--out", str(out), "--jobs", str(jobs)],
                               capture_output=True, text=True)
         assert done.returncode == 0, done.stderr
@@ -132,8 +138,9 @@ def test_same_seed_same_run_whatever_the_evaluator_and_the_sweep_jobs(tmp_path):
     assert summaries[0] == summaries[1]
 
 
-def test_resume_after_a_kill_gives_the_uncut_run(tmp_path):
-    args = [*MAZE, "--seed", "2", "--generations", "40", "--rounds", "2", "--evaluator", "serial"]
+@ENGINES
+def test_resume_after_a_kill_gives_the_uncut_run(tmp_path, name):
+    args = [*MAZE, "--engine", name, "--seed", "2", "--generations", "40", "--rounds", "2", "--evaluator", "serial"]
     out = tmp_path / "cut"
     proc = subprocess.Popen([str(GAFRAME), "run", *args, "--out", str(out)], stderr=subprocess.PIPE, text=True)
     from gaframe.store import RunDirectory
@@ -164,9 +171,72 @@ def test_resume_after_a_kill_gives_the_uncut_run(tmp_path):
         assert a[key] == b[key], key
 
 
-def test_a_bad_option_is_one_line_exit_2(tmp_path):
-    done = subprocess.run([str(GAFRAME), "run", *MAZE, "--set", "engine.ties=mutant", "--out", str(tmp_path / "r")],
-                          capture_output=True, text=True)
-    assert done.returncode == 2 and done.stderr.strip().splitlines() == [
-        "error: crowding engine: ties must be 'child' or 'parent', got 'mutant'"]
+@pytest.mark.parametrize("name, option, message", [
+    ("crowding", "ties=mutant", "crowding engine: ties must be 'child' or 'parent', got 'mutant'"),
+    ("restricted-tournament", "ties=mutant", "restricted-tournament engine: ties must be 'child' or 'parent', got 'mutant'"),
+    ("restricted-tournament", "window=101",
+     "restricted-tournament engine: window must be an integer in [1, 100] (the population), got 101"),
+])
+def test_a_bad_option_is_one_line_exit_2(tmp_path, name, option, message):
+    done = subprocess.run([str(GAFRAME), "run", *MAZE, "--engine", name, "--set", f"engine.{option}",
+                           "--out", str(tmp_path / "r")], capture_output=True, text=True)
+    assert done.returncode == 2 and done.stderr.strip().splitlines() == [f"error: {message}"]
     assert not (tmp_path / "r").exists()
+
+
+# -- restricted tournament replacement -------------------------------------------------------
+
+
+def rtr(seed=0, population=40, **options):
+    return RestrictedTournament(EngineSetup(
+        layout=LAYOUT, population=population, selection=Tournament(3), crossover=OnePoint(), mutation=BitFlip(),
+        crossover_rate=0.9, mutation_rate=0.05, elitism=1, rng=np.random.default_rng(seed),
+    ), **options)
+
+
+def test_with_the_whole_population_as_window_a_child_replaces_its_nearest_member():
+    e = rtr(window=40)
+    e.tell(np.zeros(40))
+    members = e.members.copy()
+    children = e.ask().copy()
+    fitness = np.full(40, -1.0)
+    fitness[7] = 1.0  # only child 7 is fitter than anyone
+    e.tell(fitness)
+    distance = np.count_nonzero(members != children[7], axis=1)
+    changed = np.flatnonzero((e.members != members).any(axis=1))
+    assert list(changed) == [int(np.argmin(distance))] and e.member_fitness[changed[0]] == 1.0
+
+
+@pytest.mark.parametrize("ties, replaced", [("child", True), ("parent", False)])
+def test_rtr_ties_go_to_the_child_only_when_asked_and_a_worse_child_never_enters(ties, replaced):
+    e = rtr(window=40, ties=ties)
+    e.tell(np.ones(40))
+    before = e.members.copy()
+    e.tell(np.ones(40))  # every child as fit as every member
+    assert (not np.array_equal(e.members, before)) is replaced
+    kept = e.members.copy()
+    e.tell(np.zeros(40))
+    assert np.array_equal(e.members, kept)
+
+
+def test_rtr_onemax_improves_the_members_best_never_falls_and_the_state_round_trips():
+    e = rtr(seed=4)
+    best = []
+    for generation in range(60):
+        if generation in (0, 1, 7):
+            copy = rtr(seed=99)
+            copy.restore({k: (v.copy() if isinstance(v, np.ndarray) else v) for k, v in e.state().items()})
+            for _ in range(3):
+                f = onemax(e.ask())
+                assert np.array_equal(copy.ask(), e.ask())
+                copy.tell(f)
+                e.tell(f)
+            assert np.array_equal(copy.members, e.members) and copy.generation == e.generation
+        f = onemax(e.ask())
+        e.tell(f)
+        best.append(e.member_fitness.max())
+    assert all(b >= a for a, b in zip(best, best[1:])) and best[-1] > 0.85
+    state = e.state()
+    state["member_fitness"] = state["member_fitness"][:5]
+    with pytest.raises(GaframeError, match="restricted-tournament engine: checkpoint members"):
+        rtr().restore(state)

@@ -1,0 +1,114 @@
+"""Restricted tournament replacement (Harik 1995): the GA's breeding, a niching replacement.
+
+One generation, all on (N, L) arrays but the replacement:
+
+1. selection (the run's, e.g. tournament of 3) picks 2 * ceil(N / 2) parents from the
+   members; each pair is crossed over with probability ``crossover_rate`` and every child
+   is mutated at ``mutation_rate``: the generational GA's breeding, N children;
+2. the children are evaluated;
+3. one child after the other: ``window`` members are drawn at random (without
+   replacement), and the child replaces the one nearest to it (Hamming distance; ties: the
+   first drawn) when it is at least as fit (``ties="child"``, the default: the members drift
+   across plateaus of equal fitness, as the (1+1) EA's parent does) or only when fitter
+   (``ties="parent"``).
+
+Elitism is not used: a member leaves only for a child at least as fit, so the members'
+best fitness never falls. Each generation evaluates the N children, the GA's budget; the
+kernel's elitist is the best table evaluated.
+
+``ask()`` returns the children to evaluate (in generation 0 the initial population, which
+become the first members). The state is plain data: the children (``population``), the
+members and their fitness, the generation count and the generator's state.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Mapping
+
+import numpy as np
+
+from gaframe import EngineSetup, GaframeError
+from gaframe_ga.engine import PopulationEngine
+
+
+class RestrictedTournament(PopulationEngine):
+    """Built from one ``gaframe.EngineSetup``; options ``window`` (default 2) and ``ties``."""
+
+    def __init__(self, setup: EngineSetup, window: int = 2, ties: str = "child") -> None:
+        name = "restricted-tournament engine"
+        if setup.population < 2:
+            raise GaframeError(f"{name}: population must be >= 2, got {setup.population}")
+        if isinstance(window, bool) or not isinstance(window, int) or not 1 <= window <= setup.population:
+            raise GaframeError(f"{name}: window must be an integer in [1, {setup.population}] (the population), "
+                               f"got {window!r}")
+        if ties not in ("child", "parent"):
+            raise GaframeError(f"{name}: ties must be 'child' or 'parent', got {ties!r}")
+        self.window, self.ties = window, ties
+        self.layout, self.size, self.rng = setup.layout, setup.population, setup.rng
+        self.selection, self.crossover, self.mutation = setup.selection, setup.crossover, setup.mutation
+        self.crossover_rate, self.mutation_rate = setup.crossover_rate, setup.mutation_rate
+        if setup.initial is not None:
+            initial = np.asarray(setup.initial, dtype=np.uint8)
+            if initial.shape != (self.size, self.layout.genome_length):
+                raise GaframeError(f"{name}: initial population must have shape ({self.size}, "
+                                   f"{self.layout.genome_length}), got {initial.shape}")
+            self.population = initial.copy()
+        else:
+            self.population = self.layout.random(self.size, self.rng)
+        self.generation = 0
+        self.members: np.ndarray | None = None
+        self.member_fitness: np.ndarray | None = None
+
+    def ask(self) -> np.ndarray:
+        """The tables to evaluate: the children (in generation 0 the initial population)."""
+        return self.population
+
+    def tell(self, fitness: np.ndarray) -> None:
+        """Each child replaces the nearest of ``window`` random members when as fit; then breed."""
+        fitness = np.asarray(fitness, dtype=np.float64)
+        if fitness.shape != (self.size,):
+            raise GaframeError(f"tell() needs {self.size} fitness values, got shape {fitness.shape}")
+        if self.members is None or self.member_fitness is None:
+            members, member_fitness = self.population.copy(), fitness.copy()
+        else:
+            members, member_fitness = self.members.copy(), self.member_fitness.copy()
+            windows = np.argsort(self.rng.random((self.size, self.size)), axis=1)[:, :self.window]
+            for child, (genome, value) in enumerate(zip(self.population, fitness)):
+                window = windows[child]
+                nearest = window[np.argmin(np.count_nonzero(members[window] != genome, axis=1))]
+                if value > member_fitness[nearest] or (value == member_fitness[nearest] and self.ties == "child"):
+                    members[nearest] = genome
+                    member_fitness[nearest] = value
+        self.members, self.member_fitness = members, member_fitness
+        self.population = self._children(members, member_fitness)
+        self.generation += 1
+
+    def _children(self, members: np.ndarray, fitness: np.ndarray) -> np.ndarray:
+        rng, n = self.rng, self.size
+        pairs = (n + 1) // 2
+        parents = np.asarray(self.selection(fitness, 2 * pairs, rng))
+        a, b = members[parents[:pairs]], members[parents[pairs:]]
+        cross = rng.random(pairs) < self.crossover_rate
+        swap = np.asarray(self.crossover(a, b, rng), dtype=bool)
+        swap[~cross] = False
+        children = np.concatenate([np.where(swap, b, a), np.where(swap, a, b)])[:n]
+        return np.asarray(self.mutation(children, self.mutation_rate, rng, self.layout), dtype=np.uint8)
+
+    def state(self) -> dict[str, Any]:
+        state = super().state()
+        state["members"] = self.members
+        state["member_fitness"] = self.member_fitness
+        return state
+
+    def restore(self, state: Mapping[str, Any]) -> None:
+        super().restore(state)
+        members, fitness = state.get("members"), state.get("member_fitness")
+        if members is None or fitness is None:
+            self.members = self.member_fitness = None
+            return
+        members = np.asarray(members, dtype=np.uint8)
+        fitness = np.asarray(fitness, dtype=np.float64)
+        if members.shape != self.population.shape or fitness.shape != (self.size,):
+            raise GaframeError(f"restricted-tournament engine: checkpoint members have shape {members.shape} and "
+                               f"fitness {fitness.shape}, expected {self.population.shape} and ({self.size},)")
+        self.members, self.member_fitness = members.copy(), fitness.copy()
