@@ -121,7 +121,10 @@ def whole(generations: int, seed: int, out: Path) -> tuple[float, float]:
     run = Run(config(generations, seed), out=out, registry=registry(),
               on_generation=lambda stats: stamps.append((time.perf_counter(), inner())))
     run.engine = engine = Timed(run.engine)
-    evaluate = OneMaxEvaluator.evaluate
+    # the class the run builds its evaluator from: the registry imports this file as `bookkeeping`, which,
+    # run as a script, is not this module (`__main__`): timing `OneMaxEvaluator` here would miss it
+    factory = run.registry.spec("evaluator", "onemax").load()
+    evaluate = factory.evaluate
     spent = [0.0]
 
     def timed_evaluate(self, genomes, seed):
@@ -134,12 +137,13 @@ def whole(generations: int, seed: int, out: Path) -> tuple[float, float]:
     def inner() -> float:
         return engine.seconds + spent[0]
 
-    OneMaxEvaluator.evaluate = timed_evaluate
+    factory.evaluate = timed_evaluate
     try:
         run.execute()
     finally:
-        OneMaxEvaluator.evaluate = evaluate
+        factory.evaluate = evaluate
     assert len(stamps) == generations and run.generation_solved is None
+    assert spent[0] > 0, "the evaluator was not timed"
     (t0, i0), (t1, i1) = stamps[0], stamps[-1]
     return (t1 - t0) / (generations - 1), (i1 - i0) / (generations - 1)
 
