@@ -53,7 +53,12 @@ class ItemDirectionWalls:
     def __call__(self, observation) -> int:
         r, c, tr, tc = observation
         direction = SIGN_BITS[int(np.sign(tc - c))] << 2 | SIGN_BITS[int(np.sign(tr - r))]
-        road = self.road
+        # the walls of the map the observation was made on (``env.Position.road``): with several maps
+        # the kernel builds this perception with the first map's game, and the reference path plays
+        # the others through it too. A plain tuple reads the walls of the map it was built with.
+        road = getattr(observation, "road", None)
+        if road is None:
+            road = self.road
         walls = ((not road[r, c + 1]) << 3 | (not road[r + 1, c + 2]) << 2 | (not road[r + 2, c + 1]) << 1
                  | (not road[r + 1, c]))
         return direction << 4 | int(walls)

@@ -31,6 +31,16 @@ from gaframe_maze.components import ItemDirection, ItemDirectionWalls, Moves
 from gaframe_maze.maze_map import MOVES
 
 
+class Position(tuple):
+    """(row, col, item row, item col), as a plain tuple; ``road`` is the map's road with a wall border,
+    for perceptions that read the walls around the character on the map it is on."""
+
+    def __new__(cls, values=(), road: np.ndarray | None = None) -> Position:
+        self = super().__new__(cls, values)
+        self.road = road
+        return self
+
+
 class MazeEnv:
     """One map: built-in, ``generated`` (``map_seed``, ``items``) or a ``.map`` path.
 
@@ -47,6 +57,7 @@ class MazeEnv:
         self.map = maze_map.load(one_scenario(map, "map", "maze"), map_seed, items)
         self.label = f"map {self.map.name}"  # how reports name this scenario
         self.cap = steps_per_item or max(40, 3 * max(self.map.legs()))
+        self._bordered = np.pad(np.asarray(self.map.road, dtype=bool), 1)  # for Position.road
 
     # -- Gymnasium-style API ----------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: Mapping[str, Any] | None = None):
@@ -90,10 +101,10 @@ class MazeEnv:
         terminated = self.k >= len(self.map.items)
         return self._obs(), float(got), terminated, False, self._info(interrupt)
 
-    def _obs(self) -> tuple[int, int, int, int]:
+    def _obs(self) -> Position:
         k = min(self.k, len(self.map.items) - 1)
         tr, tc = self.map.items[k]
-        return self.r, self.c, int(tr), int(tc)
+        return Position((self.r, self.c, int(tr), int(tc)), self._bordered)
 
     def _info(self, interrupt: bool) -> dict[str, Any]:
         return {"row": self.r, "col": self.c, "item": self.k, "items": len(self.map.items),

@@ -45,3 +45,17 @@ def test_a_run_with_the_walls_plays_the_batch_path_with_256_entries():
     assert run.task.path == "batch" and run.layout.entries == 256
     assert run.execute().evaluations > 0
     assert Problem.of(run.config).build().fast
+
+
+@pytest.mark.filterwarnings("ignore:.*playing one episode at a time")
+def test_on_several_maps_each_episode_reads_the_walls_of_its_own_map():
+    """The kernel builds the perception with the first map's game; the reference path (replays,
+    held-out scores) must still read the walls of the map each episode is on, as the batch path does."""
+    options = {"env": {"map": "rooms,spiral,generated:3"}}
+    make = lambda path: Problem(env="maze", perception="item-direction-walls", codec="moves",  # noqa: E731
+                                fitness="items", series_length=3, options=options, rollout=path).build()
+    batch, reference = make("batch"), make("reference")
+    genomes = batch.layout.random(12, np.random.default_rng(4))
+    assert np.array_equal(batch.evaluate(genomes, 0), reference.evaluate(genomes, 0))
+    for genome, fitness in zip(genomes[:4], batch.evaluate(genomes[:4], 0)):
+        assert np.mean(batch.scenario_fitness(batch.play(genome, 0))) == pytest.approx(fitness, abs=1e-12)
