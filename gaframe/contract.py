@@ -94,8 +94,8 @@ def check_fitness(values: Any, count: int) -> np.ndarray:
         raise PluginError("fitness", f"must return an array of numbers, got {show(values)}") from None
     if out.shape != (count,):
         raise PluginError("fitness", f"must return one value per episode, shape ({count},), got shape {out.shape}")
-    bad = ~((out >= 0.0) & (out <= 1.0))  # NaN fails both comparisons
-    if bad.any():
+    if out.size and not (np.minimum.reduce(out) >= 0.0 and np.maximum.reduce(out) <= 1.0):  # NaN: both fail
+        bad = ~((out >= 0.0) & (out <= 1.0))
         i = int(np.argmax(bad))
         raise PluginError("fitness", f"gave {float(out[i])!r} for episode {i} of {count}; "
                                      f"values must be finite numbers in [0, 1]")
