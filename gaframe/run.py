@@ -227,7 +227,8 @@ class Found(NamedTuple):
     rows: list[int]  # ... at these rows of it
     source: np.ndarray | None  # with repeats: per genome a cache row >= 0, or -1 - k for the k-th fresh one
     distinct: np.ndarray | None  # with repeats: the first occurrence of each distinct genome
-    sampled: list[int] | None  # the genomes' sampled hashes, where they tell every genome apart
+    sampled: list[int] | None  # the genomes' sampled hashes, where they tell every genome apart ...
+    sampled_set: set[int] | None  # ... and their set
 
 
 @functools.lru_cache(maxsize=16)
@@ -260,16 +261,18 @@ class FitnessCache:
     SAMPLED_WORDS = 32
 
     def __init__(self, rows: np.ndarray | None = None, values: np.ndarray | None = None,
-                 sampled: list[int] | None = None) -> None:
-        """``sampled``: the rows' sampled hashes, where the caller has them already."""
+                 sampled: list[int] | None = None, sampled_set: set[int] | None = None) -> None:
+        """``sampled`` (and ``sampled_set``, its set): the rows' sampled hashes, where the caller has them."""
         self.rows = np.zeros((0, 0), np.uint8) if rows is None else np.ascontiguousarray(rows, dtype=np.uint8)
         self.values = np.zeros(0, np.float64) if values is None else np.asarray(values, dtype=np.float64)
         if sampled is None and len(self.rows):
             hashed = self.sampled_hashes(self.rows)
             sampled = hashed.tolist() if hashed is not None else None
-        self._sampled = dict(zip(sampled, range(len(sampled)))) if sampled is not None else None
-        if self._sampled is not None and len(self._sampled) < len(self.rows):
-            self._sampled = None  # two cached genomes alike on the sample
+        self._sampled: tuple[list[int], set[int]] | None = None
+        if sampled is not None:
+            keyset = set(sampled) if sampled_set is None else sampled_set
+            if len(keyset) == len(self.rows):  # else two cached genomes alike on the sample
+                self._sampled = (sampled, keyset)
         self._full: dict[int, int] | None = None  # the full hashes' index, made when first needed
 
     @classmethod
@@ -315,22 +318,27 @@ class FitnessCache:
             keys = hashed.tolist()
             distinct = set(keys)
             if len(distinct) == count:  # the sample tells them apart: exact by the sample
-                known = self._sampled if same and self._sampled is not None else {}
-                common = known.keys() & distinct
-                hits = sorted((keys.index(k), known[k]) for k in common)
+                known, known_set = self._sampled if same and self._sampled is not None else ([], set())
+                common = known_set & distinct
+                if len(common) <= 8:
+                    hits = sorted((keys.index(k), known.index(k)) for k in common)
+                else:
+                    here, there = dict(zip(keys, range(count))), dict(zip(known, range(len(known))))
+                    hits = sorted((here[k], there[k]) for k in common)
                 if len(hits) > 8:
                     index, rows = [i for i, _ in hits], [j for _, j in hits]
                     equal = (self.rows[rows] == genomes[index]).all(axis=1).tolist()
                 else:
                     equal = [self.rows[j].tobytes() == genomes[i].tobytes() for i, j in hits]
                 hits = [h for h, e in zip(hits, equal) if e]  # alike on the sample only: fresh
-                return self._found(hits, count, keys)
+                return self._found(hits, count, keys, distinct)
         return self._lookup_full(np.packbits(genomes, axis=1), same)
 
     @staticmethod
-    def _found(hits: list[tuple[int, int]], count: int, sampled: list[int] | None) -> Found:
+    def _found(hits: list[tuple[int, int]], count: int, sampled: list[int] | None = None,
+               sampled_set: set[int] | None = None) -> Found:
         if not hits:
-            return Found(None, [], [], None, None, sampled)
+            return Found(None, [], [], None, None, sampled, sampled_set)
         index, rows = [i for i, _ in hits], [j for _, j in hits]
         if index[-1] == len(index) - 1:  # the first ones (the elitists): the rest in one piece
             fresh = np.arange(len(index), count)
@@ -338,7 +346,7 @@ class FitnessCache:
             mask = np.ones(count, bool)
             mask[index] = False
             fresh = np.flatnonzero(mask)
-        return Found(fresh, index, rows, None, None, sampled)
+        return Found(fresh, index, rows, None, None, sampled, sampled_set)
 
     def _lookup_full(self, packed: np.ndarray, same: bool) -> Found | None:
         if not same:
@@ -356,7 +364,7 @@ class FitnessCache:
         hits = sorted((keys.index(k), known[k]) for k in common)
         if hits and not np.array_equal(self.packed()[[j for _, j in hits]], packed[[i for i, _ in hits]]):
             return None
-        return self._found(hits, count, None)
+        return self._found(hits, count)
 
     def _lookup_repeats(self, packed: np.ndarray, keys: list[int], known: dict[int, int]) -> Found | None:
         source = np.empty(len(packed), np.int64)
@@ -383,7 +391,7 @@ class FitnessCache:
         if not np.array_equal(reference, packed):
             return None
         return Found(np.asarray(fresh_index, np.int64), [], [], source, np.asarray(list(first.values()), np.int64),
-                     None)
+                     None, None)
 
 
 class Run:
@@ -576,7 +584,7 @@ class Run:
         # each generation and never changes it, else copied; the values copied (an engine may change them)
         if found.distinct is None:
             rows = genomes if self._fresh_populations else genomes.copy()
-            self._cache = FitnessCache(rows, fitness.copy(), found.sampled)
+            self._cache = FitnessCache(rows, fitness.copy(), found.sampled, found.sampled_set)
         else:
             self._cache = FitnessCache(genomes[found.distinct], fitness[found.distinct])
         return fitness
