@@ -19,7 +19,7 @@ def gaframe_engines():
                              "as fit (option: ties=child|parent)")
     yield EngineSpec(name="restricted-tournament", factory="gaframe_ga.replacement:RestrictedTournament",
                      summary="the GA's breeding; each child replaces the nearest of `window` random members when "
-                             "as fit (options: window=2, ties=child|parent)")
+                             "as fit (options: window=10, ties=child|parent)")
 
 
 @hookimpl

@@ -32,9 +32,9 @@ from gaframe_ga.engine import PopulationEngine
 
 
 class RestrictedTournament(PopulationEngine):
-    """Built from one ``gaframe.EngineSetup``; options ``window`` (default 2) and ``ties``."""
+    """Built from one ``gaframe.EngineSetup``; options ``window`` (default 10) and ``ties``."""
 
-    def __init__(self, setup: EngineSetup, window: int = 2, ties: str = "child") -> None:
+    def __init__(self, setup: EngineSetup, window: int = 10, ties: str = "child") -> None:
         name = "restricted-tournament engine"
         if setup.population < 2:
             raise GaframeError(f"{name}: population must be >= 2, got {setup.population}")
