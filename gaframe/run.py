@@ -563,7 +563,8 @@ class Run:
                 part = genomes
             else:  # the fresh genomes in one piece where they are one (the elitist first, the rest fresh)
                 first, last = int(index[0]), int(index[-1])
-                part = genomes[first:last + 1] if last - first + 1 == count else genomes[index]
+                piece = last - first + 1 == count
+                part = genomes[first:last + 1] if piece else genomes[index]
             values = self._checked_fitness(self._evaluated(evaluator, part, seed, generation, index), count)
             self.evaluations += count
         source = found.source
@@ -571,9 +572,16 @@ class Run:
             fitness = values
         elif source is None:  # all distinct, some cached
             fitness = np.empty(len(genomes), np.float64)
-            fitness[found.hits] = self._cache.values[found.rows]
-            if count:
+            if count and piece:
+                fitness[first:last + 1] = values
+            elif count:
                 fitness[found.fresh] = values
+            cached_values = self._cache.values
+            if len(found.hits) > 8:
+                fitness[found.hits] = cached_values[found.rows]
+            else:
+                for i, j in zip(found.hits, found.rows):  # a few (the elitists)
+                    fitness[i] = cached_values[j]
         else:  # repeats
             cached = source >= 0
             fitness = np.empty(len(genomes), np.float64)

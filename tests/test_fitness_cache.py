@@ -34,7 +34,9 @@ def generations(rng, population, length, count):
             source = last if rng.random() < 0.5 else pop
             pop[i] = source[rng.integers(0, population)]
             pop[i, rng.integers(0, length)] ^= 1
-        if 2 ** length >= 4 * population and rng.random() < 0.3:  # now and then all fresh and distinct
+        if rng.random() < 0.15:  # now and then the last generation again, reordered: all cached
+            pop = last[rng.permutation(population)]
+        elif 2 ** length >= 4 * population and rng.random() < 0.3:  # now and then all fresh and distinct
             pop = rng.permutation(np.unique(rng.integers(0, 2, (population * 2, length), dtype=np.uint8),
                                             axis=0))[:population]
         yield pop
