@@ -810,8 +810,12 @@ class Run:
             raise
         except Exception as exc:  # noqa: BLE001
             raise raised("engine", exc, " in state()").named(self.engine_label) from exc
-        arrays = {k: self._kept(k, v) for k, v in state.items() if isinstance(v, np.ndarray)}
-        plain = {k: v for k, v in state.items() if k not in arrays}
+        arrays, plain = {}, {}
+        for k, v in state.items():
+            if isinstance(v, np.ndarray):  # a trusted engine's arrays are new each generation: kept as they are
+                arrays[k] = v if self._fresh_populations else self._kept(k, v)
+            else:
+                plain[k] = v
         if self._unsaved is None and self._checkpointed is None:
             self._engine_plain(plain)  # the first generation's: a state the file cannot hold fails at once
         self._unsaved = (arrays, plain, self.best_genome, self._cache,
