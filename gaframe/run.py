@@ -16,6 +16,7 @@ import dataclasses
 import functools
 import inspect
 import json
+import math
 import shutil
 import sys
 import time
@@ -55,6 +56,16 @@ class GenerationStats:
     def row(self) -> dict[str, Any]:
         return {name: getattr(self, name) for name in _row_names(type(self))}
 
+    @classmethod
+    def of(cls, row: dict[str, Any], generations: int) -> GenerationStats:
+        """The stats of a history row: what ``cls(**row, generations=generations)`` makes, without the
+        frozen dataclass's per-field ``__init__`` (the run makes one a generation)."""
+        if _row_names(cls) != tuple(row):
+            return cls(**row, generations=generations)
+        stats = object.__new__(cls)
+        stats.__dict__.update(row, generations=generations)
+        return stats
+
 
 @functools.cache
 def _row_names(cls: type) -> tuple[str, ...]:
@@ -65,10 +76,10 @@ def mean_std(values: np.ndarray) -> tuple[float, float]:
     """``(values.mean(), values.std())`` of a 1-d float64 array, the same numbers as numpy's (the same
     sums, in the same order), at a quarter of the calls' overhead."""
     count = values.shape[0]
-    mean = np.add.reduce(values) / count
+    mean = float(np.add.reduce(values)) / count
     deviations = values - mean
     np.multiply(deviations, deviations, out=deviations)
-    return float(mean), float(np.sqrt(np.add.reduce(deviations) / count))
+    return mean, math.sqrt(float(np.add.reduce(deviations)) / count)  # both IEEE: the same bits as np.sqrt
 
 
 @dataclass
@@ -719,12 +730,10 @@ class Run:
                 if self.best_fitness >= cfg.target:
                     self.generation_solved = generation
                 mean, std = mean_std(fitness)
-                stats = GenerationStats(
-                    generation=generation, best=float(fitness[best]), mean=mean, std=std,
-                    evaluations=self.evaluations, seconds=round(self.elapsed, 4),
-                    generations=cfg.generations * cfg.rounds, round=self.round,
-                )
-                self.history.append(stats.row())
+                row = {"generation": generation, "best": float(fitness[best]), "mean": mean, "std": std,
+                       "evaluations": self.evaluations, "seconds": round(self.elapsed, 4), "round": self.round}
+                stats = GenerationStats.of(row, cfg.generations * cfg.rounds)
+                self.history.append(row)
                 if self.directory is not None:
                     self._checkpoint(at_most_every=CHECKPOINT_SECONDS)
                 if self.progress:
