@@ -146,6 +146,13 @@ class Engine(Protocol):
     """Ask/tell over a population of bit genomes, with its state as plain data.
 
     ``ask()`` returns a (population, L) uint8 array of 0/1 bits; the kernel checks it.
+
+    Optional: ``fresh_arrays = True`` declares that no array ``ask()`` or ``state()``
+    returns is changed afterwards (a new one each generation, or one that stays as it is),
+    and that the populations are bred only from the outputs of the operators in the
+    ``EngineSetup`` (checked by the kernel). The kernel then checks the first population
+    bit for bit and later ones by shape and dtype, and keeps the arrays without copying
+    them; ``gaframe.testing.check_engine`` fails an engine whose declaration does not hold.
     """
 
     generation: int

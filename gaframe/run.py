@@ -1179,18 +1179,13 @@ def _reported(task: Task, kind: str, method: Any, name: str) -> Any:
     return call
 
 
-#: Engines (module:class, exactly, not subclasses) that hand out a new population array each generation
-#: and never change one handed out, bred only from the outputs of the operators the kernel checks (or of
-#: built-in ones, right by construction). After the first population of such an engine, its ``ask()`` is
-#: checked for shape and dtype, not bit for bit, and the fitness cache keeps its population as it is.
-#: Any other engine's population is checked bit for bit and copied.
-TRUSTED_ENGINES = frozenset({"gaframe_ga.engine:GenerationalGA", "gaframe_ga.baselines:RandomSearch",
-                             "gaframe_ga.baselines:OnePlusOne"})
-
-
 def trusted_engine(engine: Any) -> bool:
-    cls = type(engine)
-    return f"{cls.__module__}:{cls.__qualname__}" in TRUSTED_ENGINES
+    """Does the engine declare ``fresh_arrays = True`` (see ``gaframe.protocols.Engine``)? Then after
+    its first population its ``ask()`` is checked for shape and dtype, not bit for bit, and the
+    fitness cache and the checkpoint keep its arrays as they are; any other engine's are checked
+    bit for bit and copied. A declaration, not a list of names: a third party's engine gets the
+    same path by saying the same (``gaframe.testing.check_engine`` tests that it holds)."""
+    return getattr(engine, "fresh_arrays", False) is True
 
 #: The checkpoint's layout: 2 adds "format" and "config" (the configuration that made it).
 CHECKPOINT_FORMAT = 2

@@ -285,6 +285,8 @@ def check_engine(build: Any, *, layout: TableLayout | None = None, population: i
     b = play(build(setup(seed)), 3)
     if not all(np.array_equal(x, y) for x, y in zip(a, b)):
         _fail(name, "the same setup and seed must give the same populations")
+    if getattr(first, "fresh_arrays", False) is True:
+        _check_fresh_arrays(build(setup(seed)), name, population)
     state = first.state()
     arrays = {k: v for k, v in state.items() if isinstance(v, np.ndarray)}
     try:
@@ -297,6 +299,20 @@ def check_engine(build: Any, *, layout: TableLayout | None = None, population: i
         _fail(name, "restore(state()) must continue exactly: same generation and population")
     if not np.array_equal(play(other, 2)[-1], play(first, 2)[-1]):
         _fail(name, "an engine restored from state() must breed the same populations as the original")
+
+
+def _check_fresh_arrays(engine: Any, name: str, population: int) -> None:
+    """An engine declaring ``fresh_arrays``: no array ask() or state() hands out changes afterwards."""
+    handed: list[tuple[str, np.ndarray, np.ndarray]] = []
+    for g in range(4):
+        arrays = [(f"ask() of generation {g}", engine.ask())]
+        arrays += [(f"state()[{k!r}] of generation {g}", v) for k, v in engine.state().items()
+                   if isinstance(v, np.ndarray)]
+        handed += [(what, array, array.copy()) for what, array in arrays]
+        engine.tell(np.linspace(0, 1, population)[::-1] if g % 2 else np.linspace(0, 1, population))
+    for what, array, copy in handed:
+        if not np.array_equal(array, copy):
+            _fail(name, f"declares fresh_arrays, but {what} was changed after it was handed out")
 
 
 def _uniform_selection(fitness: np.ndarray, count: int, rng: np.random.Generator) -> np.ndarray:

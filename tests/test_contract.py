@@ -183,6 +183,8 @@ KIT_MISTAKES = [
     pytest.param("mutation", "float-bits", {}, "uint8", id="11-mutation-float"),
     pytest.param("mutation", "in-place", {}, "in place", id="12-mutation-in-place"),
     pytest.param("engine", "float-genomes", {}, "uint8", id="13-engine-float"),
+    pytest.param("engine", "claims-fresh", {}, "declares fresh_arrays, but ask() of generation 0 was changed",
+                 id="13-engine-claims-fresh-arrays"),
     pytest.param("perception", "item-direction", {"env": "vehicle"}, "made for maze",
                  id="14-declared-for-another-game"),
     pytest.param("perception", "int-observation", {"env": "vehicle"}, "TypeError", id="14-raises-on-another-game"),

@@ -254,7 +254,8 @@ def test_every_component_of_the_tutorial_plugin_passes_the_kit(echo_plugin, kind
 def test_the_kit_checks_the_kernels_own_evaluators_and_the_ga(echo_plugin):
     from gaframe.testing import check_plugin
 
-    for kind, name in (("evaluator", "serial"), ("engine", "generational"), ("mutation", "bitflip"),
+    for kind, name in (("evaluator", "serial"), ("engine", "generational"), ("engine", "random-sampling"),
+                       ("engine", "crowding"), ("engine", "restricted-tournament"), ("mutation", "bitflip"),
                        ("mutation", "entry"), ("crossover", "uniform"), ("selection", "tournament")):
         check_plugin(kind, name, **({"env": "echo"} if kind == "evaluator" else {}))
     check_plugin("evaluator", "processes", env="echo", workers=2)

@@ -21,6 +21,8 @@ from gaframe_ga.engine import PopulationEngine
 
 
 class _Engine(PopulationEngine):
+
+    fresh_arrays = True  # ask() and state() hand out arrays never changed afterwards (the kernel need not copy)
     def __init__(self, setup: EngineSetup) -> None:
         self.layout, self.size, self.rng = setup.layout, setup.population, setup.rng
         self.mutation, self.mutation_rate = setup.mutation, setup.mutation_rate

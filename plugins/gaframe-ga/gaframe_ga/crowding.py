@@ -34,6 +34,8 @@ from gaframe_ga.engine import PopulationEngine
 class DeterministicCrowding(PopulationEngine):
     """Built from one ``gaframe.EngineSetup``; option ``ties``: ``"child"`` (default) or ``"parent"``."""
 
+    fresh_arrays = True  # ask() and state() hand out arrays never changed afterwards (the kernel need not copy)
+
     def __init__(self, setup: EngineSetup, ties: str = "child") -> None:
         if ties not in ("child", "parent"):
             raise GaframeError(f"crowding engine: ties must be 'child' or 'parent', got {ties!r}")

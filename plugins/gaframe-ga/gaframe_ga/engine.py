@@ -54,6 +54,8 @@ class PopulationEngine:
 class GenerationalGA(PopulationEngine):
     """Built from one ``gaframe.EngineSetup``; it has no options of its own."""
 
+    fresh_arrays = True  # ask() and state() hand out arrays never changed afterwards (the kernel need not copy)
+
     def __init__(self, setup: EngineSetup) -> None:
         population, layout, elitism = setup.population, setup.layout, setup.elitism
         if population < 2:

@@ -34,6 +34,8 @@ from gaframe_ga.engine import PopulationEngine
 class RestrictedTournament(PopulationEngine):
     """Built from one ``gaframe.EngineSetup``; options ``window`` (default 10) and ``ties``."""
 
+    fresh_arrays = True  # ask() and state() hand out arrays never changed afterwards (the kernel need not copy)
+
     def __init__(self, setup: EngineSetup, window: int = 10, ties: str = "child") -> None:
         name = "restricted-tournament engine"
         if setup.population < 2:

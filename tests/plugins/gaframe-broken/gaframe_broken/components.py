@@ -153,6 +153,20 @@ class FloatGenomes:
         self.rng.bit_generator.state = state["rng"]
 
 
+class ClaimsFresh(FloatGenomes):
+    """Mistake: declares ``fresh_arrays`` (the kernel may keep its arrays without copying), but
+    breeds each new population in the array it handed out last."""
+
+    fresh_arrays = True
+
+    def ask(self):
+        return self.population
+
+    def tell(self, fitness):
+        self.population[:] = self.layout.random(self.size, self.rng)
+        self.generation += 1
+
+
 # -- evaluators -----------------------------------------------------------------------------
 class DropsTheLast:
     """Mistake: evaluates serially but loses the last genome's fitness: one value too few."""

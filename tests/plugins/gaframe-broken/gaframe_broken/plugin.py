@@ -86,6 +86,8 @@ def gaframe_mutations():
 @hookimpl
 def gaframe_engines():
     yield EngineSpec(name="float-genomes", factory=f"{C}:FloatGenomes", summary="ask() returns float64")
+    yield EngineSpec(name="claims-fresh", factory=f"{C}:ClaimsFresh",
+                     summary="declares fresh_arrays, breeds in the array it handed out")
 
 
 @hookimpl
