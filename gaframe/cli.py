@@ -272,7 +272,7 @@ def show(run_dir: str) -> None:
               help="A run setting or component option to vary, values split by |, e.g. series_length=1|2|3 "
                    "or course=oval|hairpin (a comma stays in a value: course=oval|oval,chicane).")
 @click.option("--set", "sets", multiple=True, metavar="KEY=VALUE", help="Component option for every run.")
-@click.option("--jobs", type=int, default=1, help="Whole runs at once, each in its own worker process.")
+@click.option("--jobs", type=int, default=1, help="Whole runs at once: this process and J - 1 worker processes.")
 @click.option("--out", type=click.Path(file_okay=False), required=True,
               help="Sweep directory (must not exist, unless --resume).")
 @click.option("--resume", is_flag=True, default=False,

@@ -16,8 +16,8 @@ starts. ``--resume`` finishes an interrupted sweep with the same settings: a run
 ``result.json`` is written is kept as it is, one with a checkpoint goes on from it
 (``gaframe resume``: exactly the run an uncut sweep makes), one that never checkpointed
 starts afresh; different settings are refused. ``--jobs J`` plays J whole runs at once,
-each in its own worker process with the run's own (serial) evaluator inside; every run
-depends only on its configuration, so the results are the same whatever J.
+this process and J - 1 forked workers, each run with its own (serial) evaluator inside;
+every run depends only on its configuration, so the results are the same whatever J.
 """
 
 from __future__ import annotations
@@ -236,11 +236,21 @@ def sweep(base: RunConfig, variations: list[Variation], seeds: list[int], out: P
     if progress:
         progress(done, total, solved)
     if jobs > 1 and len(todo) > 1:
-        with ProcessPoolExecutor(min(jobs, len(todo)), mp_context=_context()) as pool:
-            pending = {pool.submit(_one, r.config, str(r.path)): r for r in todo}
+        # J - 1 forked workers, and this process plays runs too: one fork fewer, and its runs touch
+        # no copied-on-write pages (a forked worker's run costs about a tenth more CPU)
+        queue, workers = list(reversed(todo)), min(jobs, len(todo)) - 1
+        with ProcessPoolExecutor(workers, mp_context=_context()) as pool:
+            pending: dict[Any, Planned] = {}
             try:
-                while pending:
-                    ready, _ = wait(pending, return_when=FIRST_COMPLETED)
+                while queue or pending:
+                    while queue and len(pending) < 2 * workers:  # each worker's run and the next
+                        r = queue.pop()
+                        pending[pool.submit(_one, r.config, str(r.path))] = r
+                    if queue:
+                        r = queue.pop()
+                        _one(r.config, str(r.path))
+                        finished(r)
+                    ready, _ = wait(pending, timeout=0 if queue else None, return_when=FIRST_COMPLETED)
                     for future in ready:
                         r = pending.pop(future)
                         future.result()
