@@ -24,26 +24,11 @@ class _Engine(PopulationEngine):
 
     fresh_arrays = True  # ask() and state() hand out arrays never changed afterwards (the kernel need not copy)
     def __init__(self, setup: EngineSetup) -> None:
-        self.layout, self.size, self.rng = setup.layout, setup.population, setup.rng
         self.mutation, self.mutation_rate = setup.mutation, setup.mutation_rate
-        if setup.initial is not None:
-            initial = np.asarray(setup.initial, dtype=np.uint8)
-            if initial.shape != (self.size, self.layout.genome_length):
-                raise GaframeError(f"initial population must have shape ({self.size}, "
-                                   f"{self.layout.genome_length}), got {initial.shape}")
-            self.population = initial.copy()
-        else:
-            self.population = self.layout.random(self.size, self.rng)
-        self.generation = 0
+        self._start(setup)
 
     def ask(self) -> np.ndarray:
         return self.population
-
-    def _fitness(self, fitness: np.ndarray) -> np.ndarray:
-        fitness = np.asarray(fitness, dtype=np.float64)
-        if fitness.shape != (self.size,):
-            raise GaframeError(f"tell() needs {self.size} fitness values, got shape {fitness.shape}")
-        return fitness
 
 
 class RandomSearch(_Engine):

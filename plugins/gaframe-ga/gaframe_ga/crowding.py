@@ -23,8 +23,6 @@ parents and their fitness, the generation count and the generator's state.
 
 from __future__ import annotations
 
-from typing import Any, Mapping
-
 import numpy as np
 
 from gaframe import EngineSetup, GaframeError
@@ -34,6 +32,8 @@ from gaframe_ga.engine import PopulationEngine
 class DeterministicCrowding(PopulationEngine):
     """Built from one ``gaframe.EngineSetup``; option ``ties``: ``"child"`` (default) or ``"parent"``."""
 
+    kept = ("parents", "parent_fitness")  # row i of population competes with row i of parents
+    label = "crowding engine: "
     fresh_arrays = True  # ask() and state() hand out arrays never changed afterwards (the kernel need not copy)
 
     def __init__(self, setup: EngineSetup, ties: str = "child") -> None:
@@ -42,20 +42,11 @@ class DeterministicCrowding(PopulationEngine):
         if setup.population < 2:
             raise GaframeError(f"crowding engine: population must be >= 2, got {setup.population}")
         self.ties = ties
-        self.layout, self.size, self.rng = setup.layout, setup.population, setup.rng
         self.crossover, self.mutation = setup.crossover, setup.mutation
         self.crossover_rate, self.mutation_rate = setup.crossover_rate, setup.mutation_rate
-        if setup.initial is not None:
-            initial = np.asarray(setup.initial, dtype=np.uint8)
-            if initial.shape != (self.size, self.layout.genome_length):
-                raise GaframeError(f"crowding engine: initial population must have shape ({self.size}, "
-                                   f"{self.layout.genome_length}), got {initial.shape}")
-            self.population = initial.copy()
-        else:
-            self.population = self.layout.random(self.size, self.rng)
-        self.generation = 0
-        self.parents: np.ndarray | None = None  # row i of population competes with row i of parents
-        self.parent_fitness: np.ndarray | None = None
+        self.parents: np.ndarray | None
+        self.parent_fitness: np.ndarray | None
+        self._start(setup)
 
     def ask(self) -> np.ndarray:
         """The tables to evaluate: the children (in generation 0 the initial population)."""
@@ -63,9 +54,7 @@ class DeterministicCrowding(PopulationEngine):
 
     def tell(self, fitness: np.ndarray) -> None:
         """Replace each parent by its child when the child is as fit (or fitter), then breed."""
-        fitness = np.asarray(fitness, dtype=np.float64)
-        if fitness.shape != (self.size,):
-            raise GaframeError(f"tell() needs {self.size} fitness values, got shape {fitness.shape}")
+        fitness = self._fitness(fitness)
         if self.parents is None or self.parent_fitness is None:
             parents, parent_fitness = self.population.copy(), fitness.copy()
         else:
@@ -99,22 +88,3 @@ class DeterministicCrowding(PopulationEngine):
         children[left] = np.where(straight[:, None], c1, c2)
         children[right] = np.where(straight[:, None], c2, c1)
         return children
-
-    def state(self) -> dict[str, Any]:
-        state = super().state()
-        state["parents"] = self.parents
-        state["parent_fitness"] = self.parent_fitness
-        return state
-
-    def restore(self, state: Mapping[str, Any]) -> None:
-        super().restore(state)
-        parents, fitness = state.get("parents"), state.get("parent_fitness")
-        if parents is None or fitness is None:
-            self.parents = self.parent_fitness = None
-            return
-        parents = np.asarray(parents, dtype=np.uint8)
-        fitness = np.asarray(fitness, dtype=np.float64)
-        if parents.shape != self.population.shape or fitness.shape != (self.size,):
-            raise GaframeError(f"crowding engine: checkpoint parents have shape {parents.shape} and fitness "
-                               f"{fitness.shape}, expected {self.population.shape} and ({self.size},)")
-        self.parents, self.parent_fitness = parents.copy(), fitness.copy()

@@ -26,20 +26,49 @@ from gaframe_ga.operators import BitFlip, OnePoint
 
 class PopulationEngine:
     """The state every engine of this distribution keeps, as plain data: its population (uint8,
-    ``size`` x genome length), the generation count and the generator's state."""
+    ``size`` x genome length), the generation count and the generator's state; and, for an
+    engine that keeps tables besides the ones it asks about (``kept = ("parents",
+    "parent_fitness")``), those tables and their fitness (None before the first ``tell``)."""
 
     size: int
     layout: Any
     population: np.ndarray
     generation: int
     rng: np.random.Generator
+    kept: tuple[str, str] | None = None
+    label = ""  # how errors name the engine ("crowding engine: ...")
+
+    def _start(self, setup: EngineSetup) -> None:
+        """The layout, size, generator and first population (``setup.initial``, checked, or random)."""
+        self.layout, self.size, self.rng = setup.layout, setup.population, setup.rng
+        if setup.initial is not None:
+            initial = np.asarray(setup.initial, dtype=np.uint8)
+            if initial.shape != (self.size, self.layout.genome_length):
+                raise GaframeError(f"{self.label}initial population must have shape ({self.size}, "
+                                   f"{self.layout.genome_length}), got {initial.shape}")
+            self.population = initial.copy()
+        else:
+            self.population = self.layout.random(self.size, self.rng)
+        self.generation = 0
+        if self.kept is not None:
+            for name in self.kept:
+                setattr(self, name, None)
+
+    def _fitness(self, fitness: np.ndarray) -> np.ndarray:
+        fitness = np.asarray(fitness, dtype=np.float64)
+        if fitness.shape != (self.size,):
+            raise GaframeError(f"tell() needs {self.size} fitness values, got shape {fitness.shape}")
+        return fitness
 
     def state(self) -> dict[str, Any]:
-        return {
+        state = {
             "population": self.population,
             "generation": self.generation,
             "rng": self.rng.bit_generator.state,
         }
+        for name in self.kept or ():
+            state[name] = getattr(self, name)
+        return state
 
     def restore(self, state: Mapping[str, Any]) -> None:
         population = np.asarray(state["population"], dtype=np.uint8)
@@ -49,6 +78,21 @@ class PopulationEngine:
         self.population = population.copy()
         self.generation = int(state["generation"])
         self.rng.bit_generator.state = state["rng"]
+        if self.kept is None:
+            return
+        tables, values = self.kept
+        genomes, fitness = state.get(tables), state.get(values)
+        if genomes is None or fitness is None:
+            setattr(self, tables, None)
+            setattr(self, values, None)
+            return
+        genomes = np.asarray(genomes, dtype=np.uint8)
+        fitness = np.asarray(fitness, dtype=np.float64)
+        if genomes.shape != self.population.shape or fitness.shape != (self.size,):
+            raise GaframeError(f"{self.label}checkpoint {tables} have shape {genomes.shape} and fitness "
+                               f"{fitness.shape}, expected {self.population.shape} and ({self.size},)")
+        setattr(self, tables, genomes.copy())
+        setattr(self, values, fitness.copy())
 
 
 class GenerationalGA(PopulationEngine):
@@ -62,26 +106,13 @@ class GenerationalGA(PopulationEngine):
             raise GaframeError(f"population must be >= 2, got {population}")
         if not 0 <= elitism < population:
             raise GaframeError(f"elitism must be in [0, {population}), got {elitism}")
-        self.layout = layout
-        self.size = population
         self.selection = setup.selection
         self.crossover = setup.crossover
         self.mutation = setup.mutation
         self.crossover_rate = setup.crossover_rate
         self.mutation_rate = setup.mutation_rate
         self.elitism = elitism
-        self.rng = setup.rng
-        if setup.initial is not None:
-            initial = np.asarray(setup.initial, dtype=np.uint8)
-            if initial.shape != (population, layout.genome_length):
-                raise GaframeError(
-                    f"initial population must have shape ({population}, {layout.genome_length}), "
-                    f"got {initial.shape}"
-                )
-            self.population = initial.copy()
-        else:
-            self.population = layout.random(population, self.rng)
-        self.generation = 0
+        self._start(setup)
 
     def ask(self) -> np.ndarray:
         """The population to evaluate: an (N, L) uint8 array of 0/1 bits."""
@@ -89,9 +120,7 @@ class GenerationalGA(PopulationEngine):
 
     def tell(self, fitness: np.ndarray) -> None:
         """Record the population's fitness and breed the next generation."""
-        fitness = np.asarray(fitness, dtype=np.float64)
-        if fitness.shape != (self.size,):
-            raise GaframeError(f"tell() needs {self.size} fitness values, got shape {fitness.shape}")
+        fitness = self._fitness(fitness)
         pop, rng = self.population, self.rng
         e = self.elitism
         n_children = self.size - e

@@ -23,8 +23,6 @@ members and their fitness, the generation count and the generator's state.
 
 from __future__ import annotations
 
-from typing import Any, Mapping
-
 import numpy as np
 
 from gaframe import EngineSetup, GaframeError
@@ -34,6 +32,8 @@ from gaframe_ga.engine import PopulationEngine
 class RestrictedTournament(PopulationEngine):
     """Built from one ``gaframe.EngineSetup``; options ``window`` (default 10) and ``ties``."""
 
+    kept = ("members", "member_fitness")
+    label = "restricted-tournament engine: "
     fresh_arrays = True  # ask() and state() hand out arrays never changed afterwards (the kernel need not copy)
 
     def __init__(self, setup: EngineSetup, window: int = 10, ties: str = "child") -> None:
@@ -46,20 +46,11 @@ class RestrictedTournament(PopulationEngine):
         if ties not in ("child", "parent"):
             raise GaframeError(f"{name}: ties must be 'child' or 'parent', got {ties!r}")
         self.window, self.ties = window, ties
-        self.layout, self.size, self.rng = setup.layout, setup.population, setup.rng
         self.selection, self.crossover, self.mutation = setup.selection, setup.crossover, setup.mutation
         self.crossover_rate, self.mutation_rate = setup.crossover_rate, setup.mutation_rate
-        if setup.initial is not None:
-            initial = np.asarray(setup.initial, dtype=np.uint8)
-            if initial.shape != (self.size, self.layout.genome_length):
-                raise GaframeError(f"{name}: initial population must have shape ({self.size}, "
-                                   f"{self.layout.genome_length}), got {initial.shape}")
-            self.population = initial.copy()
-        else:
-            self.population = self.layout.random(self.size, self.rng)
-        self.generation = 0
-        self.members: np.ndarray | None = None
-        self.member_fitness: np.ndarray | None = None
+        self.members: np.ndarray | None
+        self.member_fitness: np.ndarray | None
+        self._start(setup)
 
     def ask(self) -> np.ndarray:
         """The tables to evaluate: the children (in generation 0 the initial population)."""
@@ -67,9 +58,7 @@ class RestrictedTournament(PopulationEngine):
 
     def tell(self, fitness: np.ndarray) -> None:
         """Each child replaces the nearest of ``window`` random members when as fit; then breed."""
-        fitness = np.asarray(fitness, dtype=np.float64)
-        if fitness.shape != (self.size,):
-            raise GaframeError(f"tell() needs {self.size} fitness values, got shape {fitness.shape}")
+        fitness = self._fitness(fitness)
         if self.members is None or self.member_fitness is None:
             members, member_fitness = self.population.copy(), fitness.copy()
         else:
@@ -95,22 +84,3 @@ class RestrictedTournament(PopulationEngine):
         swap[~cross] = False
         children = np.concatenate([np.where(swap, b, a), np.where(swap, a, b)])[:n]
         return np.asarray(self.mutation(children, self.mutation_rate, rng, self.layout), dtype=np.uint8)
-
-    def state(self) -> dict[str, Any]:
-        state = super().state()
-        state["members"] = self.members
-        state["member_fitness"] = self.member_fitness
-        return state
-
-    def restore(self, state: Mapping[str, Any]) -> None:
-        super().restore(state)
-        members, fitness = state.get("members"), state.get("member_fitness")
-        if members is None or fitness is None:
-            self.members = self.member_fitness = None
-            return
-        members = np.asarray(members, dtype=np.uint8)
-        fitness = np.asarray(fitness, dtype=np.float64)
-        if members.shape != self.population.shape or fitness.shape != (self.size,):
-            raise GaframeError(f"restricted-tournament engine: checkpoint members have shape {members.shape} and "
-                               f"fitness {fitness.shape}, expected {self.population.shape} and ({self.size},)")
-        self.members, self.member_fitness = members.copy(), fitness.copy()
