@@ -140,7 +140,7 @@ def test_same_seed_same_run_whatever_the_evaluator_and_the_sweep_jobs(tmp_path, 
 
 @ENGINES
 def test_resume_after_a_kill_gives_the_uncut_run(tmp_path, name):
-    args = [*MAZE, "--engine", name, "--seed", "2", "--generations", "40", "--rounds", "2", "--evaluator", "serial"]
+    args = [*MAZE, "--engine", name, "--seed", "2", "--generations", "150", "--rounds", "2", "--evaluator", "serial"]
     out = tmp_path / "cut"
     proc = subprocess.Popen([str(GAFRAME), "run", *args, "--out", str(out)], stderr=subprocess.PIPE, text=True)
     from gaframe.store import RunDirectory
