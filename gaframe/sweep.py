@@ -243,7 +243,10 @@ def sweep(base: RunConfig, variations: list[Variation], seeds: list[int], out: P
             pending: dict[Any, Planned] = {}
             try:
                 while queue or pending:
-                    while queue and len(pending) < 2 * workers:  # each worker's run and the next
+                    # each worker's run and the next, but only one each near the end, so that no worker is
+                    # left with two runs while this process has none
+                    ahead = 2 * workers if len(queue) > 2 * workers else workers
+                    while queue and len(pending) < ahead:
                         r = queue.pop()
                         pending[pool.submit(_one, r.config, str(r.path))] = r
                     if queue:
