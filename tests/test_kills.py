@@ -23,9 +23,11 @@ from pathlib import Path
 import pytest
 
 GAFRAME = str(Path(sys.executable).with_name("gaframe"))
-# 15 generations of the maze played one episode at a time: about a second, never solved early
+# 60 generations of the maze played one episode at a time: about 1.7 s, never solved early, so the
+# checkpoint written once a second lands mid-run (15 generations, once a second, had become too fast)
+GENERATIONS = 60
 ARGS = ("--env", "maze", "-m", "1", "--rollout", "reference", "--evaluator", "serial", "--seed", "4",
-        "--population", "40", "--generations", "15", "--quiet")
+        "--population", "40", "--generations", str(GENERATIONS), "--quiet")
 
 
 def outcome(run):
@@ -76,7 +78,8 @@ def test_twenty_sigkills_at_random_moments_each_resume_to_the_uncut_result(tmp_p
     rng = random.Random(13)
     # where each kill aims: during start-up, during generation 1, after generation g, during the final writes
     aims = ([("start", rng.uniform(0.0, 0.5)) for _ in range(3)] + [("config", rng.uniform(0.0, 0.05)) for _ in range(3)]
-            + [(rng.randint(1, 14), rng.uniform(0.0, 0.08)) for _ in range(12)] + [(15, rng.uniform(0.0, 0.3))] * 2)
+            + [(rng.randint(1, GENERATIONS - 1), rng.uniform(0.0, 0.08)) for _ in range(12)]
+            + [(GENERATIONS, rng.uniform(0.0, 0.3))] * 2)
     second_kills = [rng.uniform(0.2, 1.5) for _ in aims]
 
     def trial(number):
@@ -101,7 +104,7 @@ def test_twenty_sigkills_at_random_moments_each_resume_to_the_uncut_result(tmp_p
         seen = Counter(pool.map(trial, range(len(aims))))
     print("killed with the run directory holding:", dict(seen))
     # a run writes its checkpoint at most once a second and at its stop, so most kills aimed after a
-    # generation land in its final writes, finished or not yet: 3-7 of the 20 resume from a checkpoint
+    # generation land in its final writes, finished or not yet: 5-8 of the 20 resume from a checkpoint
     assert seen["checkpointed"] >= 3 and seen["nothing"] + seen["config only"] >= 3, seen
 
 
