@@ -21,14 +21,11 @@ from gaframe_ga.engine import PopulationEngine
 
 
 class _Engine(PopulationEngine):
-
     fresh_arrays = True  # ask() and state() hand out arrays never changed afterwards (the kernel need not copy)
+
     def __init__(self, setup: EngineSetup) -> None:
         self.mutation, self.mutation_rate = setup.mutation, setup.mutation_rate
         self._start(setup)
-
-    def ask(self) -> np.ndarray:
-        return self.population
 
 
 class RandomSearch(_Engine):

@@ -48,10 +48,6 @@ class DeterministicCrowding(PopulationEngine):
         self.parent_fitness: np.ndarray | None
         self._start(setup)
 
-    def ask(self) -> np.ndarray:
-        """The tables to evaluate: the children (in generation 0 the initial population)."""
-        return self.population
-
     def tell(self, fitness: np.ndarray) -> None:
         """Replace each parent by its child when the child is as fit (or fitter), then breed."""
         fitness = self._fitness(fitness)

@@ -54,6 +54,11 @@ class PopulationEngine:
             for name in self.kept:
                 setattr(self, name, None)
 
+    def ask(self) -> np.ndarray:
+        """The tables to evaluate, an (N, L) uint8 array of 0/1 bits: the population (for the niching
+        engines the children, in generation 0 the initial population)."""
+        return self.population
+
     def _fitness(self, fitness: np.ndarray) -> np.ndarray:
         fitness = np.asarray(fitness, dtype=np.float64)
         if fitness.shape != (self.size,):
@@ -113,10 +118,6 @@ class GenerationalGA(PopulationEngine):
         self.mutation_rate = setup.mutation_rate
         self.elitism = elitism
         self._start(setup)
-
-    def ask(self) -> np.ndarray:
-        """The population to evaluate: an (N, L) uint8 array of 0/1 bits."""
-        return self.population
 
     def tell(self, fitness: np.ndarray) -> None:
         """Record the population's fitness and breed the next generation."""

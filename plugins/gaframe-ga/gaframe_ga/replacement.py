@@ -52,10 +52,6 @@ class RestrictedTournament(PopulationEngine):
         self.member_fitness: np.ndarray | None
         self._start(setup)
 
-    def ask(self) -> np.ndarray:
-        """The tables to evaluate: the children (in generation 0 the initial population)."""
-        return self.population
-
     def tell(self, fitness: np.ndarray) -> None:
         """Each child replaces the nearest of ``window`` random members when as fit; then breed."""
         fitness = self._fitness(fitness)
