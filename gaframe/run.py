@@ -57,10 +57,11 @@ class GenerationStats:
         return {name: getattr(self, name) for name in _row_names(type(self))}
 
     @classmethod
-    def of(cls, row: dict[str, Any], generations: int) -> GenerationStats:
+    def of(cls, row: dict[str, Any], generations: int, checked: bool = False) -> GenerationStats:
         """The stats of a history row: what ``cls(**row, generations=generations)`` makes, without the
-        frozen dataclass's per-field ``__init__`` (the run makes one a generation)."""
-        if _row_names(cls) != tuple(row):
+        frozen dataclass's per-field ``__init__`` (the run makes one a generation). ``checked``: the
+        row's keys are the fields' names in their order (the run's own rows)."""
+        if not checked and _row_names(cls) != tuple(row):
             return cls(**row, generations=generations)
         stats = object.__new__(cls)
         stats.__dict__.update(row, generations=generations)
@@ -244,10 +245,11 @@ class Found(NamedTuple):
 
 @functools.lru_cache(maxsize=16)
 def _sampled_columns(words: int, count: int) -> np.ndarray:
-    """``count`` word columns of ``words``: runs of 4 adjacent words (half a cache line) spread evenly."""
-    runs = max(1, count // 4)
-    starts = np.linspace(0, words - 4, runs).astype(np.intp)
-    return (starts[:, None] + np.arange(4)).ravel()
+    """``count`` word columns of ``words``: runs of 16 adjacent words spread evenly (with 32, the first
+    sixteen and the last sixteen)."""
+    runs = max(1, count // 16)
+    starts = np.linspace(0, words - 16, runs).astype(np.intp)
+    return (starts[:, None] + np.arange(16)).ravel()
 
 
 class FitnessCache:
@@ -257,8 +259,10 @@ class FitnessCache:
     never changed afterwards, so a checkpoint can keep them as they are), ``values`` their
     fitness. A genome is looked up in two steps, both exact:
 
-    - sampled: a 64-bit hash of 32 of the genome's 8-byte words (8 runs of 4, spread over it: a
-      few microseconds for a whole population). Where these tell every genome of the generation
+    - sampled: a 64-bit hash of 32 of the genome's 8-byte words (256 of its bits, one a byte:
+      the first 128 and the last 128, which one-point crossover takes from different parents;
+      two runs read cold after the engine's breeding take about a quarter less than the eight
+      short runs of before). Where these tell every genome of the generation
       apart, and every cached one, a genome whose sampled hash no cached row has is not
       cached, and one whose hash a row has is cached exactly if it equals that row (compared);
     - otherwise (repeated genomes, genomes alike on the sample, tables under 512 bits or not
@@ -285,6 +289,14 @@ class FitnessCache:
             if len(keyset) == len(self.rows):  # else two cached genomes alike on the sample
                 self._sampled = (sampled, keyset)
         self._full: dict[int, int] | None = None  # the full hashes' index, made when first needed
+
+    @classmethod
+    def kept(cls, rows: np.ndarray, values: np.ndarray, sampled: list[int], sampled_set: set[int]) -> FitnessCache:
+        """The cache of a generation whose genomes' sampled hashes told them all apart: ``rows`` (uint8,
+        C-contiguous) and ``values`` (float64) as they are, without the constructor's conversions."""
+        cache = object.__new__(cls)
+        cache.rows, cache.values, cache._sampled, cache._full = rows, values, (sampled, sampled_set), None
+        return cache
 
     @classmethod
     def from_packed(cls, packed: np.ndarray, values: np.ndarray, length: int) -> FitnessCache:
@@ -503,7 +515,7 @@ class Run:
         self.elapsed = 0.0
         self._cache = FitnessCache()
         self._checkpointed: int | None = None  # the generation of the last checkpoint written
-        self._unsaved: tuple[dict, dict, int] | None = None  # the last generation's, not yet written
+        self._unsaved: tuple | None = None  # the last generation's state (_checkpoint), not yet written
         self._saved_at = time.monotonic()
         self._config_pending = False
         self.view = RunView(self)
@@ -603,7 +615,10 @@ class Run:
         # each generation and never changes it, else copied; the values copied (an engine may change them)
         if found.distinct is None:
             rows = genomes if self._fresh_populations else genomes.copy()
-            self._cache = FitnessCache(rows, fitness.copy(), found.sampled, found.sampled_set)
+            if found.sampled is not None:  # checked genomes, all told apart by the sample
+                self._cache = FitnessCache.kept(rows, fitness.copy(), found.sampled, found.sampled_set)
+            else:
+                self._cache = FitnessCache(rows, fitness.copy())
         else:
             self._cache = FitnessCache(genomes[found.distinct], fitness[found.distinct])
         return fitness
@@ -708,6 +723,7 @@ class Run:
                 self.directory.lock()
             self._observe(hook, "gaframe_run_started")
             observed = hook.gaframe_generation_done
+            total = cfg.generations * cfg.rounds
             start = time.perf_counter() - self.elapsed
             while self.generation_solved is None and not stopped:
                 if self.round_over:
@@ -716,10 +732,14 @@ class Run:
                     self._next_round()
                 population = self._ask()
                 fitness = self._evaluate(evaluator, population, self.generation)
+                # the generation's statistics before the engine is told (it may change the values in place),
+                # and while they are in the cache
                 best = int(np.argmax(fitness))
-                improved = fitness[best] > self.best_fitness
+                top = float(fitness[best])
+                mean, std = mean_std(fitness)
+                improved = top > self.best_fitness
                 if improved:
-                    self.best_fitness = float(fitness[best])
+                    self.best_fitness = top
                     self.best_genome = population[best].copy()
                     self.best_seed = generation_seed(cfg.seed, self.generation)  # type: ignore[arg-type]
                 self._tell(fitness)
@@ -729,10 +749,9 @@ class Run:
                 self.elapsed = time.perf_counter() - start
                 if self.best_fitness >= cfg.target:
                     self.generation_solved = generation
-                mean, std = mean_std(fitness)
-                row = {"generation": generation, "best": float(fitness[best]), "mean": mean, "std": std,
+                row = {"generation": generation, "best": top, "mean": mean, "std": std,
                        "evaluations": self.evaluations, "seconds": round(self.elapsed, 4), "round": self.round}
-                stats = GenerationStats.of(row, cfg.generations * cfg.rounds)
+                stats = GenerationStats.of(row, total, checked=True)
                 self.history.append(row)
                 if self.directory is not None:
                     self._checkpoint(at_most_every=CHECKPOINT_SECONDS)
@@ -819,15 +838,13 @@ class Run:
             raise
         except Exception as exc:  # noqa: BLE001
             raise raised("engine", exc, " in state()").named(self.engine_label) from exc
-        arrays, plain = {}, {}
-        for k, v in state.items():
-            if isinstance(v, np.ndarray):  # a trusted engine's arrays are new each generation: kept as they are
-                arrays[k] = v if self._fresh_populations else self._kept(k, v)
-            else:
-                plain[k] = v
+        if not self._fresh_populations:  # arrays the engine may change in place: copied now where they may
+            state = {k: self._kept(k, v) if isinstance(v, np.ndarray) else v for k, v in state.items()}
         if self._unsaved is None and self._checkpointed is None:
-            self._engine_plain(plain)  # the first generation's: a state the file cannot hold fails at once
-        self._unsaved = (arrays, plain, self.best_genome, self._cache,
+            self._split_state(state)  # the first generation's: a state the file cannot hold fails at once
+        # a trusted engine's arrays are new each generation: kept as they are, split from the plain values
+        # only when written (the once-a-second write, or a stop), not every generation
+        self._unsaved = (state, self.best_genome, self._cache,
                          (self.best_fitness, self.best_seed, self.generation_solved, self.evaluations,
                           self.elapsed, self.round, self.round_start, self.improved_at, tuple(self.round_starts)),
                          len(self.history))
@@ -836,25 +853,32 @@ class Run:
         elif time.monotonic() - self._saved_at >= at_most_every and not self._writing():
             self._flush_checkpoint(background=True)
 
-    def _engine_plain(self, plain: dict[str, Any]) -> dict[str, Any]:
-        """The engine state's values other than arrays, which must be JSON."""
+    def _split_state(self, state: dict[str, Any]) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
+        """The engine state's arrays, and its other values, which must be JSON."""
+        arrays, plain = {}, {}
+        for k, v in state.items():
+            if isinstance(v, np.ndarray):
+                arrays[k] = v
+            else:
+                plain[k] = v
         try:
             json.dumps(plain, default=json_default)
         except Exception as exc:  # noqa: BLE001
             raise raised("engine", exc, " in state(): it must hold numpy arrays and JSON values only"
                          ).named(self.engine_label) from exc
-        return plain
+        return arrays, plain
 
     def _contents(self, taken: tuple) -> tuple[dict[str, np.ndarray], dict[str, Any], int]:
         """The checkpoint's arrays and metadata from the state :meth:`_checkpoint` took."""
-        engine_arrays, plain, best_genome, cache, scalars, rows = taken
+        state, best_genome, cache, scalars, rows = taken
+        engine_arrays, plain = self._split_state(state)
         best_fitness, best_seed, solved, evaluations, elapsed, round_, start, improved_at, starts = scalars
         arrays = {f"engine.{k}": v for k, v in engine_arrays.items()}
         arrays["best_genome"] = best_genome
         arrays["cache_keys"] = cache.packed()
         arrays["cache_values"] = cache.values
         meta = {
-            "engine": self._engine_plain(plain),
+            "engine": plain,
             "best_fitness": best_fitness,
             "best_seed": best_seed,
             "generation_solved": solved,
