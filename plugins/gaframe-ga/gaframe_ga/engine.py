@@ -54,6 +54,26 @@ class PopulationEngine:
             for name in self.kept:
                 setattr(self, name, None)
 
+    def _operators(self, setup: EngineSetup) -> None:
+        """The run's selection, crossover and mutation and their rates, for ``_bred``."""
+        self.selection, self.crossover, self.mutation = setup.selection, setup.crossover, setup.mutation
+        self.crossover_rate, self.mutation_rate = setup.crossover_rate, setup.mutation_rate
+
+    def _bred(self, members: np.ndarray, fitness: np.ndarray) -> np.ndarray:
+        """The GA's breeding without elitism, ``size`` children of ``members``: the run's selection picks
+        2 * ceil(N / 2) parents by ``fitness``, each pair is crossed over with probability
+        ``crossover_rate`` (the swap mask drawn for every pair) and every child is mutated at
+        ``mutation_rate``; the children of pair i are rows i and pairs + i (the last dropped for an odd N)."""
+        rng, n = self.rng, self.size
+        pairs = (n + 1) // 2
+        parents = np.asarray(self.selection(fitness, 2 * pairs, rng))
+        a, b = members[parents[:pairs]], members[parents[pairs:]]
+        cross = rng.random(pairs) < self.crossover_rate
+        swap = np.asarray(self.crossover(a, b, rng), dtype=bool)
+        swap[~cross] = False
+        children = np.concatenate([np.where(swap, b, a), np.where(swap, a, b)])[:n]
+        return np.asarray(self.mutation(children, self.mutation_rate, rng, self.layout), dtype=np.uint8)
+
     def ask(self) -> np.ndarray:
         """The tables to evaluate, an (N, L) uint8 array of 0/1 bits: the population (for the niching
         engines the children, in generation 0 the initial population)."""

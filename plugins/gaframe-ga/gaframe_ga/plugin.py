@@ -20,6 +20,9 @@ def gaframe_engines():
     yield EngineSpec(name="restricted-tournament", factory="gaframe_ga.replacement:RestrictedTournament",
                      summary="the GA's breeding; each child replaces the nearest of `window` random members when "
                              "as fit (options: window=10, ties=child|parent)")
+    yield EngineSpec(name="plus-selection", factory="gaframe_ga.plus:PlusSelection",
+                     summary="(mu + lambda): the GA's breeding; the best N of members and children stay, ties to the "
+                             "newer table (option: ties=child|parent)")
 
 
 @hookimpl

@@ -46,8 +46,7 @@ class RestrictedTournament(PopulationEngine):
         if ties not in ("child", "parent"):
             raise GaframeError(f"{name}: ties must be 'child' or 'parent', got {ties!r}")
         self.window, self.ties = window, ties
-        self.selection, self.crossover, self.mutation = setup.selection, setup.crossover, setup.mutation
-        self.crossover_rate, self.mutation_rate = setup.crossover_rate, setup.mutation_rate
+        self._operators(setup)
         self.members: np.ndarray | None
         self.member_fitness: np.ndarray | None
         self._start(setup)
@@ -67,16 +66,5 @@ class RestrictedTournament(PopulationEngine):
                     members[nearest] = genome
                     member_fitness[nearest] = value
         self.members, self.member_fitness = members, member_fitness
-        self.population = self._children(members, member_fitness)
+        self.population = self._bred(members, member_fitness)
         self.generation += 1
-
-    def _children(self, members: np.ndarray, fitness: np.ndarray) -> np.ndarray:
-        rng, n = self.rng, self.size
-        pairs = (n + 1) // 2
-        parents = np.asarray(self.selection(fitness, 2 * pairs, rng))
-        a, b = members[parents[:pairs]], members[parents[pairs:]]
-        cross = rng.random(pairs) < self.crossover_rate
-        swap = np.asarray(self.crossover(a, b, rng), dtype=bool)
-        swap[~cross] = False
-        children = np.concatenate([np.where(swap, b, a), np.where(swap, a, b)])[:n]
-        return np.asarray(self.mutation(children, self.mutation_rate, rng, self.layout), dtype=np.uint8)

@@ -1,0 +1,181 @@
+"""Plus selection, (N + N): the GA's breeding, the N fittest of members and children stay, ties to the newer table;
+the kit's engine checks; state as plain data; through the kernel: same seed same run whatever the evaluator and the
+sweep's jobs, and a resume after a kill is the uncut run."""
+
+import json
+import signal
+import subprocess
+import sys
+import time
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from gaframe import EngineSetup, GaframeError, TableLayout
+from gaframe.testing import check_engine
+from gaframe_ga.operators import BitFlip, OnePoint
+from gaframe_ga.plus import PlusSelection
+from gaframe_selection.schemes import Tournament
+
+LAYOUT = TableLayout(6, 2, 1)
+GAFRAME = Path(sys.executable).with_name("gaframe")
+
+
+def plus(seed=0, population=40, crossover_rate=0.9, mutation_rate=0.05, **options):
+    return PlusSelection(EngineSetup(
+        layout=LAYOUT, population=population, selection=Tournament(3), crossover=OnePoint(), mutation=BitFlip(),
+        crossover_rate=crossover_rate, mutation_rate=mutation_rate, elitism=1, rng=np.random.default_rng(seed),
+    ), **options)
+
+
+def onemax(pop):
+    return pop.mean(axis=1)
+
+
+def rows(tables):
+    return {t.tobytes() for t in tables}
+
+
+def test_the_kit_passes():
+    check_engine(PlusSelection)
+    check_engine(lambda setup: PlusSelection(setup, ties="parent"), population=7)
+
+
+def test_the_members_are_the_fittest_of_members_and_children():
+    e = plus(seed=1)
+    e.tell(onemax(e.ask()))
+    for _ in range(5):
+        members, member_fitness = e.members.copy(), e.member_fitness.copy()
+        children = e.ask().copy()
+        f = onemax(children)
+        e.tell(f)
+        pool = np.concatenate([member_fitness, f])
+        assert np.array_equal(e.member_fitness, np.sort(pool)[::-1][:40])  # the 40 best values, in rank order
+        assert rows(e.members) <= rows(members) | rows(children)
+        assert np.array_equal(e.member_fitness, onemax(e.members))
+
+
+@pytest.mark.parametrize("ties", ["child", "parent"])
+def test_ties_go_to_the_newer_table_only_when_asked(ties):
+    e = plus(ties=ties)
+    first = e.ask().copy()
+    e.tell(np.ones(40))
+    children = e.ask().copy()
+    e.tell(np.ones(40))  # every child exactly as fit as every member
+    assert np.array_equal(e.members, children if ties == "child" else first)
+    # half the next children as fit: with ties to the child they come first and push out the oldest members
+    kept, newer = e.members.copy(), e.ask().copy()
+    fitness = np.where(np.arange(40) % 2 == 0, 1.0, 0.0)
+    e.tell(fitness)
+    if ties == "child":
+        assert np.array_equal(e.members, np.concatenate([newer[::2], kept[:20]]))
+    else:
+        assert np.array_equal(e.members, kept)
+    assert np.all(e.member_fitness == 1.0)
+
+
+def test_a_worse_child_never_enters_and_the_best_never_falls():
+    e = plus(seed=4)
+    best = []
+    for generation in range(60):
+        f = onemax(e.ask())
+        if generation == 30:
+            kept = e.members.copy()
+            e.tell(np.full(40, -1.0))  # every child worse than every member
+            assert np.array_equal(e.members, kept)
+            continue
+        e.tell(f)
+        best.append(e.member_fitness.max())
+    assert all(b >= a for a, b in zip(best, best[1:])) and best[-1] > 0.85 and best[0] < 0.8
+
+
+def test_the_state_is_plain_data_and_round_trips_from_any_generation():
+    for played in (0, 1, 5):
+        e = plus(seed=3)
+        for _ in range(played):
+            e.tell(onemax(e.ask()))
+        state = e.state()
+        arrays = {k: v for k, v in state.items() if isinstance(v, np.ndarray)}
+        json.dumps({k: v for k, v in state.items() if k not in arrays})  # the rest is JSON
+        copy = plus(seed=99)
+        copy.restore({k: (v.copy() if isinstance(v, np.ndarray) else v) for k, v in state.items()})
+        for _ in range(4):
+            f = onemax(e.ask())
+            assert np.array_equal(copy.ask(), e.ask())
+            e.tell(f)
+            copy.tell(f)
+        assert copy.generation == e.generation == played + 4
+        assert np.array_equal(copy.members, e.members) and np.array_equal(copy.member_fitness, e.member_fitness)
+    state = e.state()
+    state["member_fitness"] = state["member_fitness"][:5]
+    with pytest.raises(GaframeError, match="plus-selection engine: checkpoint members"):
+        plus().restore(state)
+
+
+MAZE = ("--env", "maze", "-m", "3", "--fitness", "collected", "--quiet")
+
+
+def test_same_seed_same_run_whatever_the_evaluator_and_the_sweep_jobs(tmp_path):
+    from gaframe.config import RunConfig
+    from gaframe.run import Run
+
+    runs = [Run(RunConfig(env="maze", series_length=3, fitness="collected", engine="plus-selection", generations=12,
+                          rounds=2, seed=5, evaluator=evaluator), write=False) for evaluator in ("serial", "processes")]
+    for run in runs:
+        run.execute()
+    assert [dict(r, seconds=0) for r in runs[0].history] == [dict(r, seconds=0) for r in runs[1].history]
+    assert runs[0].evaluations == runs[1].evaluations and np.array_equal(runs[0].best_genome, runs[1].best_genome)
+    assert runs[0].round == 2  # m = 3 never solves: both rounds were played
+    summaries = []
+    for jobs in (1, 2):
+        out = tmp_path / f"sweep-{jobs}"
+        done = subprocess.run([str(GAFRAME), "sweep", "--env", "maze", "--seeds", "3", "--vary", "series_length=4",
+                               "--vary", "engine=plus-selection|generational", "--vary", "fitness=collected",
+                               "--generations", "15", "--out", str(out), "--jobs", str(jobs)],
+                              capture_output=True, text=True)
+        assert done.returncode == 0, done.stderr
+        summaries.append([line.split(",")[:4] for line in (out / "summary.csv").read_text().splitlines()])
+    assert summaries[0] == summaries[1]
+
+
+def test_resume_after_a_kill_gives_the_uncut_run(tmp_path):
+    args = [*MAZE, "--engine", "plus-selection", "--seed", "2", "--generations", "150", "--rounds", "2",
+            "--evaluator", "serial"]
+    out = tmp_path / "cut"
+    proc = subprocess.Popen([str(GAFRAME), "run", *args, "--out", str(out)], stderr=subprocess.PIPE, text=True)
+    from gaframe.store import RunDirectory
+
+    deadline, seen = time.time() + 120, 0
+    while time.time() < deadline and proc.poll() is None:
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                seen = RunDirectory.open(out).read_checkpoint()[1]["rounds"]["round"]
+        except Exception:  # noqa: BLE001  (not written yet)
+            seen = 0
+        if seen >= 1 and (out / "history.csv").exists():
+            break
+        time.sleep(0.02)
+    proc.send_signal(signal.SIGKILL)
+    proc.communicate(timeout=30)
+    assert not (out / "result.json").exists(), "the run ended before the kill: lengthen it"
+    resumed = subprocess.run([str(GAFRAME), "resume", str(out), "--quiet"], capture_output=True, text=True)
+    assert resumed.returncode == 0, resumed.stderr
+    whole = tmp_path / "whole"
+    assert subprocess.run([str(GAFRAME), "run", *args, "--out", str(whole)]).returncode == 0
+    history = lambda path: [r.split(",")[:6] for r in (path / "history.csv").read_text().splitlines()]  # noqa: E731
+    assert history(out) == history(whole)
+    assert (out / "elitist.json").read_text() == (whole / "elitist.json").read_text()
+    a, b = (json.loads((p / "result.json").read_text()) for p in (out, whole))
+    for key in ("best_fitness", "generations", "evaluations", "round", "round_starts"):
+        assert a[key] == b[key], key
+
+
+def test_a_bad_option_is_one_line_exit_2(tmp_path):
+    done = subprocess.run([str(GAFRAME), "run", *MAZE, "--engine", "plus-selection", "--set", "engine.ties=mutant",
+                           "--out", str(tmp_path / "r")], capture_output=True, text=True)
+    assert done.returncode == 2 and done.stderr.strip().splitlines() == [
+        "error: plus-selection engine: ties must be 'child' or 'parent', got 'mutant'"]
+    assert not (tmp_path / "r").exists()
