@@ -6,8 +6,10 @@ default evaluator (a new process each, run directory and ``trajectory.png`` writ
 cache already filled by an untimed first run). Prints the medians, then where the time of one
 run goes: the imports (``python -X importtime``, top-level modules) and, from ``cProfile`` of
 another run (which slows everything by a similar factor), the share of numba's cache load,
-the evolution, the elitist's replay, writing the run directory and drawing the picture.
-Last line: ``RESULT cold_run_vs_imports=<median run / median imports>`` (goal: at most 2.5).
+the evolution, the elitist's replay, writing the run directory and drawing the picture; and
+how long the process takes to exit after its last ``atexit`` handler (the interpreter's
+shutdown: once numba has loaded a kernel, its last garbage collections took about 0.25 s,
+which ``gaframe``'s command line now skips, see ``gaframe.cli._quick_exit``). Last line: ``RESULT cold_run_vs_imports=<median run / median imports>`` (goal: at most 2.5).
 
     .venv/bin/python benchmarks/cold_start.py [--rounds 7]
 """
@@ -61,6 +63,23 @@ PHASES = {  # profile entry (file suffix, function) -> phase
 }
 
 
+EXIT_STAMP = ("import atexit, sys, time; atexit.register(lambda: sys.stderr.write(f'EXIT {time.time()}\\n')); "
+              "{code}")
+
+
+def shutdown(code: str, args: list[str], rounds: int = 3) -> float:
+    """Median seconds from the last atexit handler to the process's end (the first registered runs last);
+    ``{r}`` in ``args`` is the round."""
+    seconds = []
+    for r in range(rounds):
+        done = subprocess.run([PYTHON, "-c", EXIT_STAMP.replace("{code}", code), *(a.replace("{r}", str(r)) for a in args)],
+                              capture_output=True, text=True, check=True)
+        end = time.time()
+        stamp = [line for line in done.stderr.splitlines() if line.startswith("EXIT ")][-1]
+        seconds.append(end - float(stamp.split()[1]))
+    return statistics.median(seconds)
+
+
 def profile(folder: Path) -> tuple[float, dict[str, float]]:
     out = folder / "profile.out"
     subprocess.run([PYTHON, "-m", "cProfile", "-o", str(out), GAFRAME, *RUN, "--seed", "1", "--out",
@@ -102,6 +121,10 @@ def main() -> None:
             print(f"  {phase:<45} {seconds:6.3f} s  {100 * seconds / total:5.1f}%")
         rest = total - sum(phases.values())
         print(f"  {'imports and the rest':<45} {rest:6.3f} s  {100 * rest / total:5.1f}%")
+        exits = (shutdown(FLOOR, []), shutdown("from gaframe.cli import main; main()",
+                                                 [*RUN, "--seed", "1", "--out", str(folder / "exit{r}")]))
+        print(f"\nexit after the last atexit handler (median of 3): the imports {exits[0]:.3f} s, "
+              f"the run {exits[1]:.3f} s")
         print(f"RESULT cold_run_vs_imports={w / f:.2f}")
     finally:
         shutil.rmtree(folder, ignore_errors=True)

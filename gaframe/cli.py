@@ -515,6 +515,25 @@ def main(argv: list[str] | None = None) -> None:
     finally:
         if previous is not None:
             signal.signal(signal.SIGTERM, previous)
+        if argv is None:  # the command line's process, about to exit
+            _quick_exit()
+
+
+def _quick_exit() -> None:
+    """Let the process exit without the interpreter's last garbage collections.
+
+    Once numba has loaded a compiled kernel, those collections take about a quarter of a
+    second (they free numba's and LLVM's objects one by one; measured in
+    ``benchmarks/cold_start.py``), a quarter of a cold ``gaframe run``. Freezing what is alive
+    moves it out of their reach: the operating system takes the memory back at once. Files
+    are written, flushed and closed by the commands themselves before this, and ``atexit``
+    handlers and ``weakref.finalize`` callbacks still run; only objects in reference cycles
+    are left unfinalized. Not for an in-process call with ``argv`` (a test, a notebook),
+    where the process goes on.
+    """
+    import gc
+
+    gc.freeze()
 
 
 def _main(argv: list[str] | None) -> None:

@@ -107,3 +107,29 @@ def test_a_kill_during_the_final_writes_leaves_a_resume_that_rewrites_history(ec
     Run.resume(out).execute()
     assert (out / "history.csv").read_text() == whole["history.csv"]
     assert (out / "elitist.json").read_text() == whole["elitist.json"]
+
+
+def test_the_command_line_process_skips_the_last_garbage_collections_an_in_process_call_does_not():
+    """``gaframe`` (``main()`` with no arguments, as the console script calls it) freezes the live objects
+    as it ends, so the interpreter's shutdown does not collect numba's and LLVM's objects one by one
+    (about 0.25 s after a vehicle run: ``benchmarks/cold_start.py``); ``main([...])`` called from a
+    program that goes on (a test, a notebook) leaves the collector as it was."""
+    code = ("import atexit, gc, sys; from gaframe.cli import main\n"
+            "atexit.register(lambda: print('FROZEN', gc.get_freeze_count(), file=sys.stderr))\n"
+            "if sys.argv[1] == 'argv':\n"
+            "    try:\n"
+            "        main(['plugins'])\n"
+            "    except SystemExit:\n"
+            "        pass\n"
+            "    print('AFTER', gc.get_freeze_count(), gc.isenabled(), file=sys.stderr)\n"
+            "else:\n"
+            "    sys.argv = ['gaframe', 'plugins']\n"
+            "    main()\n")
+    for how, frozen in (("argv", False), ("console", True)):
+        done = subprocess.run([sys.executable, "-c", code, how], capture_output=True, text=True, timeout=120)
+        assert done.returncode == 0, done.stderr
+        assert "vehicle" in done.stdout  # the command did its work
+        count = int([x for x in done.stderr.splitlines() if x.startswith("FROZEN")][-1].split()[1])
+        assert (count > 0) is frozen, (how, count)
+        if how == "argv":
+            assert [x for x in done.stderr.splitlines() if x.startswith("AFTER")] == ["AFTER 0 True"]
