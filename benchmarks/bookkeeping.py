@@ -89,27 +89,30 @@ def bare(generations: int, seed: int) -> float:
 
 
 class Timed:
-    """The run's engine, its ask and tell timed: what the GA itself takes inside the run."""
+    """The run's engine's ask and tell, timed: what the GA itself takes inside the run. The two methods
+    are replaced on the engine itself (instance attributes), so every other attribute the run reads
+    (``generation``, ``state``) is the engine's own, at its own cost: a wrapping object's
+    ``__getattr__`` would count its detour as bookkeeping."""
 
     def __init__(self, engine) -> None:
-        self._engine, self.seconds = engine, 0.0
+        self.seconds = 0.0
+        ask, tell = engine.ask, engine.tell
 
-    def __getattr__(self, name):
-        return getattr(self._engine, name)
+        def timed_ask():
+            start = time.perf_counter()
+            try:
+                return ask()
+            finally:
+                self.seconds += time.perf_counter() - start
 
-    def ask(self):
-        start = time.perf_counter()
-        try:
-            return self._engine.ask()
-        finally:
-            self.seconds += time.perf_counter() - start
+        def timed_tell(fitness):
+            start = time.perf_counter()
+            try:
+                return tell(fitness)
+            finally:
+                self.seconds += time.perf_counter() - start
 
-    def tell(self, fitness):
-        start = time.perf_counter()
-        try:
-            return self._engine.tell(fitness)
-        finally:
-            self.seconds += time.perf_counter() - start
+        engine.ask, engine.tell = timed_ask, timed_tell
 
 
 def whole(generations: int, seed: int, out: Path) -> tuple[float, float]:
@@ -120,7 +123,7 @@ def whole(generations: int, seed: int, out: Path) -> tuple[float, float]:
     stamps: list[tuple[float, float]] = []
     run = Run(config(generations, seed), out=out, registry=registry(),
               on_generation=lambda stats: stamps.append((time.perf_counter(), inner())))
-    run.engine = engine = Timed(run.engine)
+    engine = Timed(run.engine)
     # the class the run builds its evaluator from: the registry imports this file as `bookkeeping`, which,
     # run as a script, is not this module (`__main__`): timing `OneMaxEvaluator` here would miss it
     factory = run.registry.spec("evaluator", "onemax").load()
