@@ -234,7 +234,7 @@ def load_elitist_bits(path: str | Path) -> np.ndarray:
 class Found(NamedTuple):
     """What :meth:`FitnessCache.lookup` found of a generation's genomes."""
 
-    fresh: np.ndarray | None  # the genomes to evaluate, first occurrences in order; None: all of them
+    fresh: np.ndarray | range | None  # the genomes to evaluate, first occurrences in order; None: all of them
     hits: list[int]  # genomes found in the cache (all distinct) ...
     rows: list[int]  # ... at these rows of it
     source: np.ndarray | None  # with repeats: per genome a cache row >= 0, or -1 - k for the k-th fresh one
@@ -364,7 +364,7 @@ class FitnessCache:
             return Found(None, [], [], None, None, sampled, sampled_set)
         index, rows = [i for i, _ in hits], [j for _, j in hits]
         if index[-1] == len(index) - 1:  # the first ones (the elitists): the rest in one piece
-            fresh = np.arange(len(index), count)
+            fresh = range(len(index), count)  # (a range: indexed like the array, without making one)
         else:
             mask = np.ones(count, bool)
             mask[index] = False
