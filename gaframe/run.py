@@ -734,7 +734,7 @@ class Run:
                 fitness = self._evaluate(evaluator, population, self.generation)
                 # the generation's statistics before the engine is told (it may change the values in place),
                 # and while they are in the cache
-                best = int(np.argmax(fitness))
+                best = int(fitness.argmax())  # the method: numpy's function adds two Python calls
                 top = float(fitness[best])
                 mean, std = mean_std(fitness)
                 improved = top > self.best_fitness
