@@ -384,6 +384,13 @@ class Task:
         scores = np.stack([self.score(self.episodes(tables, s_seed, s, first)) for s, s_seed in self.seeds(seed)])
         return self.combine(scores)
 
+    def scenario_scores(self, genomes: np.ndarray, seed: int) -> np.ndarray:
+        """(scenarios, N): each genome's fitness on each scenario, the mean over its episodes, played as
+        :meth:`evaluate` plays them (the game's batch path where it has one), not recorded step by step."""
+        tables = self.layout.decode(genomes)
+        scores = np.stack([self.score(self.episodes(tables, s_seed, s)) for s, s_seed in self.seeds(seed)])
+        return scores.reshape(self.scenarios, self.episodes_per_scenario, len(genomes)).mean(axis=1)
+
     def combine(self, scores: np.ndarray) -> np.ndarray:
         """(scenarios x episodes, ...) fitness, scenario-major -> one per genome."""
         per_scenario = scores.reshape(self.scenarios, self.episodes_per_scenario, *scores.shape[1:]).mean(axis=1)

@@ -1000,12 +1000,14 @@ class Run:
         test = self.test_task
         if test is None:
             return {}
-        genome = self.best_genome
+        genome = self.best_genome[None, :]
+        # played as training plays them (the batch path where the game has one: a held-out score over 100
+        # seeds took ~40 s one recorded reference episode at a time), not drawn, so not recorded
         if test.deterministic:
-            per = test.scenario_fitness(test.play(genome, self.best_seed))
+            per = test.scenario_scores(genome, self.best_seed)[:, 0].tolist()  # type: ignore[arg-type]
         else:
             seeds = [validation_seed(self.config.seed, i) for i in range(max(1, self.config.validation))]
-            per = np.mean([test.scenario_fitness(test.play(genome, s)) for s in seeds], axis=0).tolist()
+            per = np.mean([test.scenario_scores(genome, s)[:, 0] for s in seeds], axis=0).tolist()
         combined = float(np.mean(per) if test.aggregate == "mean" else np.min(per))
         return {"test_fitness": combined, "test_scenario_fitness": [float(v) for v in per],
                 "test_scenarios": [test.scenario_name(i) for i in range(test.scenarios)]}

@@ -2,6 +2,7 @@
 
 import json
 
+import numpy as np
 import pytest
 
 PAPER = ("--population", "100", "--crossover-rate", "0.9", "--mutation-rate", "0.05", "--generations", "100")
@@ -107,6 +108,13 @@ def test_jittered_starts_same_seed_same_run_with_any_number_of_workers(gaframe, 
     assert result["deterministic"] is False and result["evaluation_path"] == "batch"
     assert 0 < result["test_fitness"] <= 1 and result["validation_evaluations"] == 4
     assert result["test_fitness"] == json.loads(read("two", "result.json"))["test_fitness"]
+    # the held-out score, played on the batch path, is the elitist's recorded pymunk episodes' score
+    from gaframe.run import Run, validation_seed
+
+    run = Run.load(tmp_path / "serial")
+    test = run.test_task
+    per = np.mean([test.scenario_fitness(test.play(run.best_genome, validation_seed(5, i))) for i in range(4)], axis=0)
+    assert result["test_scenario_fitness"] == pytest.approx(per.tolist(), abs=1e-12)
 
 
 def test_a_bad_course_file_is_a_one_line_error(gaframe, tmp_path, box):
