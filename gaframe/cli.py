@@ -131,8 +131,11 @@ def resume(run_dir: str, generations: int | None, quiet: bool) -> None:
               help="Environment option to change, e.g. course=hairpin.")
 @click.option("--png", type=click.Path(dir_okay=False), default=None,
               help="Also draw the episodes to this PNG (must not exist).")
+@click.option("--seeds", type=click.IntRange(min=1), default=None, metavar="N",
+              help="Also score it on N new episode seeds (random starts, random levels), the held-out seeds "
+                   "a run's --validation plays: mean, range and how many reach the target.")
 def eval_(run_dir: str | None, controller: str | None, env: str | None, sets: tuple[str, ...],
-          png: str | None) -> None:
+          png: str | None, seeds: int | None) -> None:
     """Play a run's elitist (or a slimmed controller) again, optionally in another setting; print its fitness."""
     from gaframe.evaluation import Problem
     from gaframe.run import check_pairing, load_elitist_bits
@@ -176,12 +179,32 @@ def eval_(run_dir: str | None, controller: str | None, env: str | None, sets: tu
         label = task.scenario_name(i)
         click.echo(f"{label}: fitness {fit:.4f} in {episodes[i * per].steps} steps")
     click.echo(f"fitness {task.fitness_of(episodes):.4f}")
+    if seeds:
+        _eval_seeds(task, genome, config, seeds)
     if png:
         from gaframe.store import writing_new
 
         with writing_new(png, "--png") as tmp:
             if not task.draw(episodes[::per], tmp):
                 raise GaframeError(f"environment {config.env!r} cannot draw episodes (it has no draw method)")
+
+
+def _eval_seeds(task: Any, genome: Any, config: RunConfig, count: int) -> None:
+    """``gaframe eval --seeds N``: the genome on N held-out seeds, played as training plays them."""
+    if task.deterministic:
+        click.echo(f"on {count} new seeds: the same episodes each time ({config.env} does not depend on the "
+                   f"seed in this setting)")
+        return
+    import numpy as np
+
+    from gaframe.run import validation_seed
+
+    per = np.stack([task.scenario_scores(genome[None, :], validation_seed(config.seed, i))[:, 0]
+                    for i in range(count)])  # (seeds, scenarios)
+    values = per.mean(axis=1) if task.aggregate == "mean" else per.min(axis=1)
+    solved = int(np.count_nonzero(values >= config.target))
+    click.echo(f"on {count} new seeds: fitness mean {values.mean():.4f}, min {values.min():.4f}, "
+               f"max {values.max():.4f}; {solved}/{count} reach the target {config.target:g}")
 
 
 @cli.command()

@@ -24,6 +24,10 @@ def test_the_held_out_maps_are_scored_and_play_no_part_in_training(gaframe, tmp_
     # each held-out score is the elitist played there, as gaframe eval plays it
     shown = gaframe("eval", tmp_path / "split", "--set", "map=generated:4")
     assert f"fitness {split['test_scenario_fitness'][2]:.4f}" in shown.out.splitlines()[-1]
+    # the maze does not depend on the seed: eval --seeds says so rather than play the same episodes again
+    again = gaframe("eval", tmp_path / "split", "--seeds", "5")
+    assert again.code == 0 and again.out.splitlines()[-1] == (
+        "on 5 new seeds: the same episodes each time (maze does not depend on the seed in this setting)")
 
 
 def test_train_names_the_training_scenarios_and_ranges_name_generated_seeds(gaframe, tmp_path):

@@ -115,6 +115,13 @@ def test_jittered_starts_same_seed_same_run_with_any_number_of_workers(gaframe, 
     test = run.test_task
     per = np.mean([test.scenario_fitness(test.play(run.best_genome, validation_seed(5, i))) for i in range(4)], axis=0)
     assert result["test_scenario_fitness"] == pytest.approx(per.tolist(), abs=1e-12)
+    # gaframe eval --seeds plays the same held-out seeds
+    code, out, err = gaframe("eval", tmp_path / "serial", "--seeds", "4")
+    assert code == 0, err
+    last = out.splitlines()[-1]
+    assert last.startswith("on 4 new seeds: fitness mean ") and f"mean {result['test_fitness']:.4f}," in last, last
+    solved = sum(v >= 1.0 for v in per)
+    assert last.endswith(f"; {solved}/4 reach the target 1"), last
 
 
 def test_a_bad_course_file_is_a_one_line_error(gaframe, tmp_path, box):
