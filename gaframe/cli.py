@@ -6,10 +6,12 @@ A user's mistake prints one line, ``error: ...``, and exits with status 2.
 from __future__ import annotations
 
 import dataclasses
+import math
 import os
 import signal
 import sys
 import threading
+import time
 import traceback
 import warnings
 from pathlib import Path
@@ -466,15 +468,26 @@ cli.add_command(replay_command)
 
 
 class Progress:
-    """One line per generation; redrawn in place on a terminal, silent when stderr is not one."""
+    """One line, redrawn in place on a terminal (silent when stderr is not one): at most every
+    ``every`` seconds, and the last generation's when the run ends. A generation can take well under
+    a millisecond, and a terminal redrawn that often slows the run it shows."""
 
-    def __init__(self, stream: Any = None) -> None:
+    def __init__(self, stream: Any = None, every: float = 0.1) -> None:
         self.stream = stream or sys.stderr
         self.live = self.stream.isatty()
+        self.every, self._drawn_at, self._pending = every, -math.inf, None
 
     def __call__(self, stats: Any) -> None:
         if not self.live:
             return
+        now = time.monotonic()
+        if now - self._drawn_at < self.every:
+            self._pending = stats
+            return
+        self._drawn_at, self._pending = now, None
+        self._draw(stats)
+
+    def _draw(self, stats: Any) -> None:
         rate = stats.evaluations / stats.seconds if stats.seconds > 0 else 0.0
         left = stats.seconds_left
         line = (f"gen {stats.generation:>4}/{stats.generations}  best {stats.best:.4f}  "
@@ -485,6 +498,9 @@ class Progress:
 
     def close(self) -> None:
         if self.live:
+            if self._pending is not None:  # the last generation, not drawn yet
+                self._draw(self._pending)
+                self._pending = None
             self.stream.write("\n")
             self.stream.flush()
 

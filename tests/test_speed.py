@@ -133,3 +133,34 @@ def test_the_command_line_process_skips_the_last_garbage_collections_an_in_proce
         assert (count > 0) is frozen, (how, count)
         if how == "argv":
             assert [x for x in done.stderr.splitlines() if x.startswith("AFTER")] == ["AFTER 0 True"]
+
+
+def test_the_progress_line_is_redrawn_at_most_ten_times_a_second_and_ends_on_the_last_generation():
+    """A fast run's progress line: not one terminal write a generation, and the line left on the
+    screen is the last generation's."""
+    import io
+
+    from gaframe.cli import Progress
+    from gaframe.run import GenerationStats
+
+    class Terminal(io.StringIO):
+        def isatty(self):
+            return True
+
+    screen = Terminal()
+    progress = Progress(screen)
+    start = time.monotonic()
+    for g in range(1, 2001):
+        progress(GenerationStats(generation=g, best=g / 2000, mean=0.1, std=0.0, evaluations=100 * g,
+                                 seconds=time.monotonic() - start + 1e-3, generations=2000))
+    progress.close()
+    elapsed = time.monotonic() - start
+    drawn = screen.getvalue().split("\r")[1:]
+    assert 1 <= len(drawn) <= elapsed / 0.1 + 2  # one now and then, and the last one
+    assert drawn[-1].startswith("gen 2000/2000  best 1.0000") and drawn[-1].endswith("\n")
+    quiet = Terminal()
+    quiet.isatty = lambda: False  # not a terminal: nothing at all
+    silent = Progress(quiet)
+    silent(GenerationStats(1, 0.5, 0.1, 0.0, 100, 0.01, 10))
+    silent.close()
+    assert quiet.getvalue() == ""
