@@ -59,20 +59,38 @@ class PopulationEngine:
         self.selection, self.crossover, self.mutation = setup.selection, setup.crossover, setup.mutation
         self.crossover_rate, self.mutation_rate = setup.crossover_rate, setup.mutation_rate
 
-    def _bred(self, members: np.ndarray, fitness: np.ndarray) -> np.ndarray:
+    def _bred(self, members: np.ndarray, fitness: np.ndarray, mates: int = 1) -> np.ndarray:
         """The GA's breeding without elitism, ``size`` children of ``members``: the run's selection picks
         2 * ceil(N / 2) parents by ``fitness``, each pair is crossed over with probability
         ``crossover_rate`` (the swap mask drawn for every pair) and every child is mutated at
-        ``mutation_rate``; the children of pair i are rows i and pairs + i (the last dropped for an odd N)."""
+        ``mutation_rate``; the children of pair i are rows i and pairs + i (the last dropped for an odd N).
+
+        ``mates`` k > 1 mates tables far apart (negative assortative mating, as CHC's incest prevention
+        keeps near tables from mating): the selection picks ceil(N / 2) * (1 + k) parents, the first
+        ceil(N / 2) and then k candidates for each one's mate, of which the farthest from it (Hamming
+        distance; ties: the first picked) is its mate. ``mates=1`` is the breeding above, draw for draw."""
         rng, n = self.rng, self.size
         pairs = (n + 1) // 2
-        parents = np.asarray(self.selection(fitness, 2 * pairs, rng))
-        a, b = members[parents[:pairs]], members[parents[pairs:]]
+        if mates == 1:
+            parents = np.asarray(self.selection(fitness, 2 * pairs, rng))
+            a, b = members[parents[:pairs]], members[parents[pairs:]]
+        else:
+            parents = np.asarray(self.selection(fitness, pairs * (1 + mates), rng))
+            a, candidates = members[parents[:pairs]], members[parents[pairs:].reshape(pairs, mates)]
+            farthest = np.argmax(np.count_nonzero(candidates != a[:, None, :], axis=2), axis=1)
+            b = candidates[np.arange(pairs), farthest]
         cross = rng.random(pairs) < self.crossover_rate
         swap = np.asarray(self.crossover(a, b, rng), dtype=bool)
         swap[~cross] = False
         children = np.concatenate([np.where(swap, b, a), np.where(swap, a, b)])[:n]
         return np.asarray(self.mutation(children, self.mutation_rate, rng, self.layout), dtype=np.uint8)
+
+    def _mates(self, mates: Any) -> int:
+        """The ``mates`` option checked: an integer in [1, population]."""
+        if isinstance(mates, bool) or not isinstance(mates, int) or not 1 <= mates <= self.size:
+            raise GaframeError(f"{self.label}mates must be an integer in [1, {self.size}] (the population), "
+                               f"got {mates!r}")
+        return mates
 
     def ask(self) -> np.ndarray:
         """The tables to evaluate, an (N, L) uint8 array of 0/1 bits: the population (for the niching

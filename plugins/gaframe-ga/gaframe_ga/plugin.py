@@ -19,10 +19,10 @@ def gaframe_engines():
                              "as fit (option: ties=child|parent)")
     yield EngineSpec(name="restricted-tournament", factory="gaframe_ga.replacement:RestrictedTournament",
                      summary="the GA's breeding; each child replaces the nearest of `window` random members when "
-                             "as fit (options: window=10, ties=child|parent)")
+                             "as fit (options: window=10, ties=child|parent, mates=1: k > 1 mates each parent with the farthest of k)")
     yield EngineSpec(name="plus-selection", factory="gaframe_ga.plus:PlusSelection",
                      summary="(mu + lambda): the GA's breeding; the best N of members and children stay, ties to the "
-                             "newer table (option: ties=child|parent)")
+                             "newer table (options: ties=child|parent, mates=1)")
 
 
 @hookimpl

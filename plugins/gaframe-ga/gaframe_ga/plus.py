@@ -4,7 +4,9 @@ One generation, all on (N, L) arrays:
 
 1. selection (the run's, e.g. tournament of 3) picks 2 * ceil(N / 2) parents from the
    members; each pair is crossed over with probability ``crossover_rate`` and every child
-   is mutated at ``mutation_rate``: the generational GA's breeding, N children;
+   is mutated at ``mutation_rate``: the generational GA's breeding, N children (with
+   ``mates`` k > 1, each first parent's mate is the farthest of k selected candidates:
+   ``PopulationEngine._bred``);
 2. the children are evaluated;
 3. the N fittest of the N members and the N children become the members. Ties go to the
    newer table (``ties="child"``, the default): a child as fit as a member takes its place,
@@ -36,19 +38,22 @@ from gaframe_ga.engine import PopulationEngine
 
 
 class PlusSelection(PopulationEngine):
-    """Built from one ``gaframe.EngineSetup``; option ``ties``: ``"child"`` (default) or ``"parent"``."""
+    """Built from one ``gaframe.EngineSetup``; options ``ties``: ``"child"`` (default) or ``"parent"``, and
+    ``mates`` (default 1: the GA's mating; k > 1 mates each parent with the farthest of k selected candidates)."""
 
     kept = ("members", "member_fitness")  # in rank order: fitness down, ties by age (see the module)
     label = "plus-selection engine: "
     fresh_arrays = True  # ask() and state() hand out arrays never changed afterwards (the kernel need not copy)
 
-    def __init__(self, setup: EngineSetup, ties: str = "child") -> None:
+    def __init__(self, setup: EngineSetup, ties: str = "child", mates: int = 1) -> None:
         if setup.population < 2:
             raise GaframeError(f"plus-selection engine: population must be >= 2, got {setup.population}")
         if ties not in ("child", "parent"):
             raise GaframeError(f"plus-selection engine: ties must be 'child' or 'parent', got {ties!r}")
         self.ties = ties
         self._operators(setup)
+        self.size = setup.population
+        self.mates = self._mates(mates)
         self.members: np.ndarray | None
         self.member_fitness: np.ndarray | None
         self._start(setup)
@@ -66,5 +71,5 @@ class PlusSelection(PopulationEngine):
             values = np.concatenate([self.member_fitness, fitness])
         keep = np.argsort(-values, kind="stable")[:self.size]
         self.members, self.member_fitness = tables[keep], values[keep]
-        self.population = self._bred(self.members, self.member_fitness)
+        self.population = self._bred(self.members, self.member_fitness, self.mates)
         self.generation += 1

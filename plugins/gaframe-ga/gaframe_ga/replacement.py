@@ -4,7 +4,9 @@ One generation, all on (N, L) arrays but the replacement:
 
 1. selection (the run's, e.g. tournament of 3) picks 2 * ceil(N / 2) parents from the
    members; each pair is crossed over with probability ``crossover_rate`` and every child
-   is mutated at ``mutation_rate``: the generational GA's breeding, N children;
+   is mutated at ``mutation_rate``: the generational GA's breeding, N children (with
+   ``mates`` k > 1, each first parent's mate is the farthest of k selected candidates:
+   ``PopulationEngine._bred``);
 2. the children are evaluated;
 3. one child after the other: ``window`` members are drawn at random (without
    replacement), and the child replaces the one nearest to it (Hamming distance; ties: the
@@ -30,13 +32,14 @@ from gaframe_ga.engine import PopulationEngine
 
 
 class RestrictedTournament(PopulationEngine):
-    """Built from one ``gaframe.EngineSetup``; options ``window`` (default 10) and ``ties``."""
+    """Built from one ``gaframe.EngineSetup``; options ``window`` (default 10), ``ties`` and ``mates`` (default 1:
+    the GA's mating; k > 1 mates each parent with the farthest of k selected candidates)."""
 
     kept = ("members", "member_fitness")
     label = "restricted-tournament engine: "
     fresh_arrays = True  # ask() and state() hand out arrays never changed afterwards (the kernel need not copy)
 
-    def __init__(self, setup: EngineSetup, window: int = 10, ties: str = "child") -> None:
+    def __init__(self, setup: EngineSetup, window: int = 10, ties: str = "child", mates: int = 1) -> None:
         name = "restricted-tournament engine"
         if setup.population < 2:
             raise GaframeError(f"{name}: population must be >= 2, got {setup.population}")
@@ -47,6 +50,8 @@ class RestrictedTournament(PopulationEngine):
             raise GaframeError(f"{name}: ties must be 'child' or 'parent', got {ties!r}")
         self.window, self.ties = window, ties
         self._operators(setup)
+        self.size = setup.population
+        self.mates = self._mates(mates)
         self.members: np.ndarray | None
         self.member_fitness: np.ndarray | None
         self._start(setup)
@@ -66,5 +71,5 @@ class RestrictedTournament(PopulationEngine):
                     members[nearest] = genome
                     member_fitness[nearest] = value
         self.members, self.member_fitness = members, member_fitness
-        self.population = self._bred(members, member_fitness)
+        self.population = self._bred(members, member_fitness, self.mates)
         self.generation += 1

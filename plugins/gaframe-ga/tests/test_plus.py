@@ -179,3 +179,59 @@ def test_a_bad_option_is_one_line_exit_2(tmp_path):
     assert done.returncode == 2 and done.stderr.strip().splitlines() == [
         "error: plus-selection engine: ties must be 'child' or 'parent', got 'mutant'"]
     assert not (tmp_path / "r").exists()
+
+
+# -- mating far apart (the mates option of plus-selection and restricted-tournament) ---------------
+
+
+class Picks:
+    """A selection that returns fixed indices (and records how many it was asked for)."""
+
+    def __init__(self, picks):
+        self.picks, self.asked = np.asarray(picks), []
+
+    def __call__(self, fitness, count, rng):
+        self.asked.append(count)
+        return self.picks[:count]
+
+
+def test_with_mates_each_parent_mates_the_farthest_of_its_candidates():
+    from gaframe_ga.replacement import RestrictedTournament
+
+    layout = TableLayout(3, 2, 1)  # 8 bits
+    members = np.zeros((4, 8), np.uint8)
+    members[1, :2] = members[2, :6] = members[3, :4] = 1  # 2, 6 and 4 bits from member 0
+    # pairs = 2: first parents 0 and 0, candidates (1, 2, 3) and (3, 1, 1): the farthest are 2 and 3
+    selection = Picks([0, 0, 1, 2, 3, 3, 1, 1])
+    for cls, options in ((PlusSelection, {}), (RestrictedTournament, {"window": 4})):
+        e = cls(EngineSetup(layout=layout, population=4, selection=selection, crossover=OnePoint(), mutation=BitFlip(),
+                            crossover_rate=1.0, mutation_rate=0.0, elitism=0, rng=np.random.default_rng(0)),
+                mates=3, **options)
+        children = e._bred(members, np.zeros(4), 3)
+        assert selection.asked[-1] == 8
+        # every child is a crossover of member 0 with its mate: its bits beyond the mate's ones stay 0
+        for child, mate in zip(children, (2, 3, 2, 3)):  # the children of pair i are rows i and 2 + i
+            assert np.all(child <= members[mate])
+        assert np.array_equal(children[0] | children[2], members[2])
+        assert np.array_equal(children[1] | children[3], members[3])
+
+
+def test_mates_one_is_the_breeding_draw_for_draw_and_the_kit_passes_with_mates():
+    a, b = plus(seed=7), plus(seed=7, mates=1)
+    for _ in range(5):
+        f = onemax(a.ask())
+        assert np.array_equal(a.ask(), b.ask())
+        a.tell(f)
+        b.tell(f)
+    check_engine(lambda setup: PlusSelection(setup, mates=3))
+    from gaframe_ga.replacement import RestrictedTournament
+
+    check_engine(lambda setup: RestrictedTournament(setup, window=5, mates=4))
+
+
+@pytest.mark.parametrize("name", ["plus-selection", "restricted-tournament"])
+def test_a_bad_mates_is_one_line_exit_2(tmp_path, name):
+    done = subprocess.run([str(GAFRAME), "run", *MAZE, "--engine", name, "--set", "engine.mates=0",
+                           "--out", str(tmp_path / "r")], capture_output=True, text=True)
+    assert done.returncode == 2 and done.stderr.strip().splitlines() == [
+        f"error: {name} engine: mates must be an integer in [1, 100] (the population), got 0"]
