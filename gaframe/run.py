@@ -19,6 +19,7 @@ import json
 import math
 import shutil
 import sys
+import threading
 import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -415,6 +416,49 @@ class FitnessCache:
             return None
         return Found(np.asarray(fresh_index, np.int64), [], [], source, np.asarray(list(first.values()), np.int64),
                      None, None)
+
+
+class BackgroundWrite:
+    """One checkpoint write in a daemon thread of its own, with a future's ``done`` and ``result``.
+
+    Not a thread pool's: a pool's worker is a non-daemon thread that the interpreter joins at
+    exit, and one started at the moment of a Ctrl-C (between its start and the pool's note of it)
+    is never told to stop, so the process hung at exit (``gaframe sweep`` interrupted right after
+    a checkpoint began: 3 of 30 under load). The run joins its write on every way out; a daemon
+    thread cut at exit leaves at most a temporary file, never a half-written checkpoint (the
+    write is atomic). A write interrupted before its thread started is done by ``result()``.
+    """
+
+    def __init__(self, write: Callable[..., None], *args: Any) -> None:
+        self._call = (write, args)
+        self._error: BaseException | None = None
+        self._here = False  # written by result(), in the caller's thread
+        self._thread = threading.Thread(target=self._run, name="gaframe-checkpoint", daemon=True)
+
+    def start(self) -> None:
+        self._thread.start()
+
+    def _run(self) -> None:
+        write, args = self._call
+        try:
+            write(*args)
+        except BaseException as exc:  # noqa: BLE001 - raised again by result(), in the run's thread
+            self._error = exc
+
+    def done(self) -> bool:
+        return self._here or (self._thread.ident is not None and not self._thread.is_alive())
+
+    def result(self) -> None:
+        if self._here:
+            return
+        if self._thread.ident is None:  # never started (interrupted before): written here instead
+            self._here = True
+            write, args = self._call
+            write(*args)
+            return
+        self._thread.join()
+        if self._error is not None:
+            raise self._error
 
 
 class Run:
@@ -933,11 +977,8 @@ class Run:
         self._unsaved = None
         self._saved_at = time.monotonic()
         if background:
-            from concurrent.futures import ThreadPoolExecutor
-
-            if getattr(self, "_writer_pool", None) is None:
-                self._writer_pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="gaframe-checkpoint")
-            self._writer = self._writer_pool.submit(self._write_checkpoint, arrays, meta, history)
+            self._writer = BackgroundWrite(self._write_checkpoint, arrays, meta, history)
+            self._writer.start()
             return
         try:
             self._write_checkpoint(arrays, meta, history)
@@ -945,10 +986,6 @@ class Run:
             if quiet:
                 return
             raise
-        finally:
-            pool, self._writer_pool = getattr(self, "_writer_pool", None), None
-            if pool is not None:  # nothing in flight (joined above): the thread goes
-                pool.shutdown(wait=False)
 
     def _write_checkpoint(self, arrays: dict[str, np.ndarray], meta: dict[str, Any], history: list) -> None:
         assert self.directory is not None
@@ -967,7 +1004,7 @@ class Run:
 
     def _join_writer(self, quiet: bool = False, close: bool = False) -> None:
         """Wait for the checkpoint being written in the background; raise its error (not if ``quiet``).
-        ``close``: the run is over, the writer's thread goes."""
+        (``close``: kept for callers of before; the writer's thread ends with its write.)"""
         writer = getattr(self, "_writer", None)
         try:
             if writer is not None:
@@ -978,10 +1015,6 @@ class Run:
         finally:
             if writer is not None and writer.done():
                 self._writer = None
-            pool = getattr(self, "_writer_pool", None)
-            if close and pool is not None and getattr(self, "_writer", None) is None:
-                self._writer_pool = None
-                pool.shutdown(wait=False)
 
     def versions(self) -> dict[str, str]:
         cfg = self.config

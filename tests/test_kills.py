@@ -181,6 +181,36 @@ def test_ctrl_c_is_one_line_exit_130_within_seconds_and_leaves_no_process(tmp_pa
     assert resume_one_more(run).returncode == 0
 
 
+def test_ctrl_c_the_moment_a_background_checkpoint_begins_still_exits_at_once(tmp_path):
+    """The once-a-second checkpoint is written by a thread of its own; a Ctrl-C that lands just as
+    that thread starts (``gaframe sweep``'s interrupted workers did, 3 times in 30 under load) must not
+    leave a thread the interpreter waits for at exit. The KeyboardInterrupt is raised right after
+    the first writer thread starts, in the command's own process."""
+    run = tmp_path / "run"
+    code = ("import sys, threading\n"
+            "from gaframe.cli import main\n"
+            "real = threading.Thread.start\n"
+            "def start(self):\n"
+            "    real(self)\n"
+            "    if self.name.startswith('gaframe-checkpoint'):\n"
+            "        threading.Thread.start = real\n"
+            "        raise KeyboardInterrupt\n"
+            "threading.Thread.start = start\n"
+            "sys.argv = ['gaframe', *sys.argv[1:]]\n"
+            "main()\n")
+    proc = subprocess.Popen([sys.executable, "-c", code, "run", *SLOW, "--evaluator", "serial", "--out", str(run)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        _out, err = proc.communicate(timeout=60)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        raise AssertionError(f"the interrupted run did not exit: {proc.communicate()}") from None
+    assert proc.returncode == 130, err
+    assert err.strip().splitlines()[-1].startswith("interrupted: "), err
+    assert (run / "checkpoint.npz").exists()
+    assert resume_one_more(run).returncode == 0
+
+
 def test_a_sigkilled_run_takes_its_workers_with_it(tmp_path):
     run = tmp_path / "run"
     proc = start("run", *SLOW, "--evaluator", "processes", "--out", str(run), start_new_session=True)
