@@ -244,15 +244,6 @@ class Found(NamedTuple):
     sampled_set: set[int] | None  # ... and their set
 
 
-@functools.lru_cache(maxsize=16)
-def _sampled_columns(words: int, count: int) -> np.ndarray:
-    """``count`` word columns of ``words``: runs of 16 adjacent words spread evenly (with 32, the first
-    sixteen and the last sixteen)."""
-    runs = max(1, count // 16)
-    starts = np.linspace(0, words - 16, runs).astype(np.intp)
-    return (starts[:, None] + np.arange(16)).ravel()
-
-
 class FitnessCache:
     """One generation's fitness by genome, for a deterministic game, held as plain arrays.
 
@@ -324,13 +315,14 @@ class FitnessCache:
 
     @classmethod
     def sampled_hashes(cls, genomes: np.ndarray) -> np.ndarray | None:
-        """A hash of SAMPLED_WORDS 8-byte words of each genome, in runs spread evenly; None where the
+        """A hash of SAMPLED_WORDS 8-byte words of each genome, half at each end; None where the
         genomes are short (under 512 bits, where the full hash is as cheap) or not whole words."""
         length = genomes.shape[1]
         if length < 512 or length % 8 or not genomes.flags.c_contiguous:
             return None
-        columns = _sampled_columns(length // 8, cls.SAMPLED_WORDS)
-        return np.dot(np.take(genomes.view(np.uint64), columns, axis=1), cls._MULTIPLIERS[:len(columns)])
+        words, half = genomes.view(np.uint64), cls.SAMPLED_WORDS // 2
+        sample = np.concatenate((words[:, :half], words[:, length // 8 - half:]), axis=1)  # two slices, no gather
+        return sample @ cls._MULTIPLIERS[:cls.SAMPLED_WORDS]
 
     def lookup(self, genomes: np.ndarray) -> Found | None:
         """Which of this generation's genomes are cached, which to evaluate; None on a full-hash
