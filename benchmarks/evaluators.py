@@ -11,7 +11,7 @@ millisecond generations and with episodes made slow (``length=3000``). Prints a 
 ``RESULT default_within_10pct=<cases where the default took at most 1.1 x the faster of the
 two>/<cases> default_vs_best_max=<the largest default / faster ratio>``.
 
-    .venv/bin/python benchmarks/evaluators.py [--rounds 3]
+    .venv/bin/python benchmarks/evaluators.py [--rounds 7]
 """
 
 from __future__ import annotations
@@ -62,7 +62,7 @@ def with_echo(root: Path) -> dict[str, str]:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--rounds", type=int, default=3)
+    parser.add_argument("--rounds", type=int, default=7)  # at 3, two identical commands differed by up to 14%
     parser.add_argument("--cases", default="", help="comma-separated words; only cases whose name has one")
     args = parser.parse_args()
     root = Path(tempfile.mkdtemp())
