@@ -111,7 +111,7 @@ def test_bad_options_and_states_name_the_engine():
 
 
 MAZE = ("--env", "maze", "-m", "3", "--fitness", "collected", "--quiet")
-ENGINES = pytest.mark.parametrize("name", ["crowding", "restricted-tournament"])
+ENGINES = pytest.mark.parametrize("name", ["crowding", "restricted-tournament", "plus-selection"])
 
 
 @ENGINES
@@ -176,6 +176,10 @@ def test_resume_after_a_kill_gives_the_uncut_run(tmp_path, name):
     ("restricted-tournament", "ties=mutant", "restricted-tournament engine: ties must be 'child' or 'parent', got 'mutant'"),
     ("restricted-tournament", "window=101",
      "restricted-tournament engine: window must be an integer in [1, 100] (the population), got 101"),
+    ("plus-selection", "ties=mutant", "plus-selection engine: ties must be 'child' or 'parent', got 'mutant'"),
+    ("plus-selection", "mates=0", "plus-selection engine: mates must be an integer in [1, 100] (the population), got 0"),
+    ("restricted-tournament", "mates=0",
+     "restricted-tournament engine: mates must be an integer in [1, 100] (the population), got 0"),
 ])
 def test_a_bad_option_is_one_line_exit_2(tmp_path, name, option, message):
     done = subprocess.run([str(GAFRAME), "run", *MAZE, "--engine", name, "--set", f"engine.{option}",

@@ -1,14 +1,9 @@
 """Plus selection, (N + N): the GA's breeding, the N fittest of members and children stay, ties to the newer table;
-the kit's engine checks; state as plain data; through the kernel: same seed same run whatever the evaluator and the
-sweep's jobs, and a resume after a kill is the uncut run."""
+the kit's engine checks; state as plain data; the mates option. Through the kernel (same seed same run whatever the
+evaluator and the sweep's jobs, a resume after a kill is the uncut run, bad options in one line) it is one of the
+engines of test_niching.py."""
 
 import json
-import signal
-import subprocess
-import sys
-import time
-import warnings
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -20,7 +15,6 @@ from gaframe_ga.plus import PlusSelection
 from gaframe_selection.schemes import Tournament
 
 LAYOUT = TableLayout(6, 2, 1)
-GAFRAME = Path(sys.executable).with_name("gaframe")
 
 
 def plus(seed=0, population=40, crossover_rate=0.9, mutation_rate=0.05, **options):
@@ -114,73 +108,6 @@ def test_the_state_is_plain_data_and_round_trips_from_any_generation():
         plus().restore(state)
 
 
-MAZE = ("--env", "maze", "-m", "3", "--fitness", "collected", "--quiet")
-
-
-def test_same_seed_same_run_whatever_the_evaluator_and_the_sweep_jobs(tmp_path):
-    from gaframe.config import RunConfig
-    from gaframe.run import Run
-
-    runs = [Run(RunConfig(env="maze", series_length=3, fitness="collected", engine="plus-selection", generations=12,
-                          rounds=2, seed=5, evaluator=evaluator), write=False) for evaluator in ("serial", "processes")]
-    for run in runs:
-        run.execute()
-    assert [dict(r, seconds=0) for r in runs[0].history] == [dict(r, seconds=0) for r in runs[1].history]
-    assert runs[0].evaluations == runs[1].evaluations and np.array_equal(runs[0].best_genome, runs[1].best_genome)
-    assert runs[0].round == 2  # m = 3 never solves: both rounds were played
-    summaries = []
-    for jobs in (1, 2):
-        out = tmp_path / f"sweep-{jobs}"
-        done = subprocess.run([str(GAFRAME), "sweep", "--env", "maze", "--seeds", "3", "--vary", "series_length=4",
-                               "--vary", "engine=plus-selection|generational", "--vary", "fitness=collected",
-                               "--generations", "15", "--out", str(out), "--jobs", str(jobs)],
-                              capture_output=True, text=True)
-        assert done.returncode == 0, done.stderr
-        summaries.append([line.split(",")[:4] for line in (out / "summary.csv").read_text().splitlines()])
-    assert summaries[0] == summaries[1]
-
-
-def test_resume_after_a_kill_gives_the_uncut_run(tmp_path):
-    args = [*MAZE, "--engine", "plus-selection", "--seed", "2", "--generations", "150", "--rounds", "2",
-            "--evaluator", "serial"]
-    out = tmp_path / "cut"
-    proc = subprocess.Popen([str(GAFRAME), "run", *args, "--out", str(out)], stderr=subprocess.PIPE, text=True)
-    from gaframe.store import RunDirectory
-
-    deadline, seen = time.time() + 120, 0
-    while time.time() < deadline and proc.poll() is None:
-        try:
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore")
-                seen = RunDirectory.open(out).read_checkpoint()[1]["rounds"]["round"]
-        except Exception:  # noqa: BLE001  (not written yet)
-            seen = 0
-        if seen >= 1 and (out / "history.csv").exists():
-            break
-        time.sleep(0.02)
-    proc.send_signal(signal.SIGKILL)
-    proc.communicate(timeout=30)
-    assert not (out / "result.json").exists(), "the run ended before the kill: lengthen it"
-    resumed = subprocess.run([str(GAFRAME), "resume", str(out), "--quiet"], capture_output=True, text=True)
-    assert resumed.returncode == 0, resumed.stderr
-    whole = tmp_path / "whole"
-    assert subprocess.run([str(GAFRAME), "run", *args, "--out", str(whole)]).returncode == 0
-    history = lambda path: [r.split(",")[:6] for r in (path / "history.csv").read_text().splitlines()]  # noqa: E731
-    assert history(out) == history(whole)
-    assert (out / "elitist.json").read_text() == (whole / "elitist.json").read_text()
-    a, b = (json.loads((p / "result.json").read_text()) for p in (out, whole))
-    for key in ("best_fitness", "generations", "evaluations", "round", "round_starts"):
-        assert a[key] == b[key], key
-
-
-def test_a_bad_option_is_one_line_exit_2(tmp_path):
-    done = subprocess.run([str(GAFRAME), "run", *MAZE, "--engine", "plus-selection", "--set", "engine.ties=mutant",
-                           "--out", str(tmp_path / "r")], capture_output=True, text=True)
-    assert done.returncode == 2 and done.stderr.strip().splitlines() == [
-        "error: plus-selection engine: ties must be 'child' or 'parent', got 'mutant'"]
-    assert not (tmp_path / "r").exists()
-
-
 # -- mating far apart (the mates option of plus-selection and restricted-tournament) ---------------
 
 
@@ -227,11 +154,3 @@ def test_mates_one_is_the_breeding_draw_for_draw_and_the_kit_passes_with_mates()
     from gaframe_ga.replacement import RestrictedTournament
 
     check_engine(lambda setup: RestrictedTournament(setup, window=5, mates=4))
-
-
-@pytest.mark.parametrize("name", ["plus-selection", "restricted-tournament"])
-def test_a_bad_mates_is_one_line_exit_2(tmp_path, name):
-    done = subprocess.run([str(GAFRAME), "run", *MAZE, "--engine", name, "--set", "engine.mates=0",
-                           "--out", str(tmp_path / "r")], capture_output=True, text=True)
-    assert done.returncode == 2 and done.stderr.strip().splitlines() == [
-        f"error: {name} engine: mates must be an integer in [1, 100] (the population), got 0"]
