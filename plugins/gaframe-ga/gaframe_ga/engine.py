@@ -85,10 +85,10 @@ class PopulationEngine:
         children = np.concatenate([np.where(swap, b, a), np.where(swap, a, b)])[:n]
         return np.asarray(self.mutation(children, self.mutation_rate, rng, self.layout), dtype=np.uint8)
 
-    def _mates(self, mates: Any) -> int:
+    def _mates(self, mates: Any, population: int) -> int:
         """The ``mates`` option checked: an integer in [1, population]."""
-        if isinstance(mates, bool) or not isinstance(mates, int) or not 1 <= mates <= self.size:
-            raise GaframeError(f"{self.label}mates must be an integer in [1, {self.size}] (the population), "
+        if isinstance(mates, bool) or not isinstance(mates, int) or not 1 <= mates <= population:
+            raise GaframeError(f"{self.label}mates must be an integer in [1, {population}] (the population), "
                                f"got {mates!r}")
         return mates
 

@@ -52,8 +52,7 @@ class PlusSelection(PopulationEngine):
             raise GaframeError(f"plus-selection engine: ties must be 'child' or 'parent', got {ties!r}")
         self.ties = ties
         self._operators(setup)
-        self.size = setup.population
-        self.mates = self._mates(mates)
+        self.mates = self._mates(mates, setup.population)
         self.members: np.ndarray | None
         self.member_fitness: np.ndarray | None
         self._start(setup)

@@ -50,8 +50,7 @@ class RestrictedTournament(PopulationEngine):
             raise GaframeError(f"{name}: ties must be 'child' or 'parent', got {ties!r}")
         self.window, self.ties = window, ties
         self._operators(setup)
-        self.size = setup.population
-        self.mates = self._mates(mates)
+        self.mates = self._mates(mates, setup.population)
         self.members: np.ndarray | None
         self.member_fitness: np.ndarray | None
         self._start(setup)
