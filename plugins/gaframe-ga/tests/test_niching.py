@@ -80,23 +80,8 @@ def test_onemax_improves_and_the_parents_best_never_falls():
     assert best[-1] > 0.85 and best[0] < 0.75
 
 
-def test_the_state_is_plain_data_and_round_trips_from_any_generation():
-    for played in (0, 1, 5):
-        e = engine(seed=3)
-        for _ in range(played):
-            e.tell(onemax(e.ask()))
-        state = e.state()
-        arrays = {k: v for k, v in state.items() if isinstance(v, np.ndarray)}
-        json.dumps({k: v for k, v in state.items() if k not in arrays})  # the rest is JSON
-        copy = engine(seed=99)
-        copy.restore({k: (v.copy() if isinstance(v, np.ndarray) else v) for k, v in state.items()})
-        for _ in range(4):
-            f = onemax(e.ask())
-            assert np.array_equal(copy.ask(), e.ask())
-            e.tell(f)
-            copy.tell(f)
-        assert copy.generation == e.generation == played + 4
-        assert np.array_equal(copy.parents, e.parents) and np.array_equal(copy.parent_fitness, e.parent_fitness)
+def test_the_state_is_plain_data_and_round_trips_from_any_generation(round_trips):
+    round_trips(lambda seed: engine(seed=seed), ("parents", "parent_fitness"))
 
 
 def test_bad_options_and_states_name_the_engine():

@@ -3,8 +3,6 @@ the kit's engine checks; state as plain data; the mates option. Through the kern
 evaluator and the sweep's jobs, a resume after a kill is the uncut run, bad options in one line) it is one of the
 engines of test_niching.py."""
 
-import json
-
 import numpy as np
 import pytest
 
@@ -85,23 +83,8 @@ def test_a_worse_child_never_enters_and_the_best_never_falls():
     assert all(b >= a for a, b in zip(best, best[1:])) and best[-1] > 0.85 and best[0] < 0.8
 
 
-def test_the_state_is_plain_data_and_round_trips_from_any_generation():
-    for played in (0, 1, 5):
-        e = plus(seed=3)
-        for _ in range(played):
-            e.tell(onemax(e.ask()))
-        state = e.state()
-        arrays = {k: v for k, v in state.items() if isinstance(v, np.ndarray)}
-        json.dumps({k: v for k, v in state.items() if k not in arrays})  # the rest is JSON
-        copy = plus(seed=99)
-        copy.restore({k: (v.copy() if isinstance(v, np.ndarray) else v) for k, v in state.items()})
-        for _ in range(4):
-            f = onemax(e.ask())
-            assert np.array_equal(copy.ask(), e.ask())
-            e.tell(f)
-            copy.tell(f)
-        assert copy.generation == e.generation == played + 4
-        assert np.array_equal(copy.members, e.members) and np.array_equal(copy.member_fitness, e.member_fitness)
+def test_the_state_is_plain_data_and_round_trips_from_any_generation(round_trips):
+    e = round_trips(lambda seed: plus(seed=seed), ("members", "member_fitness"))
     state = e.state()
     state["member_fitness"] = state["member_fitness"][:5]
     with pytest.raises(GaframeError, match="plus-selection engine: checkpoint members"):
