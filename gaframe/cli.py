@@ -8,6 +8,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import os
+import re
 import signal
 import sys
 import threading
@@ -288,11 +289,24 @@ def show(run_dir: str) -> None:
         click.echo(f"           ... {len(elitist['rules']) - 16} more in elitist.json")
 
 
+def seed_range(text: str) -> list[int]:
+    """``--seeds``: ``N`` is seeds 0..N-1, ``FIRST-LAST`` the seeds FIRST..LAST (both included)."""
+    match = re.fullmatch(r"\s*(\d+)\s*(?:-\s*(\d+)\s*)?", text)
+    low, high = (0, -1) if match is None else (
+        (int(match[1]), int(match[2])) if match[2] is not None else (0, int(match[1]) - 1))
+    if high < low:
+        raise GaframeError(f"--seeds must be a count N >= 1 (seeds 0..N-1) or a range FIRST-LAST with "
+                           f"FIRST <= LAST (e.g. 200-399), got {text!r}")
+    return list(range(low, high + 1))
+
+
 @cli.command(name="sweep")
 @click.option("--env", "env", required=True, help="Environment (game) to learn.")
 @click.option("--config", "config_file", type=click.Path(dir_okay=False), default=None,
               help="TOML file with the base run settings.")
-@click.option("--seeds", type=int, default=20, help="Seeds 0..N-1 per setting.")
+@click.option("--seeds", default="20", metavar="N|FIRST-LAST",
+              help="Seeds per setting: N is 0..N-1; FIRST-LAST a range of its own, e.g. 200-399 for design "
+                   "seeds kept apart from the 0..19 a table reports.  [default: 20]")
 @click.option("--vary", "vary", multiple=True, metavar="KEY=V1|V2|...",
               help="A run setting or component option to vary, values split by |, e.g. series_length=1|2|3 "
                    "or course=oval|hairpin (a comma stays in a value: course=oval|oval,chicane).")
@@ -306,22 +320,23 @@ def show(run_dir: str) -> None:
 @click.option("--evaluator", default="serial", help="Evaluator of each run.")
 @click.option("--generations", type=int, default=None, help="Generation limit.  [default: 100]")
 @click.option("--population", type=int, default=None, help="Population size.  [default: 100]")
-def sweep_(env: str, config_file: str | None, seeds: int, vary: tuple[str, ...], sets: tuple[str, ...],
+def sweep_(env: str, config_file: str | None, seeds: str, vary: tuple[str, ...], sets: tuple[str, ...],
            jobs: int, out: str, resume: bool, evaluator: str, generations: int | None,
            population: int | None) -> None:
     """Run every setting with several seeds and tabulate how often each solved (95% Wilson intervals),
     and how often generation 1, the random initial population, already did."""
     from gaframe.sweep import Variation, sweep
 
-    if seeds < 1 or jobs < 1:
-        raise GaframeError(f"--seeds and --jobs must be >= 1, got --seeds {seeds} --jobs {jobs}")
+    seed_list = seed_range(seeds)
+    if jobs < 1:
+        raise GaframeError(f"--jobs must be >= 1, got {jobs}")
     data: dict[str, Any] = RunConfig.load(config_file) if config_file else {}
     data.update({"env": env, "evaluator": evaluator})
     data.update({k: v for k, v in (("generations", generations), ("population", population)) if v is not None})
     base = RunConfig.from_mapping(data, where=config_file or "command line").with_options(parse_sets(sets))
     bar = SweepBar()
     try:
-        rows = sweep(base, [Variation.parse(v) for v in vary], list(range(seeds)), Path(out), jobs,
+        rows = sweep(base, [Variation.parse(v) for v in vary], seed_list, Path(out), jobs,
                      resume=resume, progress=bar)
     except (click.exceptions.Abort, KeyboardInterrupt) as exc:  # Ctrl-C or SIGTERM: say how to finish it
         bar.close()

@@ -28,6 +28,17 @@ def read_summary(sweep_dir):
         return list(csv.DictReader(fh))
 
 
+def test_a_seed_range_runs_those_seeds_only(echo_plugin, gaframe, tmp_path):
+    """Design seeds apart from the reported ones: --seeds 7-9 is seeds 7, 8 and 9, each its own seed."""
+    out = tmp_path / "sweep"
+    code, printed, err = gaframe(*ECHO[:-1], "7-9", "--out", out)
+    assert code == 0, err
+    assert sorted(p.name for p in (out / "base").iterdir()) == ["seed-7", "seed-8", "seed-9"]
+    for seed in (7, 8, 9):
+        assert json.loads((out / "base" / f"seed-{seed}" / "result.json").read_text())["seed"] == seed
+    assert read_summary(out)[0]["runs"] == "3"
+
+
 def test_summary_agrees_with_the_run_directories(echo_plugin, gaframe, tmp_path):
     out = tmp_path / "sweep"
     code, printed, err = gaframe(*ECHO, "--vary", "elitism=0|2", "--out", out)
@@ -240,8 +251,12 @@ def test_resume_with_other_settings_is_refused_in_one_line(echo_plugin, gaframe,
 
 @pytest.mark.parametrize("args, message", [
     (("--resume",), "no sweep to resume in"),
-    (("--jobs", "0"), "--seeds and --jobs must be >= 1, got --seeds 4 --jobs 0"),
-    (("--seeds", "0"), "--seeds and --jobs must be >= 1, got --seeds 0 --jobs 1"),
+    (("--jobs", "0"), "--jobs must be >= 1, got 0"),
+    (("--seeds", "0"), "--seeds must be a count N >= 1 (seeds 0..N-1) or a range FIRST-LAST with FIRST <= LAST "
+                       "(e.g. 200-399), got '0'"),
+    (("--seeds", "9-3"), "FIRST <= LAST (e.g. 200-399), got '9-3'"),
+    (("--seeds", "ten"), "got 'ten'"),
+    (("--seeds", "-3"), "got '-3'"),
 ])
 def test_bad_sweep_arguments_are_refused_in_one_line(echo_plugin, gaframe, tmp_path, args, message):
     out = tmp_path / "sweep"
