@@ -26,6 +26,7 @@ import statistics
 
 import numpy as np
 
+from gaframe.cli import seed_range
 from gaframe.config import RunConfig, parse_sets
 from gaframe.evaluation import Problem
 from gaframe.sweep import wilson
@@ -39,14 +40,14 @@ def main() -> None:
                         help="a run setting (series_length=5) or an environment option (course=pillars)")
     parser.add_argument("--fitness", required=True)
     parser.add_argument("--budget", type=int, default=30_000)
-    parser.add_argument("--seeds", type=int, default=20)
+    parser.add_argument("--seeds", default="20", help="N (seeds 0..N-1) or FIRST-LAST, as gaframe sweep's")
     parser.add_argument("--mutation-rate", type=float, default=0.05)
     args = parser.parse_args()
     fields = {k: int(v) for k, _, v in (s.partition("=") for s in args.sets) if k in RunConfig.field_names()}
     options = parse_sets([s for s in args.sets if s.partition("=")[0] not in fields])
     config = RunConfig(env=args.env, fitness=args.fitness, seed=0, **fields).with_options(options).resolved()
     task = Problem.of(config).build()
-    layout, target, seeds = task.layout, config.target, range(args.seeds)
+    layout, target, seeds = task.layout, config.target, seed_range(args.seeds)
 
     random_found = []
     for seed in seeds:

@@ -91,12 +91,14 @@ def split_setting(label: str, keys: list[str]) -> dict[str, str]:
 
 
 def random_share(words: list[str], setting: str) -> float:
-    """The share of random tables solving the first run of ``setting`` (its seed-0 config.toml)."""
+    """The share of random tables solving the first run of ``setting`` (the config.toml of its lowest seed:
+    seed-0, or the first of ``--seeds FIRST-LAST``)."""
     from gaframe.config import RunConfig
     from gaframe.run import Run
 
     out = Path(words[words.index("--out") + 1])
-    config = RunConfig.from_mapping(RunConfig.load(out / setting.replace("/", "_") / "seed-0" / "config.toml"))
+    runs = sorted((out / setting.replace("/", "_")).glob("seed-*"), key=lambda p: int(p.name[5:]))
+    config = RunConfig.from_mapping(RunConfig.load(runs[0] / "config.toml"))
     task = Run(config).task
     rng = np.random.default_rng(0)
     solved = 0
