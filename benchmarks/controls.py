@@ -26,10 +26,9 @@ import statistics
 
 import numpy as np
 
-from gaframe.cli import seed_range
 from gaframe.config import RunConfig, parse_sets
 from gaframe.evaluation import Problem
-from gaframe.sweep import wilson
+from gaframe.sweep import seed_range, wilson
 from gaframe_ga.operators import BitFlip
 
 

@@ -8,7 +8,6 @@ from __future__ import annotations
 import dataclasses
 import math
 import os
-import re
 import signal
 import sys
 import threading
@@ -289,17 +288,6 @@ def show(run_dir: str) -> None:
         click.echo(f"           ... {len(elitist['rules']) - 16} more in elitist.json")
 
 
-def seed_range(text: str) -> list[int]:
-    """``--seeds``: ``N`` is seeds 0..N-1, ``FIRST-LAST`` the seeds FIRST..LAST (both included)."""
-    match = re.fullmatch(r"\s*(\d+)\s*(?:-\s*(\d+)\s*)?", text)
-    low, high = (0, -1) if match is None else (
-        (int(match[1]), int(match[2])) if match[2] is not None else (0, int(match[1]) - 1))
-    if high < low:
-        raise GaframeError(f"--seeds must be a count N >= 1 (seeds 0..N-1) or a range FIRST-LAST with "
-                           f"FIRST <= LAST (e.g. 200-399), got {text!r}")
-    return list(range(low, high + 1))
-
-
 @cli.command(name="sweep")
 @click.option("--env", "env", required=True, help="Environment (game) to learn.")
 @click.option("--config", "config_file", type=click.Path(dir_okay=False), default=None,
@@ -325,11 +313,9 @@ def sweep_(env: str, config_file: str | None, seeds: str, vary: tuple[str, ...],
            population: int | None) -> None:
     """Run every setting with several seeds and tabulate how often each solved (95% Wilson intervals),
     and how often generation 1, the random initial population, already did."""
-    from gaframe.sweep import Variation, sweep
+    from gaframe.sweep import Variation, seed_range, sweep
 
     seed_list = seed_range(seeds)
-    if jobs < 1:
-        raise GaframeError(f"--jobs must be >= 1, got {jobs}")
     data: dict[str, Any] = RunConfig.load(config_file) if config_file else {}
     data.update({"env": env, "evaluator": evaluator})
     data.update({k: v for k, v in (("generations", generations), ("population", population)) if v is not None})
