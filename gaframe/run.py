@@ -818,14 +818,14 @@ class Run:
                 self.directory.unlock()
         try:
             result = self._finish()
-            self._join_writer(close=True)  # the last checkpoint is on disk before the run is done
+            self._join_writer()  # the last checkpoint is on disk before the run is done
         except PluginError as exc:  # replaying the elitist for the files: the checkpoint stands
             self._join_writer(quiet=True)
             raise self._failed(exc, created) from exc.__cause__
         except OSError as exc:
             raise self._failed(file_error(exc), created) from None
         finally:
-            self._join_writer(quiet=True, close=True)
+            self._join_writer(quiet=True)
             if self.directory is not None:
                 self.directory.unlock()
         try:
@@ -994,9 +994,8 @@ class Run:
         writer = getattr(self, "_writer", None)
         return writer is not None and not writer.done()
 
-    def _join_writer(self, quiet: bool = False, close: bool = False) -> None:
-        """Wait for the checkpoint being written in the background; raise its error (not if ``quiet``).
-        (``close``: kept for callers of before; the writer's thread ends with its write.)"""
+    def _join_writer(self, quiet: bool = False) -> None:
+        """Wait for the checkpoint being written in the background; raise its error (not if ``quiet``)."""
         writer = getattr(self, "_writer", None)
         try:
             if writer is not None:
