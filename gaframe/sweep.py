@@ -175,12 +175,13 @@ def _context() -> Any:
 def seed_range(text: str) -> list[int]:
     """``--seeds``: ``N`` is seeds 0..N-1, ``FIRST-LAST`` the seeds FIRST..LAST (both included)."""
     match = re.fullmatch(r"\s*(\d+)\s*(?:-\s*(\d+)\s*)?", text)
-    low, high = (0, -1) if match is None else (
-        (int(match[1]), int(match[2])) if match[2] is not None else (0, int(match[1]) - 1))
-    if high < low:
-        raise GaframeError(f"--seeds must be a count N >= 1 (seeds 0..N-1) or a range FIRST-LAST with "
-                           f"FIRST <= LAST (e.g. 200-399), got {text!r}")
-    return list(range(low, high + 1))
+    if match is not None:
+        first, last = match.groups()
+        low, high = (int(first), int(last)) if last is not None else (0, int(first) - 1)
+        if low <= high:
+            return list(range(low, high + 1))
+    raise GaframeError(f"--seeds must be a count N >= 1 (seeds 0..N-1) or a range FIRST-LAST with "
+                       f"FIRST <= LAST (e.g. 200-399), got {text!r}")
 
 
 def sweep(base: RunConfig, variations: list[Variation], seeds: list[int], out: Path, jobs: int = 1,
