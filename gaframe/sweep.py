@@ -137,6 +137,11 @@ def _result(path: Path) -> dict[str, Any]:
         raise GaframeError(f"{path / 'result.json'}: cannot read the run's result ({exc})") from None
 
 
+def _whole(median: float) -> float | int:
+    """A median of whole generations: an int when it is one (118, not 118.0), else the half it is (117.5)."""
+    return int(median) if float(median).is_integer() else median
+
+
 def summarize(runs: list[Planned]) -> list[dict[str, Any]]:
     """One row per setting, from the runs' ``result.json``."""
     rows = []
@@ -156,7 +161,7 @@ def summarize(runs: list[Planned]) -> list[dict[str, Any]]:
             "solved_gen1": len(first),
             "gen1_low": round(low1, 3),
             "gen1_high": round(high1, 3),
-            "median_generations": statistics.median(r["generation_solved"] for r in solved) if solved else "",
+            "median_generations": _whole(statistics.median(r["generation_solved"] for r in solved)) if solved else "",
             "median_seconds": round(statistics.median(r["wall_seconds"] for r in solved), 3) if solved else "",
             "median_best_fitness": round(statistics.median(r["best_fitness"] for r in mine), 4),
             # the elitists on the held-out scenarios (env option test=); blank without them

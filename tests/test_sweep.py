@@ -15,7 +15,7 @@ from pathlib import Path
 import pytest
 
 from gaframe.cli import SweepBar
-from gaframe.sweep import wilson
+from gaframe.sweep import Planned, summarize, wilson
 
 COLUMNS = ["setting", "runs", "solved", "solved_low", "solved_high", "solved_gen1", "gen1_low", "gen1_high",
            "median_generations", "median_seconds", "median_best_fitness"]
@@ -37,6 +37,20 @@ def test_a_seed_range_runs_those_seeds_only(echo_plugin, gaframe, tmp_path):
     for seed in (7, 8, 9):
         assert json.loads((out / "base" / f"seed-{seed}" / "result.json").read_text())["seed"] == seed
     assert read_summary(out)[0]["runs"] == "3"
+
+
+@pytest.mark.parametrize("gens, shown", [((2, 4), 3), ((2, 3), 2.5), ((7,), 7)])
+def test_median_generations_is_whole_when_it_is_whole(tmp_path, gens, shown):
+    """An even count's median of 2 and 4 is 3 in summary.csv and the printed table, not 3.0; of 2 and 3, 2.5."""
+    runs = []
+    for seed, gen in enumerate(gens):
+        path = tmp_path / f"seed-{seed}"
+        path.mkdir()
+        (path / "result.json").write_text(json.dumps({"solved": True, "generation_solved": gen,
+                                                      "wall_seconds": 1.0, "best_fitness": 1.0}))
+        runs.append(Planned("base", None, path))
+    median = summarize(runs)[0]["median_generations"]
+    assert median == shown and type(median) is type(shown) and str(median) == f"{shown}"
 
 
 def test_summary_agrees_with_the_run_directories(echo_plugin, gaframe, tmp_path):
@@ -69,7 +83,10 @@ def test_summary_agrees_with_the_run_directories(echo_plugin, gaframe, tmp_path)
         low, high = wilson(len(first), 4)
         assert (float(row["gen1_low"]), float(row["gen1_high"])) == (round(low, 3), round(high, 3))
         if solved:
-            assert float(row["median_generations"]) == statistics.median(r["generation_solved"] for r in solved)
+            median = statistics.median(r["generation_solved"] for r in solved)  # 3.0 for an even count, as 2 and 4
+            assert row["median_generations"] == f"{median:g}"  # written and printed as 3, not 3.0; a half as 2.5
+            line = next(x for x in printed.splitlines() if x.startswith(row["setting"] + " "))
+            assert f" {median:g} " in line
             assert float(row["median_seconds"]) == round(statistics.median(r["wall_seconds"] for r in solved), 3)
         else:
             assert row["median_generations"] == row["median_seconds"] == ""
