@@ -180,7 +180,15 @@ class RunConfig:
             try:
                 return registry.qualified(registry.get(kind, f"{item.provider.distribution}:{name}"))
             except GaframeError:
-                return name  # the game names another distribution's component
+                pass
+            if getattr(self, kind) is None and name not in registry.names(kind):  # nobody registers the default
+                from gaframe.specs import KINDS
+
+                raise GaframeError(
+                    f"environment {spec.name!r} ({item.provider}) names {kind} {name!r} as its default, but no "
+                    f"installed plugin registers a {kind} of that name: register it in the game's "
+                    f"{KINDS[kind]} hook (or install the distribution that does), or pass --{kind}")
+            return name  # the game names another distribution's component
 
         user_env = dict(self.options.get("env", {}))
         return self.replace(

@@ -73,6 +73,11 @@ def check_episodes(episodes: Any, count: int, entries: int) -> None:
         if column.shape != (count,):
             raise PluginError("environment", f"rollout_batch: Episodes.{name} must have shape ({count},) for "
                                              f"{count} tables, got {show(column)}")
+    steps = np.asarray(episodes.steps)
+    if steps.dtype.kind not in "iu" and not (steps.dtype.kind == "f" and np.all(np.isfinite(steps))
+                                             and np.all(steps == np.round(steps))) or np.any(steps < 0):
+        raise PluginError("environment", f"rollout_batch: Episodes.steps must hold whole step counts >= 0, "
+                                         f"got {show(steps)}")
     visited = np.asarray(episodes.visited)
     if visited.shape != (count, entries) or visited.dtype != bool:
         raise PluginError("environment", f"rollout_batch: Episodes.visited must be a bool array of shape "

@@ -340,14 +340,26 @@ def check_options(factory: Any, options: Mapping[str, Any], what: str, reserved:
         return
     for key, value in options.items():
         if key in params:
-            check_option_type(what, key, value, params[key].default)
+            check_option_type(what, key, value, params[key].default, params[key].annotation)
 
 
-def check_option_type(what: str, key: str, value: Any, default: Any) -> None:
+#: Annotations that say an option takes one value of that type, not a list of them.
+SCALARS = {int: "int", float: "float", str: "str", bool: "bool"}
+
+
+def check_option_type(what: str, key: str, value: Any, default: Any, annotation: Any = None) -> None:
     """A value of the default's kind: a bool for a bool, an int for an int, a finite number for a
-    float, a string for a string. A default of None (or none at all) says nothing, and allows anything."""
+    float, a string for a string. A default of None (or none at all) says nothing, and allows anything.
+
+    A list of such values is allowed (a value per dimension, course, ...), unless the factory's
+    annotation is the bare type (``size: int = 5``): then it takes one value, and a list is refused here
+    rather than met as a TypeError inside the plugin."""
     if default is inspect.Parameter.empty or default is None:
         return
+    scalar = SCALARS.get(annotation, annotation if annotation in SCALARS.values() else None)
+    if isinstance(value, (list, tuple)) and scalar is not None and not isinstance(default, (list, tuple)):
+        raise GaframeError(f"{what}: option {key!r} takes one value (the factory declares {key}: {scalar}), "
+                           f"got {value!r}")
     if isinstance(value, (list, tuple)) and not isinstance(default, (list, tuple)):
         for item in value:  # a value per dimension, course, ...: each of the default's kind
             check_option_type(what, key, item, default)

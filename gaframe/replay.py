@@ -83,7 +83,20 @@ class _Recording:
         return out
 
     def _frame(self, code: int | None) -> None:
-        self.sink(self.index, checked_frame(self.env.render(), self.who), code)
+        self.sink(self.index, rendered(self.env, self.who), code)
+
+
+def rendered(env: Any, who: str) -> np.ndarray:
+    """``env.render()``, checked: what it raised, or a frame of the wrong kind, as the game's one-line error."""
+    try:
+        frame = env.render()
+    except GaframeError:
+        raise
+    except Exception as exc:  # noqa: BLE001 - a game's bug, reported as the game's
+        from gaframe.contract import raised
+
+        raise raised("environment", exc, " in render()").named(who) from exc
+    return checked_frame(frame, who)
 
 
 def checked_frame(frame: Any, who: str) -> np.ndarray:
@@ -357,8 +370,15 @@ def replay(run_dir: str | Path, out: str | Path | None = None, *, fps: float = 2
     rep.plan(stride, still is not None)
     sizes = []
     for scene in rep.scenes:  # the canvas: the largest frame (render after reset; a game's frame keeps its size)
-        scene.env.reset(seed=scene.seed, options=scene.options)
-        sizes.append(checked_frame(scene.env.render(), rep.env_label).shape[:2])
+        try:
+            scene.env.reset(seed=scene.seed, options=scene.options)
+        except GaframeError:
+            raise
+        except Exception as exc:  # noqa: BLE001
+            from gaframe.contract import raised
+
+            raise raised("environment", exc, " in reset").named(rep.env_label) from exc
+        sizes.append(rendered(scene.env, rep.env_label).shape[:2])
     size = (max(s[0] for s in sizes), max(s[1] for s in sizes))
     with contextlib.ExitStack() as files:
         writer: Any = None

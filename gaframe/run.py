@@ -1187,12 +1187,25 @@ class Run:
 
 def check_pairing(config: RunConfig, registry: Registry) -> None:
     """A perception, codec or fitness made for other games is refused before anything runs."""
-    env = registry.spec("environment", config.env).name
+    game = registry.get("environment", config.env)
+    env = game.spec.name
     for kind in ("perception", "codec", "fitness"):
         item = registry.get(kind, getattr(config, kind))
         games = item.spec.environments
         if games and env not in games:
-            raise GaframeError(f"{registry.label(kind, getattr(config, kind))} is made for "
+            label = registry.label(kind, getattr(config, kind))
+            default = getattr(game.spec, kind)
+            try:
+                is_default = registry.get(kind, default) is item or registry.get(
+                    kind, f"{game.provider.distribution}:{default}") is item
+            except GaframeError:
+                is_default = False
+            if is_default:  # the plugin's own pairing is wrong, not the user's choice
+                raise PluginError("environment", f"names {label} as its default, but it declares "
+                                                 f"environments={tuple(games)!r}, which leaves out {env!r}: add "
+                                                 f"{env!r} to its environments (or make another {kind} the "
+                                                 f"default)", f"environment {env!r} ({game.provider})")
+            raise GaframeError(f"{label} is made for "
                                f"{', '.join(games)}, not for {env!r}; leave --{kind} out to use the game's own")
 
 

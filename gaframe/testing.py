@@ -36,12 +36,22 @@ def _fail(what: str, message: str) -> None:
 
 
 @contextlib.contextmanager
-def _contract(what: str) -> Iterator[None]:
-    """A contract violation (PluginError) as the AssertionError a test reports."""
+def _contract(what: str, during: str = "", names: dict[str, str] | None = None) -> Iterator[None]:
+    """A contract violation (PluginError), or anything else the component raised, as the AssertionError
+    a test reports, in the words a run prints.
+
+    ``what`` names the component checked; ``names`` names the others playing with it by kind
+    (``{"perception": "GoalDirection"}``), so a perception's bad code met while playing a game is
+    the perception's, not the game's. ``during`` says what was being called (`` in supports_batch``).
+    """
     try:
         yield
     except PluginError as exc:
-        raise AssertionError(f"{exc.who or what}: {exc.message}") from None
+        raise AssertionError(f"{exc.who or (names or {}).get(exc.kind) or what}: {exc.message}") from None
+    except AssertionError:
+        raise
+    except Exception as exc:  # noqa: BLE001 - the component's bug: what a run would say of it
+        raise AssertionError(f"{what}: {contract.raised('', exc, during).message}") from exc
 
 
 def check_perception(perception: Any, observations: Sequence[Any] = ()) -> None:
@@ -56,8 +66,10 @@ def check_perception(perception: Any, observations: Sequence[Any] = ()) -> None:
     describe = getattr(perception, "describe", None)
     if describe is not None:
         for code in range(min(1 << n, 64)):
-            if not isinstance(describe(code), str):
-                _fail(name, f"describe({code}) must return a str")
+            with _contract(name, f" in describe({code})"):
+                text = describe(code)
+            if not isinstance(text, str):
+                _fail(name, f"describe({code}) must return a str, got {text!r}")
 
 
 def check_codec(codec: Any) -> None:
@@ -70,7 +82,8 @@ def check_codec(codec: Any) -> None:
     if len(names) != 1 << k or not all(isinstance(x, str) and x for x in names):
         _fail(name, f"names must hold {1 << k} non-empty strings, one per code, got {names!r}")
     for code in range(1 << k):
-        codec.decode(code)
+        with _contract(name, f" in decode({code})"):
+            codec.decode(code)
 
 
 def _trace_key(episode: Any) -> str:
@@ -102,12 +115,13 @@ def check_environment(env: Any, perception: Any, codec: Any, *, seeds: Sequence[
     layout = TableLayout(int(perception.n), int(codec.k), series_length)
     rng = np.random.default_rng(0)
     random_tables = layout.decode(layout.random(tables, rng))
+    names = _names(env, perception, codec)
     for scenario in range(int(scenarios)):
         options = {"scenario": scenario}
         for t, table in enumerate(random_tables):
             first = None
             for seed in seeds:
-                with _contract(name):
+                with _contract(name, names=names):
                     a, b = (rollout(env, perception, table, codec, seed=seed, options=options, record=True,
                                     max_steps=steps) for _ in range(2))
                 if _trace_key(a) != _trace_key(b):
@@ -118,7 +132,10 @@ def check_environment(env: Any, perception: Any, codec: Any, *, seeds: Sequence[
                                 f"(scenario {scenario}, table {t}); declare deterministic=False, or make the "
                                 f"`deterministic` attribute depend on the options")
                 first = first or a
-    if hasattr(env, "rollout_batch") and getattr(env, "supports_batch", lambda p, c: False)(perception, codec):
+    with _contract(name, " in supports_batch"):
+        batched = hasattr(env, "rollout_batch") and getattr(env, "supports_batch", lambda p, c: False)(perception,
+                                                                                                      codec)
+    if batched:
         check_batch(env, perception, codec, layout=layout, seeds=seeds, deterministic=deterministic, steps=steps)
 
 
@@ -129,8 +146,9 @@ def check_batch(env: Any, perception: Any, codec: Any, *, layout: TableLayout, s
     population = layout.decode(layout.random(tables, np.random.default_rng(1)))
     for scenario in range(int(getattr(env, "scenarios", 1))):
         keywords = {"scenario": scenario} if _takes(env.rollout_batch, "scenario") else {}
+        batches, references = [], []
         for seed in seeds[:1] if deterministic else seeds:
-            with _contract(name):
+            with _contract(name, " in rollout_batch", names=_names(env, perception, codec)):
                 batch = env.rollout_batch(population, seed=seed, **keywords)
                 contract.check_episodes(batch, tables, layout.entries)
                 reference = Episodes.stack([rollout(env, perception, t, codec, seed=seed,
@@ -141,6 +159,48 @@ def check_batch(env: Any, perception: Any, codec: Any, *, layout: TableLayout, s
             elif set(batch.info) != set(reference.info):
                 _fail(name, f"rollout_batch info columns {sorted(batch.info)} differ from the reference path's "
                             f"{sorted(reference.info)} (scenario {scenario})")
+            batches.append(batch)
+            references.append(reference)
+        if not deterministic:
+            check_same_distribution(batches, references, name=name, scenario=scenario)
+
+
+def check_same_distribution(batches: Sequence[Episodes], references: Sequence[Episodes], *,
+                            name: str = "batch path", scenario: int = 0, z: float = 6.0) -> None:
+    """A random game's batch path plays as its reference path does, on average.
+
+    Its episodes need not equal the reference path's draw for draw, but the same tables must
+    fare alike: for ``reward``, ``steps`` and every numeric info column, the two paths' means
+    over all the episodes must not differ by more than ``z`` standard errors (and by more than
+    1e-9). At ``z = 6`` a correct game fails this by chance almost never (and, the seeds being
+    fixed, then always the same way); a batch path that reports every episode won fails it.
+    """
+    def columns(episodes: Sequence[Episodes]) -> dict[str, np.ndarray]:
+        out = {"reward": np.concatenate([np.asarray(e.reward, float) for e in episodes]),
+               "steps": np.concatenate([np.asarray(e.steps, float) for e in episodes])}
+        for key in episodes[0].info:
+            values = [np.asarray(e.info[key]) for e in episodes]
+            if all(v.ndim == 1 and v.dtype.kind in "biuf" for v in values):
+                out[f"info[{key!r}]"] = np.concatenate(values).astype(float)
+        return out
+
+    batch, reference = columns(batches), columns(references)
+    for column, a in batch.items():
+        b = reference.get(column)
+        if b is None or len(a) < 2 or len(b) < 2 or not (np.all(np.isfinite(a)) and np.all(np.isfinite(b))):
+            continue
+        gap = abs(a.mean() - b.mean())
+        error = float(np.sqrt(a.var(ddof=1) / len(a) + b.var(ddof=1) / len(b)))
+        if gap > 1e-9 and gap > z * error:
+            _fail(name, f"rollout_batch {column} averages {a.mean():.4g} over {len(a)} episodes, the reference "
+                        f"path's {b.mean():.4g} for the same tables and seeds (scenario {scenario}): a random game's "
+                        f"batch path must play as reset/step do, if not draw for draw")
+
+
+def _names(env: Any, perception: Any, codec: Any) -> dict[str, str]:
+    """The class names a failure while playing is reported under, by component kind."""
+    return {"environment": type(env).__name__, "perception": type(perception).__name__,
+            "codec": type(codec).__name__}
 
 
 def check_same_episodes(batch: Episodes, reference: Episodes, *, name: str = "batch path",
@@ -188,8 +248,16 @@ def check_fitness(fitness: Any, episodes: Episodes) -> None:
     """One finite value in [0, 1] per episode, and the episodes left as they were."""
     name = type(fitness).__name__
     before = episodes.reward.copy(), episodes.steps.copy()
+    try:
+        with np.errstate(all="ignore"):  # a 0/0 is reported as the fitness's NaN below, as a run reports it
+            values = fitness(episodes)
+    except (PluginError, AssertionError):
+        raise
+    except Exception as exc:  # noqa: BLE001 - what a run says of it, with the info columns there are
+        missing = f" (the episodes' info has {sorted(episodes.info)})" if isinstance(exc, KeyError) else ""
+        _fail(name, contract.raised("fitness", exc, missing).message)
     with _contract(name):
-        contract.check_fitness(fitness(episodes), len(episodes))
+        contract.check_fitness(values, len(episodes))
     if not (np.array_equal(before[0], episodes.reward) and np.array_equal(before[1], episodes.steps)):
         _fail(name, "changed the episodes it was given; a fitness must only read them")
 
@@ -362,12 +430,13 @@ def check_plugin(kind: str, name: str, *, env: str | None = None, env_options: d
     registry = get_registry()
     try:
         label = registry.label(kind, name)
-        _check_plugin(registry, kind, name, env, options, dict(env_options or {}))
+        labels: dict[str, str] = {}
+        _check_plugin(registry, kind, name, env, options, dict(env_options or {}), labels)
     except AssertionError as exc:
         message = str(exc)
         head, sep, rest = message.partition(": ")
-        if sep and " " not in head:  # "ClassName: ..." -> the registered name and distribution
-            message = rest
+        if sep and " " not in head:  # "ClassName: ..." -> that component's registered name and distribution
+            label, message = labels.get(head, label), rest
         raise AssertionError(f"{label}: {message}") from None
     except GaframeError as exc:  # PluginError included: what a run would print, as a test failure
         problems = "; ".join(f"{f.plugin} ({f.provider}): {f.reason}" for f in registry.failures)
@@ -375,8 +444,15 @@ def check_plugin(kind: str, name: str, *, env: str | None = None, env_options: d
         raise AssertionError(f"{exc}{extra}") from None
 
 
+def _labelled(task: Any, labels: dict[str, str]) -> None:
+    """Class name -> how a run names that component, for each component of the built task."""
+    for kind, component in (("environment", task.envs[0]), ("perception", task.perception),
+                            ("codec", task.codec), ("fitness", task.fitness)):
+        labels.setdefault(type(component).__name__, task.who(kind))
+
+
 def _check_plugin(registry: Any, kind: str, name: str, env: str | None, options: dict[str, Any],
-                  env_options: dict[str, Any]) -> None:
+                  env_options: dict[str, Any], labels: dict[str, str]) -> None:
     from gaframe.config import RunConfig
     from gaframe.evaluation import Problem
     from gaframe.run import check_pairing, create_engine
@@ -384,7 +460,9 @@ def _check_plugin(registry: Any, kind: str, name: str, env: str | None, options:
     spec = registry.spec(kind, name)
     if kind == "environment":
         config = RunConfig(env=name, evaluator="serial", options={"env": options}).resolved(registry)
+        check_pairing(config, registry)  # its default perception, codec and fitness are made for it
         task = Problem.of(config, registry).build()
+        _labelled(task, labels)
         for scenario_env in task.envs:
             check_environment(scenario_env, task.perception, task.codec, deterministic=task.deterministic,
                               series_length=task.layout.m)
@@ -402,6 +480,7 @@ def _check_plugin(registry: Any, kind: str, name: str, env: str | None, options:
         config = RunConfig(env=env, evaluator="serial", **settings).resolved(registry)
         check_pairing(config, registry)
         task = Problem.of(config, registry).build()
+        _labelled(task, labels)
         (check_perception if kind == "perception" else check_codec if kind == "codec" else lambda _: None)(
             getattr(task, kind))
         if kind == "fitness":

@@ -87,6 +87,21 @@ RUN_MISTAKES = [
     pytest.param(("--env", "batch-short-rows"),
                  [who("environment", "batch-short-rows"), "rollout_batch", "shape (10,)", "shape (9,)"],
                  id="18-batch-rows"),
+    pytest.param(("--env", "batch-half-steps"),
+                 [who("environment", "batch-half-steps"), "rollout_batch", "whole step counts"], id="18-batch-half-steps"),
+    pytest.param(("--env", "misdeclared-default"),
+                 [who("environment", "misdeclared-default"), "names perception 'nibble-code-typo' (gaframe-broken",
+                  "as its default", "environments=('nibbel',)", "leaves out 'misdeclared-default'"],
+                 id="21-default-declared-for-another-game"),
+    pytest.param(("--env", "missing-default-codec"),
+                 [who("environment", "missing-default-codec"), "names codec 'nibble-answerz' as its default",
+                  "no installed plugin registers", "gaframe_action_codecs"], id="22-default-registered-by-nobody"),
+    pytest.param(("--env", "nibble", "--set", "length=[5, 7]"),
+                 ["environment 'nibble'", "option 'length' takes one value", "length: int", "[5, 7]"],
+                 id="23-a-list-for-one-value"),
+    pytest.param(("--env", "nibble", "--fitness", "reads-missing-column"),
+                 [who("fitness", "reads-missing-column"), "raised KeyError: 'score'", "the episodes' info has ['t']"],
+                 id="24-fitness-reads-a-missing-column"),
 ]
 
 
@@ -197,6 +212,25 @@ KIT_MISTAKES = [
     pytest.param("environment", "batch-short-rows", {}, "Episodes.steps must have shape", id="18-batch-rows"),
     pytest.param("selection", "breaks-in-generation-3", {}, "outside the population", id="19-breaks-later"),
     pytest.param("evaluator", "drops-the-last", {"env": "nibble"}, "one value per", id="20-evaluator-count"),
+    pytest.param("environment", "misdeclared-default", {}, "leaves out 'misdeclared-default'",
+                 id="21-default-declared-for-another-game"),
+    pytest.param("environment", "missing-default-codec", {}, "names codec 'nibble-answerz' as its default",
+                 id="22-default-registered-by-nobody"),
+    pytest.param("environment", "nibble", {"length": [5, 7]}, "takes one value", id="23-a-list-for-one-value"),
+    pytest.param("fitness", "reads-missing-column", {}, "raised KeyError: 'score' (the episodes' info has ['t'])",
+                 id="24-fitness-reads-a-missing-column"),
+    # the component at fault is named, whichever was checked: here the game's perception, not the game
+    pytest.param("environment", "blames-the-perception", {},
+                 "perception 'off-by-one' (gaframe-broken 0.0.1): returned code 16", id="25-the-culprit-is-named"),
+    pytest.param("codec", "nibble-answers", {"env": "blames-the-perception"},
+                 "perception 'off-by-one' (gaframe-broken 0.0.1): returned code 16", id="25-the-culprit-is-named-2"),
+    pytest.param("environment", "supports-batch-raises", {},
+                 "raised ZeroDivisionError: division by zero in supports_batch", id="26-supports-batch-raises"),
+    # a random game's batch path is compared with its reference path on average, as a deterministic one is
+    # draw for draw
+    pytest.param("environment", "batch-says-won", {}, "rollout_batch reward averages 8 over 24 episodes",
+                 id="27-batch-path-reports-wins"),
+    pytest.param("environment", "batch-half-steps", {}, "whole step counts", id="18-batch-half-steps"),
 ]
 
 
@@ -212,6 +246,24 @@ def test_the_conformance_kit_catches_the_mistake(kind, name, options, message):
                                         ("codec", "nibble-answers"), ("fitness", "nibble-score")])
 def test_the_game_the_mistakes_are_made_on_conforms(kind, name):
     check_plugin(kind, name)
+
+
+def test_check_environment_reports_what_the_game_raised_as_a_failure():
+    """Called on the objects themselves, as a plugin's own test does: an AssertionError, not the game's exception."""
+    from gaframe_broken.game import NibbleAnswers, NibbleCode, SupportsBatchRaises
+
+    from gaframe.testing import check_environment
+
+    with pytest.raises(AssertionError, match=r"^SupportsBatchRaises: raised ZeroDivisionError: division by zero "
+                                             r"in supports_batch \(at game\.py:\d+\)$"):
+        check_environment(SupportsBatchRaises(), NibbleCode(), NibbleAnswers())
+
+
+def test_a_render_that_raises_is_one_line_and_writes_no_animation(gaframe, tmp_path):
+    run = tmp_path / "run"
+    assert gaframe("run", "--env", "renders-badly", *SERIAL, "--out", run).code == 0
+    refused(gaframe("replay", run), who("environment", "renders-badly"), "raised RuntimeError: no canvas in render()")
+    assert not (run / "replay.gif").exists()
 
 
 def test_the_game_the_mistakes_are_made_on_runs(gaframe, tmp_path):

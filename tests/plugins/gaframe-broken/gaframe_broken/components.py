@@ -68,6 +68,13 @@ class ZeroOverZero:
         return right / right
 
 
+class ReadsMissingColumn:
+    """Mistake: reads info["score"], a column the game never reports (its info has "t")."""
+
+    def __call__(self, episodes):
+        return np.asarray(episodes.info["score"], dtype=np.float64)
+
+
 # -- selection schemes ----------------------------------------------------------------------
 class PastTheEnd:
     """Mistake: counts from 1, so "the last genome" is index len(fitness), outside the population."""

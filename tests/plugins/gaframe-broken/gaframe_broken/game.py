@@ -132,3 +132,38 @@ class BatchShortRows(_Batched):
 
     def rollout_batch(self, tables, *, seed, scenario):
         return self._played(tables[:-1], seed, scenario)
+
+
+class RendersBadly(Nibble):
+    """Mistake: render() raises (its canvas was never made); replay is the only caller."""
+
+    def render(self):
+        raise RuntimeError("no canvas")
+
+
+class BatchSaysWon(_Batched):
+    """Mistake: rollout_batch plays the tables, then reports every answer right (reward = steps)."""
+
+    def rollout_batch(self, tables, *, seed, scenario):
+        episodes = self._played(tables, seed, scenario)
+        episodes.reward = episodes.steps.astype(np.float64)
+        return episodes
+
+
+class BatchHalfSteps(_Batched):
+    """Mistake: rollout_batch counts steps in float arithmetic and adds half a step."""
+
+    def rollout_batch(self, tables, *, seed, scenario):
+        episodes = self._played(tables, seed, scenario)
+        episodes.steps = episodes.steps + 0.5
+        return episodes
+
+
+class SupportsBatchRaises(_Batched):
+    """Mistake: supports_batch raises (a bug in the check of which perception it plays)."""
+
+    def supports_batch(self, perception, codec):
+        return 1 / 0
+
+    def rollout_batch(self, tables, *, seed, scenario):
+        return self._played(tables, seed, scenario)

@@ -18,8 +18,19 @@ BROKEN_GAMES = {
     "never-ends": ("NeverEnds", "an episode never ends", False),
     "hangs-in-step": ("HangsInStep", "a step never returns for some tables", False),
     "raises-mid-episode": ("RaisesMidEpisode", "a step raises for some tables", False),
+    "renders-badly": ("RendersBadly", "render() raises", False),
+    "batch-says-won": ("BatchSaysWon", "rollout_batch reports every answer right", False),
+    "batch-half-steps": ("BatchHalfSteps", "rollout_batch counts half steps", False),
+    "supports-batch-raises": ("SupportsBatchRaises", "supports_batch raises", False),
 }
-NIBBLE = ("nibble", *BROKEN_GAMES)
+#: Games whose spec is wrong, not their code: (summary, perception, codec).
+MISDECLARED = {
+    "misdeclared-default": ("its default perception declares another game (a typo)", "nibble-code-typo",
+                            "nibble-answers"),
+    "missing-default-codec": ("its default codec is registered by nobody", "nibble-code", "nibble-answerz"),
+    "blames-the-perception": ("its default perception is off-by-one", "off-by-one", "nibble-answers"),
+}
+NIBBLE = ("nibble", *BROKEN_GAMES, *MISDECLARED)
 
 
 @hookimpl
@@ -31,6 +42,9 @@ def gaframe_environments():
         yield EnvironmentSpec(name=name, factory=f"{G}:{factory}", summary=f"nibble, but {summary}",
                               perception="nibble-code", codec="nibble-answers", fitness="nibble-score",
                               deterministic=deterministic)
+    for name, (summary, perception, codec) in MISDECLARED.items():
+        yield EnvironmentSpec(name=name, factory=f"{G}:Nibble", summary=f"nibble, but {summary}",
+                              perception=perception, codec=codec, fitness="nibble-score", deterministic=False)
 
 
 @hookimpl
@@ -38,7 +52,9 @@ def gaframe_perceptions():
     yield PerceptionSpec(name="nibble-code", factory=f"{G}:NibbleCode", summary="the code shown (n=4)",
                          environments=NIBBLE)
     yield PerceptionSpec(name="off-by-one", factory=f"{C}:OffByOne", summary="16 - code: code 0 gives 16 = 2**n",
-                         environments=("nibble",))
+                         environments=("nibble", "blames-the-perception"))
+    yield PerceptionSpec(name="nibble-code-typo", factory=f"{G}:NibbleCode", summary="nibble-code, declared for 'nibbel'",
+                         environments=("nibbel",))
     yield PerceptionSpec(name="float-code", factory=f"{C}:FloatCode", summary="float codes", environments=("nibble",))
     yield PerceptionSpec(name="minus-one", factory=f"{C}:MinusOne", summary="codes -1..14: -1 is out",
                          environments=("nibble",))
@@ -62,6 +78,8 @@ def gaframe_fitness_functions():
                       environments=("nibble",))
     yield FitnessSpec(name="zero-over-zero", factory=f"{C}:ZeroOverZero", summary="0 / 0 = NaN",
                       environments=("nibble",))
+    yield FitnessSpec(name="reads-missing-column", factory=f"{C}:ReadsMissingColumn",
+                      summary="reads info['score'], which the game never reports", environments=("nibble",))
 
 
 @hookimpl
