@@ -182,13 +182,38 @@ class Checked:
 
 
 def raised(kind: str, exc: BaseException, during: str = "") -> PluginError:
-    """A PluginError for an exception a component raised: its type, message and where."""
-    where = ""
+    """A PluginError for an exception a component raised: its type, message and where.
+
+    Where is the last line of the traceback in the plugin's own code: frames in the standard
+    library, numpy and the kernel are passed over (``--set size=-3`` that numpy refuses is
+    reported at the plugin's line that called numpy), unless there is no other.
+    """
+    frames = []
     tb = exc.__traceback__
-    while tb is not None and tb.tb_next is not None:
+    while tb is not None:
+        frames.append((tb.tb_frame.f_code.co_filename, tb.tb_lineno))
         tb = tb.tb_next
-    if tb is not None:
-        where = f" (at {tb.tb_frame.f_code.co_filename.rsplit('/', 1)[-1]}:{tb.tb_lineno})"
+    own = [f for f in frames if not _library(f[0])]
+    where = ""
+    if frames:
+        filename, line = (own or frames)[-1]
+        where = f" (at {filename.replace(chr(92), '/').rsplit('/', 1)[-1]}:{line})"
     error = PluginError(kind, f"raised {type(exc).__name__}: {exc}{during}{where}")
     error.__cause__ = exc
     return error
+
+
+def _library(filename: str) -> bool:
+    """A file of the standard library, numpy or the kernel (not of the plugin that raised)."""
+    import os
+    import sysconfig
+
+    global _LIBRARIES
+    if _LIBRARIES is None:
+        roots = {sysconfig.get_paths()[key] for key in ("stdlib", "platstdlib")}
+        roots |= {os.path.dirname(np.__file__), os.path.dirname(os.path.abspath(__file__))}
+        _LIBRARIES = tuple(os.path.join(os.path.abspath(root), "") for root in roots)
+    return not filename.endswith(".py") or os.path.abspath(filename).startswith(_LIBRARIES)
+
+
+_LIBRARIES: tuple[str, ...] | None = None

@@ -167,3 +167,12 @@ class SupportsBatchRaises(_Batched):
 
     def rollout_batch(self, tables, *, seed, scenario):
         return self._played(tables, seed, scenario)
+
+
+class NumpyRefuses(Nibble):
+    """Mistake: reset asks numpy for an integer below ``length - 8``, which is 0 by default: numpy raises."""
+
+    def reset(self, *, seed=None, options=None):
+        out = super().reset(seed=seed, options=options)
+        self.rng.integers(0, self.length - 8)  # ValueError: high <= 0, raised inside numpy's compiled code
+        return out

@@ -22,6 +22,7 @@ BROKEN_GAMES = {
     "batch-says-won": ("BatchSaysWon", "rollout_batch reports every answer right", False),
     "batch-half-steps": ("BatchHalfSteps", "rollout_batch counts half steps", False),
     "supports-batch-raises": ("SupportsBatchRaises", "supports_batch raises", False),
+    "numpy-refuses": ("NumpyRefuses", "reset passes numpy a bad value", False),
 }
 #: Games whose spec is wrong, not their code: (summary, perception, codec).
 MISDECLARED = {
