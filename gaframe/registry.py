@@ -125,12 +125,15 @@ class Registry:
 
     def _check_hook_names(self, plugin: Any, name: str, provider: Provider) -> None:
         hooks = set(SPEC_TYPES) | {"gaframe_run_started", "gaframe_generation_done", "gaframe_run_finished"}
-        for attr in dir(plugin):
-            if not attr.startswith(f"{hookspecs.PROJECT}_"):
-                continue
+        functions = [attr for attr in dir(plugin)
+                     if attr.startswith(f"{hookspecs.PROJECT}_") and callable(getattr(plugin, attr, None))]
+        if not functions:
+            where = getattr(plugin, "__name__", type(plugin).__name__)
+            self._fail(name, provider, f"{where} defines no gaframe hook (gaframe_environments, gaframe_perceptions, ...), "
+                                       f"so it registers nothing: point the entry point at the module with the "
+                                       f"@gaframe.hookimpl functions")
+        for attr in functions:
             value = getattr(plugin, attr, None)
-            if not callable(value):
-                continue
             marked = hasattr(value, f"{hookspecs.PROJECT}_impl")
             if attr not in hooks:
                 close = difflib.get_close_matches(attr, sorted(hooks), n=1)
@@ -156,6 +159,16 @@ class Registry:
                 if _strict():
                     raise
                 self._fail(key, provider, f"cannot load {ep.value!r}: {type(exc).__name__}: {exc}")
+        for dist in metadata.distributions():  # a group that is almost gaframe's: a plugin never loaded
+            for ep in dist.entry_points:
+                if ep.group != ENTRY_POINT_GROUP and normalize(ep.group).startswith(ENTRY_POINT_GROUP):
+                    provider = Provider(dist.name, dist.version)
+                    key = f"{provider.distribution}:{ep.name}"
+                    if key not in seen:
+                        seen.add(key)
+                        self._fail(key, provider, f"its entry point is in the group {ep.group!r}, which gaframe "
+                                                  f"does not read: declare it under "
+                                                  f"[project.entry-points.{ENTRY_POINT_GROUP}]")
 
     def _fail(self, plugin: str, provider: Provider, reason: str) -> None:
         if _strict():

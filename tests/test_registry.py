@@ -43,6 +43,15 @@ def test_a_broken_plugin_is_named_and_the_others_keep_working(troubles_plugin, g
     assert "roulette" in result.out  # gaframe-selection still works
 
 
+def test_an_entry_point_that_registers_nothing_is_named(troubles_plugin, gaframe):
+    """An entry point at a module without hooks, or in a group gaframe does not read, is listed, not silent."""
+    out = gaframe("plugins").out
+    assert ("gaframe-troubles 0.0.1: gaframe_troubles defines no gaframe hook (gaframe_environments, "
+            "gaframe_perceptions, ...), so it registers nothing") in out
+    assert ("gaframe-troubles 0.0.1: its entry point is in the group 'gaframe_plugins', which gaframe does not "
+            "read: declare it under [project.entry-points.gaframe]") in out
+
+
 def test_a_name_registered_twice_asks_the_user_to_choose(echo_plugin, troubles_plugin, gaframe, tmp_path):
     result = gaframe("run", "--env", "echo", "--selection", "tournament", "--out", tmp_path / "never")
     assert result.code == 2 and not (tmp_path / "never").exists()
