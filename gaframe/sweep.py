@@ -37,7 +37,7 @@ from pathlib import Path
 from typing import Any, Callable
 
 from gaframe.config import RunConfig, parse_sets, parse_value
-from gaframe.errors import GaframeError
+from gaframe.errors import GaframeError, PluginError
 
 FIELDS = set(RunConfig.field_names()) - {"options", "env", "seed"}
 COLUMNS = ["setting", "runs", "solved", "solved_low", "solved_high", "solved_gen1", "gen1_low", "gen1_high",
@@ -251,39 +251,49 @@ def sweep(base: RunConfig, variations: list[Variation], seeds: list[int], out: P
         if report:
             report(f"run {done}/{total} done")
 
-    if progress:
-        progress(done, total, solved)
-    if jobs > 1 and len(todo) > 1:
-        # J - 1 forked workers, and this process plays runs too: one fork fewer, and its runs touch
-        # no copied-on-write pages (a forked worker's run costs about a tenth more CPU)
-        queue, workers = list(reversed(todo)), min(jobs, len(todo)) - 1
-        with ProcessPoolExecutor(workers, mp_context=_context()) as pool:
-            pending: dict[Any, Planned] = {}
-            try:
-                while queue or pending:
-                    # each worker's run and the next, but only one each near the end, so that no worker is
-                    # left with two runs while this process has none
-                    ahead = 2 * workers if len(queue) > 2 * workers else workers
-                    while queue and len(pending) < ahead:
-                        r = queue.pop()
-                        pending[pool.submit(_one, r.config, str(r.path))] = r
-                    if queue:
-                        r = queue.pop()
-                        _one(r.config, str(r.path))
-                        finished(r)
-                    ready, _ = wait(pending, timeout=0 if queue else None, return_when=FIRST_COMPLETED)
-                    for future in ready:
-                        r = pending.pop(future)
-                        future.result()
-                        finished(r)
-            except BaseException:
-                for future in pending:
-                    future.cancel()
-                raise
-    else:
-        for r in todo:
-            _one(r.config, str(r.path))
-            finished(r)
+    try:
+        if progress:
+            progress(done, total, solved)
+        if jobs > 1 and len(todo) > 1:
+            # J - 1 forked workers, and this process plays runs too: one fork fewer, and its runs touch
+            # no copied-on-write pages (a forked worker's run costs about a tenth more CPU)
+            queue, workers = list(reversed(todo)), min(jobs, len(todo)) - 1
+            with ProcessPoolExecutor(workers, mp_context=_context()) as pool:
+                pending: dict[Any, Planned] = {}
+                try:
+                    while queue or pending:
+                        # each worker's run and the next, but only one each near the end, so that no worker is
+                        # left with two runs while this process has none
+                        ahead = 2 * workers if len(queue) > 2 * workers else workers
+                        while queue and len(pending) < ahead:
+                            r = queue.pop()
+                            pending[pool.submit(_one, r.config, str(r.path))] = r
+                        if queue:
+                            r = queue.pop()
+                            _one(r.config, str(r.path))
+                            finished(r)
+                        ready, _ = wait(pending, timeout=0 if queue else None, return_when=FIRST_COMPLETED)
+                        for future in ready:
+                            r = pending.pop(future)
+                            future.result()
+                            finished(r)
+                except BaseException:
+                    for future in pending:
+                        future.cancel()
+                    raise
+        else:
+            for r in todo:
+                _one(r.config, str(r.path))
+                finished(r)
+    except GaframeError as exc:  # a run met a mistake: its one line, and what became of the sweep
+        if not resume and all(p.is_dir() or p.name == RECORD for p in out.rglob("*")):
+            shutil.rmtree(out, ignore_errors=True)  # nothing ran to the end or kept a checkpoint: leave nothing
+            raise exc.named(exc.who, "; no sweep directory was kept") if isinstance(exc, PluginError) \
+                else GaframeError(f"{exc}; no sweep directory was kept") from exc.__cause__
+        hint = (f"; the sweep's other runs are kept in {str(out)!r}: finish it with the same command and "
+                f"--resume")
+        raise exc.named(exc.who, hint) if isinstance(exc, PluginError) else GaframeError(f"{exc}{hint}") \
+            from exc.__cause__
     rows = summarize(runs)
     with open(out / "summary.csv", "w", newline="", encoding="utf-8") as fh:
         held_out = [HELD_OUT] if any(row.get(HELD_OUT, "") != "" for row in rows) else []

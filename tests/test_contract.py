@@ -262,6 +262,22 @@ def test_check_environment_reports_what_the_game_raised_as_a_failure():
         check_environment(SupportsBatchRaises(), NibbleCode(), NibbleAnswers())
 
 
+def test_a_sweep_that_meets_a_mistake_says_what_it_kept(gaframe, tmp_path):
+    """Stopped at its first run: no sweep directory is left behind to refuse the next attempt. Stopped later:
+    the finished runs stay, and the line says how to finish the sweep once the plugin is mended."""
+    sweep = ("sweep", "--env", "nibble", "--seeds", "2", "--population", "10", "--generations", "2")
+    out = tmp_path / "first"
+    refused(gaframe(*sweep, "--vary", "fitness=zero-over-zero", "--out", out),
+            who("fitness", "zero-over-zero"), "nan", "no sweep directory was kept")
+    assert not out.exists()
+    out = tmp_path / "later"
+    line = refused(gaframe(*sweep, "--vary", "fitness=nibble-score|zero-over-zero", "--out", out),
+                   who("fitness", "zero-over-zero"), "finish it with the same command and --resume")
+    assert str(out) in line and "no sweep directory was kept" not in line
+    assert sorted(p.name for p in (out / "fitness=nibble-score").iterdir()) == ["seed-0", "seed-1"]
+    assert all((out / "fitness=nibble-score" / s / "result.json").is_file() for s in ("seed-0", "seed-1"))
+
+
 def test_a_render_that_raises_is_one_line_and_writes_no_animation(gaframe, tmp_path):
     run = tmp_path / "run"
     assert gaframe("run", "--env", "renders-badly", *SERIAL, "--out", run).code == 0
