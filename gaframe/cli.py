@@ -95,7 +95,7 @@ def run(config_file: str | None, out: str | None, seed_from: str | None, sets: t
     config = RunConfig.from_mapping(data, where=where).with_options(parse_sets(sets))
     progress = None if quiet else Progress()
     run_ = Run(config, out, seed_from=seed_from, progress=progress)
-    result = run_.execute()
+    result = _execute(run_, progress)
     if progress:
         progress.close()
     if not quiet:
@@ -116,11 +116,30 @@ def resume(run_dir: str, generations: int | None, quiet: bool) -> None:
         if not quiet:
             click.echo(f"{run_dir}: already solved at generation {run_.generation_solved}; nothing to do")
         return
-    result = run_.execute()  # plays on, or only writes the files a kill after the last checkpoint left out
+    result = _execute(run_, progress)  # plays on, or only writes the files a kill after the last checkpoint left out
     if progress:
         progress.close()
     if not quiet:
         _summary(result, run_.config.target)
+
+
+def _execute(run_: Any, progress: Any) -> Any:
+    """``run_.execute()``; stopped by Ctrl-C or SIGTERM, it says what its run directory now holds and the way on."""
+    try:
+        return run_.execute()
+    except (click.exceptions.Abort, KeyboardInterrupt) as exc:
+        if progress:
+            progress.close()
+        terminated = isinstance(exc, Terminated) or isinstance(exc.__cause__, Terminated)
+        where = run_.directory.path if run_.directory is not None else None
+        if where is None or not where.exists():
+            state = "nothing was written"
+        elif (where / "checkpoint.npz").exists():
+            state = f"the checkpoint in {where} holds the last finished generation; continue with: gaframe resume {where}"
+        else:
+            state = f"{where} holds no checkpoint yet (no generation finished): gaframe resume {where} starts it afresh"
+        click.echo(f"\n{'terminated' if terminated else 'interrupted'}: {state}", err=True)
+        sys.exit(143 if terminated else 130)
 
 
 @cli.command(name="eval")

@@ -340,7 +340,8 @@ def test_sigterm_is_handled_like_ctrl_c_and_the_run_resumes(tmp_path):
     proc.send_signal(signal.SIGTERM)
     err = proc.communicate(timeout=30)[1]
     assert proc.returncode == 143, err
-    assert err.strip().splitlines()[-1].startswith("terminated: the run directory's checkpoint holds")
+    assert err.strip().splitlines()[-1] == (f"terminated: the checkpoint in {out} holds the last finished generation; "
+                                            f"continue with: gaframe resume {out}")
     assert "Traceback" not in err
     from gaframe.store import RunDirectory
 
