@@ -72,7 +72,7 @@ def cli() -> None:
 @_opt("--validation", type=int,
       help="Held-out evaluations re-scoring the elitist of a game that is not deterministic.")
 @_opt("--max-steps", type=int, help="Steps an episode may take before the run stops with an error (endless games).")
-@_opt("--episode-seconds", type=float, help="Seconds an episode may take before the run stops with an error; 0: none.")
+@_opt("--episode-seconds", type=float, help="Seconds an episode may take before the run stops with an error (a batch path: this times its tables); 0: none.")
 @_opt("--rollout", type=click.Choice(["auto", "batch", "reference"]),
       help="auto: the game's batch path where it plays these components; reference: one episode at a time.")
 @_opt("--out", type=click.Path(file_okay=False), help="Run directory (must not exist).",
