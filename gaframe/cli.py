@@ -72,7 +72,9 @@ def cli() -> None:
 @_opt("--validation", type=int,
       help="Held-out evaluations re-scoring the elitist of a game that is not deterministic.")
 @_opt("--max-steps", type=int, help="Steps an episode may take before the run stops with an error (endless games).")
-@_opt("--episode-seconds", type=float, help="Seconds an episode may take before the run stops with an error (a batch path: this times its tables); 0: none.")
+@_opt("--episode-seconds", type=float,
+      help="Seconds an episode may take before the run stops with an error (a batch path: this times its "
+           "tables); 0: none.")
 @_opt("--rollout", type=click.Choice(["auto", "batch", "reference"]),
       help="auto: the game's batch path where it plays these components; reference: one episode at a time.")
 @_opt("--out", type=click.Path(file_okay=False), help="Run directory (must not exist).",
@@ -135,9 +137,11 @@ def _execute(run_: Any, progress: Any) -> Any:
         if where is None or not where.exists():
             state = "nothing was written"
         elif (where / "checkpoint.npz").exists():
-            state = f"the checkpoint in {where} holds the last finished generation; continue with: gaframe resume {where}"
+            state = (f"the checkpoint in {where} holds the last finished generation; "
+                     f"continue with: gaframe resume {where}")
         else:
-            state = f"{where} holds no checkpoint yet (no generation finished): gaframe resume {where} starts it afresh"
+            state = (f"{where} holds no checkpoint yet (no generation finished): "
+                     f"gaframe resume {where} starts it afresh")
         click.echo(f"\n{'terminated' if terminated else 'interrupted'}: {state}", err=True)
         sys.exit(143 if terminated else 130)
 
