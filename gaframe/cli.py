@@ -317,7 +317,7 @@ def show(run_dir: str) -> None:
               help="TOML file with the base run settings.")
 @click.option("--seeds", default="20", metavar="N|FIRST-LAST",
               help="Seeds per setting: N is 0..N-1; FIRST-LAST a range of its own, e.g. 200-399 for design "
-                   "seeds kept apart from the 0..19 a table reports.  [default: 20]")
+                   "seeds kept apart from the 0..19 a table reports.")
 @click.option("--vary", "vary", multiple=True, metavar="KEY=V1|V2|...",
               help="A run setting or component option to vary, values split by |, e.g. series_length=1|2|3 "
                    "or course=oval|hairpin (a comma stays in a value: course=oval|oval,chicane).")
