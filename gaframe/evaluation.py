@@ -25,6 +25,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from gaframe.contract import check_episodes, check_fitness, raised
+from gaframe.config import parse_value
 from gaframe.errors import GaframeError, PluginError
 from gaframe.gamedata import scenario_names as names_of
 from gaframe.rollout import Episode, Episodes, alarm, rollout
@@ -151,8 +152,8 @@ class Problem:
         options.pop("test", None)  # the held-out scenarios: see held_out()
         if "train" in options:  # train= is another name for the scenario option
             options[option] = options.pop("train")
+        default = inspect.signature(item.spec.load()).parameters.get(option)
         if option not in options:  # the factory's own default scenario
-            default = inspect.signature(item.spec.load()).parameters.get(option)
             if default is None or default.default is inspect.Parameter.empty:
                 return [registry.create("environment", self.env, options)], [], aggregate
             options[option] = default.default
@@ -161,7 +162,12 @@ class Problem:
                               else names_of(value, option))
         if not names:
             raise GaframeError(f"{option} must name at least one, e.g. {option}=NAME or {option}=A,B")
-        return ([registry.create("environment", self.env, {**options, option: name}) for name in names],
+        # a scenario is named in text (A,B and NAME:0-9); an option that is not a string (size: int = 5)
+        # gets each name as the value it reads as, 5 for "5"
+        text = default is None or default.default is inspect.Parameter.empty or default.default is None \
+            or isinstance(default.default, str)
+        values = names if text else [parse_value(name) for name in names]
+        return ([registry.create("environment", self.env, {**options, option: v}) for v in values],
                 [f"{option} {name}" for name in names], aggregate)
 
     def held_out(self, registry: Any = None) -> Problem | None:

@@ -8,6 +8,7 @@ and says how to resume. The conformance kit (``gaframe.testing.check_plugin``) c
 each mistake too, as an AssertionError.
 """
 
+import json
 import os
 import subprocess
 import sys
@@ -276,6 +277,20 @@ def test_a_sweep_that_meets_a_mistake_says_what_it_kept(gaframe, tmp_path):
     assert str(out) in line and "no sweep directory was kept" not in line
     assert sorted(p.name for p in (out / "fitness=nibble-score").iterdir()) == ["seed-0", "seed-1"]
     assert all((out / "fitness=nibble-score" / s / "result.json").is_file() for s in ("seed-0", "seed-1"))
+
+
+def test_a_scenario_option_need_not_be_a_string(gaframe, tmp_path):
+    """scenario_option="length" for length: int = 8: each scenario gets the int it names (6, then 8)."""
+    check_plugin("environment", "nibble-lengths")
+    out = tmp_path / "run"
+    code, _, err = gaframe("run", "--env", "nibble-lengths", "--set", "length=6,8", *SERIAL, "--out", out)
+    assert code == 0, err
+    result = json.loads((out / "result.json").read_text())
+    assert len(result["scenario_fitness"]) == 2
+    from gaframe import open_run
+
+    played = open_run(out).elitist.play()
+    assert [e.steps for e in played.episodes] == [6, 8]  # one episode of each length: the ints arrived
 
 
 def test_a_render_that_raises_is_one_line_and_writes_no_animation(gaframe, tmp_path):

@@ -31,7 +31,7 @@ MISDECLARED = {
     "missing-default-codec": ("its default codec is registered by nobody", "nibble-code", "nibble-answerz"),
     "blames-the-perception": ("its default perception is off-by-one", "off-by-one", "nibble-answers"),
 }
-NIBBLE = ("nibble", *BROKEN_GAMES, *MISDECLARED)
+NIBBLE = ("nibble", "nibble-lengths", *BROKEN_GAMES, *MISDECLARED)
 
 
 @hookimpl
@@ -43,6 +43,10 @@ def gaframe_environments():
         yield EnvironmentSpec(name=name, factory=f"{G}:{factory}", summary=f"nibble, but {summary}",
                               perception="nibble-code", codec="nibble-answers", fitness="nibble-score",
                               deterministic=deterministic)
+    # not a mistake: a scenario option that is not a string (length: int), each scenario's value an int
+    yield EnvironmentSpec(name="nibble-lengths", factory=f"{G}:Nibble", summary="nibble, episodes of each length",
+                          perception="nibble-code", codec="nibble-answers", fitness="nibble-score",
+                          deterministic=False, scenario_option="length")
     for name, (summary, perception, codec) in MISDECLARED.items():
         yield EnvironmentSpec(name=name, factory=f"{G}:Nibble", summary=f"nibble, but {summary}",
                               perception=perception, codec=codec, fitness="nibble-score", deterministic=False)
