@@ -84,6 +84,13 @@ def check_codec(codec: Any) -> None:
     for code in range(1 << k):
         with _contract(name, f" in decode({code})"):
             codec.decode(code)
+    describe_series = getattr(codec, "describe_series", None)
+    if describe_series is not None:
+        codes = [c % (1 << k) for c in range(3)]
+        with _contract(name, f" in describe_series({codes})"):
+            text = describe_series(codes)
+        if not isinstance(text, str):
+            _fail(name, f"describe_series({codes}) must return a str, got {text!r}")
 
 
 def _trace_key(episode: Any) -> str:
@@ -92,7 +99,7 @@ def _trace_key(episode: Any) -> str:
 
 def check_environment(env: Any, perception: Any, codec: Any, *, seeds: Sequence[int] = (0, 1, 2),
                       tables: int = 3, steps: int = 2000, deterministic: bool | None = None,
-                      series_length: int = 1) -> None:
+                      series_length: int = 1, pictures: bool = True) -> None:
     """A game plays whole episodes by the contract, repeatably, and its batch path agrees.
 
     For every seed and a few random tables, whole episodes (up to ``steps`` steps) on
@@ -100,7 +107,10 @@ def check_environment(env: Any, perception: Any, codec: Any, *, seeds: Sequence[
     ``[0, 2**n)``, the same seed and table giving the same episode. A game declared
     ``deterministic`` must give the same episode for different seeds too. A game with
     ``supports_batch`` and ``rollout_batch`` is played both ways: the same columns, and
-    equal values for a deterministic game.
+    equal values for a deterministic game. With ``pictures``, the game's optional ``render``,
+    ``replay_moments`` and ``draw`` (what ``gaframe replay`` and a run's last picture call) are
+    called on a recorded episode too: a frame of the right kind, frame indices within the episode,
+    a PNG written where it was asked for.
     """
     name = type(env).__name__
     check_codec(codec)
@@ -116,6 +126,7 @@ def check_environment(env: Any, perception: Any, codec: Any, *, seeds: Sequence[
     rng = np.random.default_rng(0)
     random_tables = layout.decode(layout.random(tables, rng))
     names = _names(env, perception, codec)
+    last = None
     for scenario in range(int(scenarios)):
         options = {"scenario": scenario}
         for t, table in enumerate(random_tables):
@@ -132,11 +143,42 @@ def check_environment(env: Any, perception: Any, codec: Any, *, seeds: Sequence[
                                 f"(scenario {scenario}, table {t}); declare deterministic=False, or make the "
                                 f"`deterministic` attribute depend on the options")
                 first = first or a
+                last = a
+    if pictures and last is not None:
+        check_pictures(env, last, seed=seeds[0])
     with _contract(name, " in supports_batch"):
         batched = hasattr(env, "rollout_batch") and getattr(env, "supports_batch", lambda p, c: False)(perception,
                                                                                                       codec)
     if batched:
         check_batch(env, perception, codec, layout=layout, seeds=seeds, deterministic=deterministic, steps=steps)
+
+
+def check_pictures(env: Any, episode: Any, *, seed: int = 0) -> None:
+    """``render()`` after ``reset``, ``replay_moments(episode)`` and ``draw([episode], path)``, where the game has them."""
+    from gaframe.replay import checked_frame
+
+    name = type(env).__name__
+    if hasattr(env, "render"):
+        with _contract(name, " in reset"):
+            env.reset(seed=seed, options={"scenario": 0})
+        with _contract(name, " in render()"):
+            checked_frame(env.render(), name)
+    if hasattr(env, "replay_moments"):
+        with _contract(name, " in replay_moments"):
+            moments = [(int(i), str(text)) for i, text in env.replay_moments(episode)]
+        if not moments or not all(0 <= i <= episode.steps for i, _ in moments):
+            _fail(name, f"replay_moments gave frame indices {[i for i, _ in moments]}; they must be a non-empty "
+                        f"list within [0, {episode.steps}]")
+    if hasattr(env, "draw"):
+        import tempfile
+        from pathlib import Path
+
+        with tempfile.TemporaryDirectory() as folder:
+            path = Path(folder) / "elitist.png"
+            with _contract(name, " in draw"):
+                env.draw([episode], path)
+            if not path.is_file() or not path.stat().st_size:
+                _fail(name, "draw(episodes, path) wrote nothing at path; it must write the picture there (a PNG)")
 
 
 def check_batch(env: Any, perception: Any, codec: Any, *, layout: TableLayout, seeds: Sequence[int] = (0,),
@@ -463,9 +505,9 @@ def _check_plugin(registry: Any, kind: str, name: str, env: str | None, options:
         check_pairing(config, registry)  # its default perception, codec and fitness are made for it
         task = Problem.of(config, registry).build()
         _labelled(task, labels)
-        for scenario_env in task.envs:
+        for i, scenario_env in enumerate(task.envs):  # the pictures once: they cost more than the episodes
             check_environment(scenario_env, task.perception, task.codec, deterministic=task.deterministic,
-                              series_length=task.layout.m)
+                              series_length=task.layout.m, pictures=i == 0)
         return
     if kind in ("perception", "codec", "fitness", "evaluator"):
         declared = getattr(spec, "environments", ())
@@ -492,7 +534,7 @@ def _check_plugin(registry: Any, kind: str, name: str, env: str | None, options:
             return
         for scenario_env in task.envs:  # whole episodes: every code the perception gives is checked
             check_environment(scenario_env, task.perception, task.codec, deterministic=False,
-                              series_length=task.layout.m, seeds=(0, 1))
+                              series_length=task.layout.m, seeds=(0, 1), pictures=False)
         return
     if kind in ("perception", "codec", "selection", "crossover", "mutation"):
         component = registry.create(kind, name, options)

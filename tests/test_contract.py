@@ -235,6 +235,11 @@ KIT_MISTAKES = [
     pytest.param("environment", "batch-says-won", {}, "rollout_batch reward averages 8 over 24 episodes",
                  id="27-batch-path-reports-wins"),
     pytest.param("environment", "batch-half-steps", {}, "whole step counts", id="18-batch-half-steps"),
+    # what gaframe replay and a run's last picture call: met by the kit, not at the end of a run
+    pytest.param("environment", "renders-badly", {}, "raised RuntimeError: no canvas in render()",
+                 id="29-render-raises"),
+    pytest.param("environment", "draws-nothing", {}, "draw(episodes, path) wrote nothing at path",
+                 id="29-draw-writes-nothing"),
 ]
 
 

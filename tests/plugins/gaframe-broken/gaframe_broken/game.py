@@ -176,3 +176,10 @@ class NumpyRefuses(Nibble):
         out = super().reset(seed=seed, options=options)
         self.rng.integers(0, self.length - 8)  # ValueError: high <= 0, raised inside numpy's compiled code
         return out
+
+
+class DrawsNothing(Nibble):
+    """Mistake: draw() returns without writing the picture it was asked for."""
+
+    def draw(self, episodes, path, envs=None):
+        return None

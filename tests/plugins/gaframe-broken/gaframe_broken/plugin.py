@@ -23,6 +23,7 @@ BROKEN_GAMES = {
     "batch-half-steps": ("BatchHalfSteps", "rollout_batch counts half steps", False),
     "supports-batch-raises": ("SupportsBatchRaises", "supports_batch raises", False),
     "numpy-refuses": ("NumpyRefuses", "reset passes numpy a bad value", False),
+    "draws-nothing": ("DrawsNothing", "draw() writes no picture", False),
 }
 #: Games whose spec is wrong, not their code: (summary, perception, codec).
 MISDECLARED = {
