@@ -31,6 +31,7 @@ shares of ``benchmarks/random_tables.py``). Everything outside the blocks is lef
     python docs/tables.py --only-output --match generalization.py docs/maze.md  # only blocks whose command has it
     python docs/tables.py --check                                # only: every block has its command
     python docs/tables.py held-out [DIR]                         # the vehicle's leave-one-out table
+    python docs/tables.py rounds DIR                             # a sweep's runs solved by each round
 """
 
 from __future__ import annotations
@@ -213,9 +214,30 @@ def held_out(out: Path, seeds: int = 10) -> None:
               f"median {np.median(fitness):.2g} {spread} | {sum(f >= 1.0 for f in fitness)}/{seeds} |")
 
 
+def by_round(out: Path) -> None:
+    """How many of a sweep's runs had solved by the end of each learning round (``result.json``'s ``round``):
+    one sweep with ``rounds=R`` answers for every count of rounds up to R, a run's first rounds being the
+    same whatever it may play after them. Printed as markdown, a row per setting."""
+    import json
+
+    settings = sorted(p for p in out.iterdir() if p.is_dir())
+    results = {s.name: [json.loads(r.read_text(encoding="utf-8")) for r in sorted(s.glob("seed-*/result.json"))]
+               for s in settings}
+    rounds = max(max((r["round"] for r in rs), default=1) for rs in results.values())
+    print("| setting | runs | " + " | ".join(f"solved within {k} round{'s' * (k > 1)}" for k in range(1, rounds + 1))
+          + " |")
+    print("| --- | --- |" + " --- |" * rounds)
+    for name, rs in results.items():
+        solved = [r["round"] for r in rs if r["solved"]]
+        print(f"| {name} | {len(rs)} | " + " | ".join(f"{sum(k <= j for k in solved)}" for j in range(1, rounds + 1))
+              + " |")
+
+
 def main() -> None:
     if sys.argv[1:2] == ["held-out"]:
         return held_out(Path(sys.argv[2] if len(sys.argv) > 2 else "sweeps/vehicle-held-out"))
+    if sys.argv[1:2] == ["rounds"]:
+        return by_round(Path(sys.argv[2]))
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("pages", nargs="*", type=Path, help=f"pages to rewrite [default: {', '.join(PAGES)}]")
     parser.add_argument("--only-output", action="store_true", help="rewrite only the output blocks")
