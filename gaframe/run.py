@@ -1307,7 +1307,7 @@ def describe_elitist(task: Task, genome: np.ndarray, fitness: float, episodes: l
         if describe is not None:
             entry["perception"] = describe(s)
         if describe_series is not None:
-            entry["series"] = describe_series(list(codes[s]))
+            entry["series"] = describe_series([int(c) for c in codes[s]])  # Python ints, as explain passes
         table[key] = entry
     return {
         "fitness": fitness,
