@@ -309,3 +309,5 @@ def test_the_game_the_mistakes_are_made_on_runs(gaframe, tmp_path):
     code, _out, err = gaframe("run", "--env", "nibble", *SERIAL, "--out", tmp_path / "run")
     assert code == 0 and err == ""
     assert (tmp_path / "run" / "result.json").is_file()
+    elitist = json.loads((tmp_path / "run" / "elitist.json").read_text())
+    assert {entry["series"] for entry in elitist["table"].values()} <= {"zero", "one", "two", "three"}

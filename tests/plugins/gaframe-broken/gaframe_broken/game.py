@@ -51,6 +51,12 @@ class NibbleAnswers:
     def decode(self, code):
         return int(code)
 
+    def describe_series(self, codes):
+        """The answers joined by "-"; it relies on the documented contract that ``codes`` are Python ints."""
+        if not all(type(c) is int for c in codes):
+            raise TypeError(f"codes must be Python ints, got {[type(c).__name__ for c in codes]}")
+        return "-".join(self.names[c] for c in codes)
+
 
 class NibbleScore:
     """The share of right answers."""
