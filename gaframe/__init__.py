@@ -5,8 +5,9 @@ the hook marker and spec classes, the episode and table types, the engine's setu
 object, the errors, the data-file helpers and, for evaluators, ``Problem`` and
 ``free_cores`` (imported on first use, so ``import gaframe`` stays light).
 
-For scripts and notebooks: ``evolve``, ``open_run``, ``load_policy`` and ``make_engine``
-(``docs/python.md``), also imported on first use.
+For scripts and notebooks: ``evolve``, ``open_run``, ``load_policy``, ``make_engine`` and
+``use_plugin`` (a plugin module without a distribution; ``docs/python.md``), also imported on
+first use.
 """
 
 from typing import Any
@@ -34,7 +35,7 @@ __version__ = "0.2.0"
 
 _LAZY = {"Problem": "gaframe.evaluation", "Task": "gaframe.evaluation", "free_cores": "gaframe.evaluation",
          "evolve": "gaframe.api", "open_run": "gaframe.api", "load_policy": "gaframe.api",
-         "make_engine": "gaframe.api", "Result": "gaframe.api"}
+         "make_engine": "gaframe.api", "Result": "gaframe.api", "use_plugin": "gaframe.registry"}
 
 
 def __getattr__(name: str) -> Any:
@@ -78,4 +79,5 @@ __all__ = [
     "read_data_file",
     "rollout",
     "scenario_names",
+    "use_plugin",
 ]

@@ -9,6 +9,7 @@ Listing plugins imports no game: specs name their factories lazily.
 from __future__ import annotations
 
 import difflib
+import importlib
 import inspect
 import math
 import os
@@ -26,6 +27,9 @@ from gaframe.errors import GaframeDeprecationWarning, GaframeError, PluginError
 from gaframe.specs import KINDS, SPEC_TYPES, ComponentSpec, OperatorSpec
 
 ENTRY_POINT_GROUP = "gaframe"
+#: Plugin modules registered by name, without a distribution (comma-separated).
+PLUGINS_VARIABLE = "GAFRAME_PLUGINS"
+LOCAL = "local"  # the version a module of GAFRAME_PLUGINS is listed with
 STRICT_ENV = "GAFRAME_STRICT_PLUGINS"
 
 
@@ -169,6 +173,27 @@ class Registry:
                         self._fail(key, provider, f"its entry point is in the group {ep.group!r}, which gaframe "
                                                   f"does not read: declare it under "
                                                   f"[project.entry-points.{ENTRY_POINT_GROUP}]")
+
+    def load_local(self, names: str) -> None:
+        """Register plugin modules by name, without a distribution: ``GAFRAME_PLUGINS=mygame,mysensors``.
+
+        Each is imported (from ``sys.path``: ``PYTHONPATH=.`` for a module beside you) and
+        registered as its own provider, ``mygame local``; a module that cannot be imported is a
+        load problem, as a broken entry point is.
+        """
+        for name in (n.strip() for n in names.split(",")):
+            if not name or self.manager.has_plugin(f"{name}:local"):
+                continue
+            provider = Provider(name, LOCAL)
+            try:
+                module = importlib.import_module(name)
+            except Exception as exc:  # noqa: BLE001 - a broken module must not take the others down
+                if _strict():
+                    raise
+                self._fail(f"{name}:local", provider, f"cannot import {name!r} (GAFRAME_PLUGINS): "
+                                                      f"{type(exc).__name__}: {exc}")
+                continue
+            self.register(module, f"{name}:local", provider)
 
     def _fail(self, plugin: str, provider: Provider, reason: str) -> None:
         if _strict():
@@ -412,8 +437,33 @@ def get_registry(refresh: bool = False) -> Registry:
 
         registry.register(builtin, "gaframe:builtin", Provider("gaframe", _kernel_version()))
         registry.load_entry_points()
+        registry.load_local(os.environ.get(PLUGINS_VARIABLE, ""))
         _default = registry
     return _default
+
+
+def use_plugin(module: Any) -> None:
+    """Register a plugin module in this process and in every worker it starts: no distribution needed.
+
+    ``module`` is an importable module (or its dotted name) with ``@gaframe.hookimpl`` functions;
+    its spec factories name its classes (``"mygame:Corridor"``). Its name joins the environment
+    variable ``GAFRAME_PLUGINS``, which worker processes (the ``processes`` evaluator's, a sweep's
+    jobs) read when they build their registry.
+    """
+    name = module if isinstance(module, str) else getattr(module, "__name__", None)
+    if not isinstance(name, str) or not name:
+        raise GaframeError(f"use_plugin takes a module or its name, got {module!r}")
+    if name == "__main__":
+        raise GaframeError("use_plugin: a plugin must be a module other processes can import, not __main__; "
+                           "put its hooks and classes in a .py file and pass that module")
+    try:
+        importlib.import_module(name)
+    except Exception as exc:  # noqa: BLE001 - the user's module: one line, what it raised
+        raise GaframeError(f"use_plugin: cannot import {name!r}: {type(exc).__name__}: {exc}") from exc
+    names = [n.strip() for n in os.environ.get(PLUGINS_VARIABLE, "").split(",") if n.strip()]
+    if name not in names:
+        os.environ[PLUGINS_VARIABLE] = ",".join([*names, name])
+    get_registry().load_local(name)
 
 
 def _kernel_version() -> str:

@@ -87,3 +87,122 @@ def test_strict_mode_reraises_a_broken_plugin(troubles_plugin):
                          env={"GAFRAME_STRICT_PLUGINS": "1", "PATH": "", "PYTHONPATH": os.environ["PYTHONPATH"]})
     assert out.returncode != 0
     assert "gaframe_dependency_that_is_not_installed" in out.stderr
+
+
+CORRIDOR = '''
+"""A corridor: walk forward to its end. A plugin module of its own, with no distribution."""
+import numpy as np
+import gaframe
+from gaframe import ActionCodecSpec, EnvironmentSpec, FitnessSpec, PerceptionSpec
+
+
+class Corridor:
+    def __init__(self, length: int = 40):
+        self.length = length
+
+    def reset(self, *, seed=None, options=None):
+        self.x, self.t = 0, 0
+        return (self.x, self.t), {"x": 0}
+
+    def step(self, action):
+        self.x = max(0, self.x + (1 if action == 1 else -1))
+        self.t += 1
+        done = self.x >= self.length
+        return (self.x, self.t), float(done), done, self.t >= 2 * self.length, {"x": self.x}
+
+
+class Clock:
+    """The step count's low 6 bits: every step is a decision of its own."""
+    n = 6
+    def __call__(self, obs):
+        return obs[1] % 64
+
+
+class Moves:
+    k = 1
+    names = ("back", "forward")
+    def decode(self, code):
+        return int(code)
+
+
+class Walked:
+    def __call__(self, episodes):
+        return np.minimum(np.asarray(episodes.info["x"], float) / 40, 1.0)
+
+
+@gaframe.hookimpl
+def gaframe_environments():
+    yield EnvironmentSpec(name="corridor", factory="MODULE:Corridor", summary="walk to the end",
+                          perception="clock", codec="corridor-moves", fitness="walked")
+
+
+@gaframe.hookimpl
+def gaframe_perceptions():
+    yield PerceptionSpec(name="clock", factory="MODULE:Clock", summary="the step count", environments=("corridor",))
+
+
+@gaframe.hookimpl
+def gaframe_action_codecs():
+    yield ActionCodecSpec(name="corridor-moves", factory="MODULE:Moves", summary="back or forward",
+                          environments=("corridor",))
+
+
+@gaframe.hookimpl
+def gaframe_fitness_functions():
+    yield FitnessSpec(name="walked", factory="MODULE:Walked", summary="share walked", environments=("corridor",))
+'''
+
+
+@pytest.fixture
+def corridor_module(tmp_path, monkeypatch):
+    """A plugin module on sys.path (and PYTHONPATH, for workers), registered by name only."""
+    name = "corridor_local_plugin"
+    (tmp_path / f"{name}.py").write_text(CORRIDOR.replace("MODULE", name))
+    monkeypatch.syspath_prepend(str(tmp_path))
+    monkeypatch.setenv("PYTHONPATH", os.pathsep.join([str(tmp_path), os.environ.get("PYTHONPATH", "")]))
+    monkeypatch.delenv("GAFRAME_PLUGINS", raising=False)
+    yield name
+    sys.modules.pop(name, None)
+    monkeypatch.undo()
+    os.environ.pop("GAFRAME_PLUGINS", None)  # use_plugin set it; it was not set before
+    get_registry(refresh=True)
+
+
+def test_a_plugin_module_without_a_distribution_runs_in_this_process_and_its_workers(corridor_module):
+    """gaframe.use_plugin(name): the kernel's whole path (checks, kit, the processes evaluator) for a module
+    that was never packaged; the workers register it from GAFRAME_PLUGINS, and give the serial run's result."""
+    import gaframe
+    from gaframe.testing import check_plugin
+
+    gaframe.use_plugin(corridor_module)
+    assert os.environ["GAFRAME_PLUGINS"] == corridor_module
+    assert get_registry().label("environment", "corridor") == f"environment 'corridor' ({corridor_module} local)"
+    check_plugin("environment", "corridor")
+    runs = {evaluator: gaframe.evolve("corridor", seed=3, generations=4, population=20, evaluator=evaluator)
+            for evaluator in ("serial", "processes")}
+    assert runs["processes"].generations == 4 and runs["processes"].best_fitness < 1.0  # the workers played
+    assert [h["best"] for h in runs["serial"].history] == [h["best"] for h in runs["processes"].history]
+    assert runs["serial"].elitist.bits.tolist() == runs["processes"].elitist.bits.tolist()
+
+
+def test_use_plugin_refuses_what_it_cannot_register(corridor_module):
+    import gaframe
+
+    with pytest.raises(gaframe.GaframeError, match=r"^use_plugin: cannot import 'no_such_module_here': "
+                                                   r"ModuleNotFoundError"):
+        gaframe.use_plugin("no_such_module_here")
+    with pytest.raises(gaframe.GaframeError, match="not __main__"):
+        gaframe.use_plugin("__main__")
+    assert "GAFRAME_PLUGINS" not in os.environ
+
+
+def test_gaframe_plugins_names_a_module_it_cannot_import(gaframe, monkeypatch):
+    monkeypatch.setenv("GAFRAME_PLUGINS", "no_such_module_here")
+    get_registry(refresh=True)
+    try:
+        out = gaframe("plugins").out
+    finally:
+        monkeypatch.undo()
+        get_registry(refresh=True)
+    assert ("no_such_module_here local: cannot import 'no_such_module_here' (GAFRAME_PLUGINS): "
+            "ModuleNotFoundError") in out
