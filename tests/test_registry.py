@@ -2,6 +2,7 @@ import os
 import subprocess
 import sys
 import tomllib
+from pathlib import Path
 
 import pytest
 
@@ -89,77 +90,16 @@ def test_strict_mode_reraises_a_broken_plugin(troubles_plugin):
     assert "gaframe_dependency_that_is_not_installed" in out.stderr
 
 
-CORRIDOR = '''
-"""A corridor: walk forward to its end. A plugin module of its own, with no distribution."""
-import numpy as np
-import gaframe
-from gaframe import ActionCodecSpec, EnvironmentSpec, FitnessSpec, PerceptionSpec
 
-
-class Corridor:
-    def __init__(self, length: int = 40):
-        self.length = length
-
-    def reset(self, *, seed=None, options=None):
-        self.x, self.t = 0, 0
-        return (self.x, self.t), {"x": 0}
-
-    def step(self, action):
-        self.x = max(0, self.x + (1 if action == 1 else -1))
-        self.t += 1
-        done = self.x >= self.length
-        return (self.x, self.t), float(done), done, self.t >= 2 * self.length, {"x": self.x}
-
-
-class Clock:
-    """The step count's low 6 bits: every step is a decision of its own."""
-    n = 6
-    def __call__(self, obs):
-        return obs[1] % 64
-
-
-class Moves:
-    k = 1
-    names = ("back", "forward")
-    def decode(self, code):
-        return int(code)
-
-
-class Walked:
-    def __call__(self, episodes):
-        return np.minimum(np.asarray(episodes.info["x"], float) / 40, 1.0)
-
-
-@gaframe.hookimpl
-def gaframe_environments():
-    yield EnvironmentSpec(name="corridor", factory="MODULE:Corridor", summary="walk to the end",
-                          perception="clock", codec="corridor-moves", fitness="walked")
-
-
-@gaframe.hookimpl
-def gaframe_perceptions():
-    yield PerceptionSpec(name="clock", factory="MODULE:Clock", summary="the step count", environments=("corridor",))
-
-
-@gaframe.hookimpl
-def gaframe_action_codecs():
-    yield ActionCodecSpec(name="corridor-moves", factory="MODULE:Moves", summary="back or forward",
-                          environments=("corridor",))
-
-
-@gaframe.hookimpl
-def gaframe_fitness_functions():
-    yield FitnessSpec(name="walked", factory="MODULE:Walked", summary="share walked", environments=("corridor",))
-'''
+EXAMPLES = Path(__file__).parent.parent / "docs" / "examples"
 
 
 @pytest.fixture
-def corridor_module(tmp_path, monkeypatch):
-    """A plugin module on sys.path (and PYTHONPATH, for workers), registered by name only."""
-    name = "corridor_local_plugin"
-    (tmp_path / f"{name}.py").write_text(CORRIDOR.replace("MODULE", name))
-    monkeypatch.syspath_prepend(str(tmp_path))
-    monkeypatch.setenv("PYTHONPATH", os.pathsep.join([str(tmp_path), os.environ.get("PYTHONPATH", "")]))
+def corridor_module(monkeypatch):
+    """docs/examples/corridor.py on sys.path (and PYTHONPATH, for workers): a plugin module, registered by name."""
+    name = "corridor"
+    monkeypatch.syspath_prepend(str(EXAMPLES))
+    monkeypatch.setenv("PYTHONPATH", os.pathsep.join([str(EXAMPLES), os.environ.get("PYTHONPATH", "")]))
     monkeypatch.delenv("GAFRAME_PLUGINS", raising=False)
     yield name
     sys.modules.pop(name, None)
