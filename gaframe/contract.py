@@ -184,36 +184,52 @@ class Checked:
 def raised(kind: str, exc: BaseException, during: str = "") -> PluginError:
     """A PluginError for an exception a component raised: its type, message and where.
 
-    Where is the last line of the traceback in the plugin's own code: frames in the standard
-    library, numpy and the kernel are passed over (``--set size=-3`` that numpy refuses is
-    reported at the plugin's line that called numpy), unless there is no other.
+    Where is the last line of the traceback in the plugin's own code: the first frame outside
+    the kernel is the component the kernel called, and of the frames after it, the last in that
+    component's own folder is shown, past numpy, pymunk or the standard library it called (numpy's
+    ``high <= 0`` is placed at the plugin's line that called numpy, wherever the plugin is
+    installed). Without such a frame, the last line of the traceback.
     """
+    import os
+
     frames = []
     tb = exc.__traceback__
     while tb is not None:
-        frames.append((tb.tb_frame.f_code.co_filename, tb.tb_lineno))
+        frames.append((os.path.abspath(tb.tb_frame.f_code.co_filename), tb.tb_lineno))
         tb = tb.tb_next
-    own = [f for f in frames if not _library(f[0])]
+    outside = [f for f in frames if not _machinery(f[0])]
+    own = []
+    if outside:
+        home = os.path.join(os.path.dirname(outside[0][0]), "")
+        own = [f for f in outside if f[0].startswith(home)]
     where = ""
     if frames:
         filename, line = (own or frames)[-1]
-        where = f" (at {filename.replace(chr(92), '/').rsplit('/', 1)[-1]}:{line})"
+        where = f" (at {os.path.basename(filename)}:{line})"
     error = PluginError(kind, f"raised {type(exc).__name__}: {exc}{during}{where}")
     error.__cause__ = exc
     return error
 
 
-def _library(filename: str) -> bool:
-    """A file of the standard library, numpy or the kernel (not of the plugin that raised)."""
+def _machinery(path: str) -> bool:
+    """A frame of what calls a component or what it calls in turn: the kernel, pluggy, numpy, the
+    standard library (its own folder, not the site-packages inside it) or compiled code."""
     import os
     import sysconfig
 
-    global _LIBRARIES
-    if _LIBRARIES is None:
-        roots = {sysconfig.get_paths()[key] for key in ("stdlib", "platstdlib")}
-        roots |= {os.path.dirname(np.__file__), os.path.dirname(os.path.abspath(__file__))}
-        _LIBRARIES = tuple(os.path.join(os.path.abspath(root), "") for root in roots)
-    return not filename.endswith(".py") or os.path.abspath(filename).startswith(_LIBRARIES)
+    import pluggy
+
+    global _MACHINERY
+    if _MACHINERY is None:
+        folders = [os.path.dirname(os.path.abspath(m.__file__)) for m in (np, pluggy)]
+        folders.append(os.path.dirname(os.path.abspath(__file__)))
+        _MACHINERY = (tuple(os.path.join(f, "") for f in folders),
+                      tuple(os.path.join(os.path.abspath(sysconfig.get_paths()[key]), "")
+                            for key in ("stdlib", "platstdlib")))
+    packages, stdlib = _MACHINERY
+    if not path.endswith(".py") or path.startswith(packages):
+        return True
+    return path.startswith(stdlib) and not ({"site-packages", "dist-packages"} & set(path.split(os.sep)))
 
 
-_LIBRARIES: tuple[str, ...] | None = None
+_MACHINERY: tuple[tuple[str, ...], tuple[str, ...]] | None = None

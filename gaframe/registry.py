@@ -29,6 +29,8 @@ from gaframe.specs import KINDS, SPEC_TYPES, ComponentSpec, OperatorSpec
 ENTRY_POINT_GROUP = "gaframe"
 #: Plugin modules registered by name, without a distribution (comma-separated).
 PLUGINS_VARIABLE = "GAFRAME_PLUGINS"
+#: Entry-point groups a plugin author may write for ``gaframe`` (as normalize() spells them).
+NEAR_GROUPS = ("gaframe", "gaframe-plugins", "gaframe-plugin", "gaframe-hooks")
 LOCAL = "local"  # the version a module of GAFRAME_PLUGINS is listed with
 STRICT_ENV = "GAFRAME_STRICT_PLUGINS"
 
@@ -165,7 +167,7 @@ class Registry:
                 self._fail(key, provider, f"cannot load {ep.value!r}: {type(exc).__name__}: {exc}")
         for dist in metadata.distributions():  # a group that is almost gaframe's: a plugin never loaded
             for ep in dist.entry_points:
-                if ep.group != ENTRY_POINT_GROUP and normalize(ep.group).startswith(ENTRY_POINT_GROUP):
+                if ep.group != ENTRY_POINT_GROUP and normalize(ep.group) in NEAR_GROUPS:
                     provider = Provider(dist.name, dist.version)
                     key = f"{provider.distribution}:{ep.name}"
                     if key not in seen:
@@ -192,6 +194,8 @@ class Registry:
                     raise
                 self._fail(f"{name}:local", provider, f"cannot import {name!r} (GAFRAME_PLUGINS): "
                                                       f"{type(exc).__name__}: {exc}")
+                continue
+            if self.manager.is_registered(module):  # an installed distribution's entry point already has it
                 continue
             self.register(module, f"{name}:local", provider)
 

@@ -84,13 +84,19 @@ def check_codec(codec: Any) -> None:
     for code in range(1 << k):
         with _contract(name, f" in decode({code})"):
             codec.decode(code)
+
+
+def _check_series(codec: Any, m: int) -> None:
+    """The codec's optional ``describe_series`` names a series of ``m`` codes (Python ints) with a str."""
     describe_series = getattr(codec, "describe_series", None)
-    if describe_series is not None:
-        codes = [c % (1 << k) for c in range(3)]
-        with _contract(name, f" in describe_series({codes})"):
-            text = describe_series(codes)
-        if not isinstance(text, str):
-            _fail(name, f"describe_series({codes}) must return a str, got {text!r}")
+    if describe_series is None:
+        return
+    name = type(codec).__name__
+    codes = [c % (1 << int(codec.k)) for c in range(m)]
+    with _contract(name, f" in describe_series({codes})"):
+        text = describe_series(codes)
+    if not isinstance(text, str):
+        _fail(name, f"describe_series({codes}) must return a str, got {text!r}")
 
 
 def _trace_key(episode: Any) -> str:
@@ -123,6 +129,7 @@ def check_environment(env: Any, perception: Any, codec: Any, *, seeds: Sequence[
     if deterministic is None:
         deterministic = bool(getattr(env, "deterministic", False))
     layout = TableLayout(int(perception.n), int(codec.k), series_length)
+    _check_series(codec, layout.m)
     rng = np.random.default_rng(0)
     random_tables = layout.decode(layout.random(tables, rng))
     names = _names(env, perception, codec)
@@ -175,8 +182,11 @@ def check_pictures(env: Any, episode: Any, *, seed: int = 0) -> None:
 
         with tempfile.TemporaryDirectory() as folder:
             path = Path(folder) / "elitist.png"
-            with _contract(name, " in draw"):
-                env.draw([episode], path)
+            with _contract(name, " in draw"):  # as a run calls it: envs[i] played episodes[i], where it takes envs
+                if _takes(env.draw, "envs"):
+                    env.draw([episode], path, envs=[env])
+                else:
+                    env.draw([episode], path)
             if not path.is_file() or not path.stat().st_size:
                 _fail(name, "draw(episodes, path) wrote nothing at path; it must write the picture there (a PNG)")
 

@@ -251,7 +251,8 @@ def test_the_conformance_kit_catches_the_mistake(kind, name, options, message):
     assert message in str(info.value)
 
 
-@pytest.mark.parametrize("kind, name", [("environment", "nibble"), ("perception", "nibble-code"),
+@pytest.mark.parametrize("kind, name", [("environment", "nibble"), ("environment", "qualified-default"),
+                                        ("environment", "draws-with-envs"), ("perception", "nibble-code"),
                                         ("codec", "nibble-answers"), ("fitness", "nibble-score")])
 def test_the_game_the_mistakes_are_made_on_conforms(kind, name):
     check_plugin(kind, name)
@@ -298,11 +299,74 @@ def test_a_scenario_option_need_not_be_a_string(gaframe, tmp_path):
     assert [e.steps for e in played.episodes] == [6, 8]  # one episode of each length: the ints arrived
 
 
+PACKAGED_GAME = """
+import numpy as np
+
+
+class Game:
+    def reset(self, *, seed=None, options=None):
+        return 0, {}
+
+    def step(self, action):
+        return self.choose(action), 0.0, True, False, {}
+
+    def choose(self, action):
+        return int(np.random.default_rng(0).integers(0, action))  # numpy refuses high <= 0: line 13
+"""
+
+
+def test_an_installed_plugins_line_is_named_not_numpys(tmp_path, monkeypatch):
+    """A plugin in a venv's site-packages (inside the interpreter's lib folder) calls numpy, which raises
+    in compiled code: the location is the plugin's own line, whatever the folder it is installed in."""
+    import gaframe
+
+    import sysconfig
+
+    from gaframe import contract
+
+    lib = tmp_path / "venv" / "lib" / "python3.11"  # a venv's platstdlib, as sysconfig gives it in a venv
+    site = lib / "site-packages"
+    (site / "packaged_game").mkdir(parents=True)
+    (site / "packaged_game" / "__init__.py").write_text(PACKAGED_GAME)
+    monkeypatch.syspath_prepend(str(site))
+    paths = sysconfig.get_paths()
+    monkeypatch.setattr(sysconfig, "get_paths", lambda *a, **k: {**paths, "platstdlib": str(lib)})
+    monkeypatch.setattr(contract, "_MACHINERY", None)  # the folders are read again, with that platstdlib
+    from packaged_game import Game
+
+    class Code:
+        n = 0
+
+        def __call__(self, observation):
+            return 0
+
+    class Action:
+        k = 1
+        names = ("zero", "one")
+
+        def decode(self, code):
+            return int(code)
+
+    with pytest.raises(gaframe.PluginError) as info:
+        gaframe.rollout(Game(), Code(), [[0]], Action())
+    assert str(info.value).endswith("raised ValueError: high <= 0 in step(0) (at __init__.py:13)")
+    sys.modules.pop("packaged_game", None)
+    monkeypatch.undo()
+    contract._MACHINERY = None
+
+
 def test_a_render_that_raises_is_one_line_and_writes_no_animation(gaframe, tmp_path):
     run = tmp_path / "run"
     assert gaframe("run", "--env", "renders-badly", *SERIAL, "--out", run).code == 0
     refused(gaframe("replay", run), who("environment", "renders-badly"), "raised RuntimeError: no canvas in render()")
     assert not (run / "replay.gif").exists()
+
+
+@pytest.mark.parametrize("env", ["qualified-default", "draws-with-envs"])
+def test_a_correct_spec_the_new_checks_might_misread_runs(gaframe, tmp_path, env):
+    """A default named with its distribution, and a draw that needs envs: runs, as they did before the checks."""
+    code, _out, err = gaframe("run", "--env", env, *SERIAL, "--out", tmp_path / "run")
+    assert code == 0 and err == "", err
 
 
 def test_the_game_the_mistakes_are_made_on_runs(gaframe, tmp_path):

@@ -17,15 +17,17 @@ def test_every_code_block_of_the_python_page_runs(tmp_path, monkeypatch, capsys)
     examples = str(DOC.parent / "examples")  # the page's plugin module, as its reader puts it on sys.path
     monkeypatch.syspath_prepend(examples)
     monkeypatch.setenv("PYTHONPATH", os.pathsep.join([examples, os.environ.get("PYTHONPATH", "")]))
+    before = os.environ.get("GAFRAME_PLUGINS")
     monkeypatch.delenv("GAFRAME_PLUGINS", raising=False)
     namespace: dict = {}
     try:
         for i, block in enumerate(blocks, 1):
             exec(compile(block, f"{DOC.name} block {i}", "exec"), namespace)
     finally:  # the page registered docs/examples/corridor.py: no other test sees it
-        os.environ.pop("GAFRAME_PLUGINS", None)
         sys.modules.pop("corridor", None)
         monkeypatch.undo()
+        if before is None:
+            os.environ.pop("GAFRAME_PLUGINS", None)
         get_registry(refresh=True)
     out = capsys.readouterr().out
     assert "Result(corridor: best_fitness=" in out

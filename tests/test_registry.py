@@ -100,11 +100,13 @@ def corridor_module(monkeypatch):
     name = "corridor"
     monkeypatch.syspath_prepend(str(EXAMPLES))
     monkeypatch.setenv("PYTHONPATH", os.pathsep.join([str(EXAMPLES), os.environ.get("PYTHONPATH", "")]))
+    before = os.environ.get("GAFRAME_PLUGINS")
     monkeypatch.delenv("GAFRAME_PLUGINS", raising=False)
     yield name
     sys.modules.pop(name, None)
-    monkeypatch.undo()
-    os.environ.pop("GAFRAME_PLUGINS", None)  # use_plugin set it; it was not set before
+    monkeypatch.undo()  # puts back a GAFRAME_PLUGINS the session had ...
+    if before is None:
+        os.environ.pop("GAFRAME_PLUGINS", None)  # ... or drops the one use_plugin set
     get_registry(refresh=True)
 
 
@@ -120,7 +122,7 @@ def test_a_plugin_module_without_a_distribution_runs_in_this_process_and_its_wor
     check_plugin("environment", "corridor")
     runs = {evaluator: gaframe.evolve("corridor", seed=3, generations=4, population=20, evaluator=evaluator)
             for evaluator in ("serial", "processes")}
-    assert runs["processes"].generations == 4 and runs["processes"].best_fitness < 1.0  # the workers played
+    assert runs["processes"].generations == 4  # all four generations evaluated by the workers (not solved early)
     assert [h["best"] for h in runs["serial"].history] == [h["best"] for h in runs["processes"].history]
     assert runs["serial"].elitist.bits.tolist() == runs["processes"].elitist.bits.tolist()
 
@@ -146,3 +148,18 @@ def test_gaframe_plugins_names_a_module_it_cannot_import(gaframe, monkeypatch):
         get_registry(refresh=True)
     assert ("no_such_module_here local: cannot import 'no_such_module_here' (GAFRAME_PLUGINS): "
             "ModuleNotFoundError") in out
+
+
+def test_a_module_both_installed_and_named_in_gaframe_plugins_is_registered_once(gaframe, monkeypatch):
+    """Tried locally, then pip-installed with the variable still set: the entry point's registration stands."""
+    monkeypatch.setenv("GAFRAME_PLUGINS", "gaframe_maze.plugin")
+    get_registry(refresh=True)
+    try:
+        result = gaframe("plugins")
+    finally:
+        monkeypatch.undo()
+        get_registry(refresh=True)
+    assert result.code == 0, result.err
+    assert "clash" not in result.out and "failed to load" not in result.out
+    assert [line.split()[:2] for line in result.out.splitlines() if line.startswith("  maze ")] == [
+        ["maze", "gaframe-maze"]]

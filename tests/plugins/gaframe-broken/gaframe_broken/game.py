@@ -189,3 +189,12 @@ class DrawsNothing(Nibble):
 
     def draw(self, episodes, path, envs=None):
         return None
+
+
+class DrawsWithEnvs(Nibble):
+    """Not a mistake: a draw that needs ``envs`` (a game of kernel scenarios is always given them)."""
+
+    def draw(self, episodes, path, envs):
+        assert len(envs) == len(episodes) and all(isinstance(e, Nibble) for e in envs)
+        with open(path, "wb") as fh:
+            fh.write(b"\x89PNG\r\n\x1a\n" + bytes(len(episodes)))

@@ -32,7 +32,7 @@ MISDECLARED = {
     "missing-default-codec": ("its default codec is registered by nobody", "nibble-code", "nibble-answerz"),
     "blames-the-perception": ("its default perception is off-by-one", "off-by-one", "nibble-answers"),
 }
-NIBBLE = ("nibble", "nibble-lengths", *BROKEN_GAMES, *MISDECLARED)
+NIBBLE = ("nibble", "nibble-lengths", "qualified-default", "draws-with-envs", *BROKEN_GAMES, *MISDECLARED)
 
 
 @hookimpl
@@ -46,6 +46,13 @@ def gaframe_environments():
                               deterministic=deterministic)
     # not a mistake: a scenario option that is not a string (length: int), each scenario's value an int
     yield EnvironmentSpec(name="nibble-lengths", factory=f"{G}:Nibble", summary="nibble, episodes of each length",
+                          perception="nibble-code", codec="nibble-answers", fitness="nibble-score",
+                          deterministic=False, scenario_option="length")
+    # not mistakes: a default named with its distribution, and a draw that takes the scenarios' envs
+    yield EnvironmentSpec(name="qualified-default", factory=f"{G}:Nibble", summary="nibble, its perception qualified",
+                          perception="gaframe-broken:nibble-code", codec="nibble-answers", fitness="nibble-score",
+                          deterministic=False)
+    yield EnvironmentSpec(name="draws-with-envs", factory=f"{G}:DrawsWithEnvs", summary="nibble, drawn with envs",
                           perception="nibble-code", codec="nibble-answers", fitness="nibble-score",
                           deterministic=False, scenario_option="length")
     for name, (summary, perception, codec) in MISDECLARED.items():
