@@ -141,13 +141,15 @@ class Registry:
         for attr in functions:
             value = getattr(plugin, attr, None)
             marked = hasattr(value, f"{hookspecs.PROJECT}_impl")
+            code = getattr(value, "__code__", None)  # the warning points at the function, not at this file
+            at = (code.co_filename, code.co_firstlineno) if code is not None else None
             if attr not in hooks:
                 close = difflib.get_close_matches(attr, sorted(hooks), n=1)
                 hint = f"; did you mean {close[0]}?" if close else "; see docs/hooks.md for the hooks"
-                self._fail(name, provider, f"{attr} is not a gaframe hook, so gaframe never calls it{hint}")
+                self._fail(name, provider, f"{attr} is not a gaframe hook, so gaframe never calls it{hint}", at)
             elif not marked:
                 self._fail(name, provider, f"{attr} lacks the @gaframe.hookimpl decorator, so gaframe never "
-                                           f"calls it")
+                                           f"calls it", at)
 
     def load_entry_points(self) -> None:
         seen: set[str] = set()
@@ -199,11 +201,16 @@ class Registry:
                 continue
             self.register(module, f"{name}:local", provider)
 
-    def _fail(self, plugin: str, provider: Provider, reason: str) -> None:
+    def _fail(self, plugin: str, provider: Provider, reason: str, at: tuple[str, int] | None = None) -> None:
+        """A load problem: listed by `gaframe plugins`, and warned about (at the plugin's line ``at``, where known)."""
         if _strict():
             raise GaframeError(f"gaframe plugin {plugin} ({provider}): {reason}")
         self.failures.append(LoadFailure(plugin, provider, reason))
-        warnings.warn(f"gaframe plugin {plugin} ({provider}): {reason}", stacklevel=3)
+        message = f"gaframe plugin {plugin} ({provider}): {reason}"
+        if at is None:
+            warnings.warn(message, stacklevel=3)
+        else:
+            warnings.warn_explicit(message, UserWarning, at[0], at[1], module=plugin)
 
     def _collect(self) -> None:
         if self._collected:

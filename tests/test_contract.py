@@ -157,6 +157,9 @@ def test_a_misspelled_or_undecorated_hook_is_reported_at_load_time(gaframe, tmp_
                "gaframe hook" in m and "did you mean gaframe_selection_schemes?" in m for m in warned), warned
     assert any("gaframe-broken:undecorated (gaframe-broken 0.0.1)" in m and "gaframe_selection_schemes lacks "
                "the @gaframe.hookimpl decorator" in m for m in warned), warned
+    # each warning points at the plugin's function, where a test's warning summary shows it, not at gaframe
+    places = {os.path.basename(w.filename) for w in record if "gaframe-broken:" in str(w.message)}
+    assert places == {"misspelled.py", "undecorated.py"}, places
 
     listing = gaframe("plugins")
     assert listing.code == 0
