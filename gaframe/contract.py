@@ -184,11 +184,11 @@ class Checked:
 def raised(kind: str, exc: BaseException, during: str = "") -> PluginError:
     """A PluginError for an exception a component raised: its type, message and where.
 
-    Where is the last line of the traceback in the plugin's own code: the first frame outside
-    the kernel is the component the kernel called, and of the frames after it, the last in that
-    component's own folder is shown, past numpy, pymunk or the standard library it called (numpy's
-    ``high <= 0`` is placed at the plugin's line that called numpy, wherever the plugin is
-    installed). Without such a frame, the last line of the traceback.
+    Where is the last line of the traceback outside the kernel, pluggy, numpy and the standard
+    library: numpy's ``high <= 0`` is placed at the plugin's line that called numpy, wherever the
+    plugin is installed. When that line is in code the component called rather than its own (a
+    user's Gymnasium environment behind the bridge, pymunk), the component's last line follows:
+    ``(at myworld.py:12, from bridge.py:224)``. Without such frames, the traceback's last line.
     """
     import os
 
@@ -198,14 +198,17 @@ def raised(kind: str, exc: BaseException, during: str = "") -> PluginError:
         frames.append((os.path.abspath(tb.tb_frame.f_code.co_filename), tb.tb_lineno))
         tb = tb.tb_next
     outside = [f for f in frames if not _machinery(f[0])]
-    own = []
+    where = ""
     if outside:
         home = os.path.join(os.path.dirname(outside[0][0]), "")
         own = [f for f in outside if f[0].startswith(home)]
-    where = ""
-    if frames:
-        filename, line = (own or frames)[-1]
-        where = f" (at {os.path.basename(filename)}:{line})"
+        last = outside[-1]
+        where = f" (at {os.path.basename(last[0])}:{last[1]}"
+        if own and own[-1] != last:  # raised in code the component called (a user's Gymnasium env, pymunk)
+            where += f", from {os.path.basename(own[-1][0])}:{own[-1][1]}"
+        where += ")"
+    elif frames:
+        where = f" (at {os.path.basename(frames[-1][0])}:{frames[-1][1]})"
     error = PluginError(kind, f"raised {type(exc).__name__}: {exc}{during}{where}")
     error.__cause__ = exc
     return error

@@ -26,7 +26,7 @@ from typing import Any, Iterator, Sequence
 import numpy as np
 
 from gaframe import contract
-from gaframe.errors import PluginError
+from gaframe.errors import GaframeError, PluginError
 from gaframe.rollout import Episodes, rollout
 from gaframe.table import TableLayout
 
@@ -169,7 +169,14 @@ def check_pictures(env: Any, episode: Any, *, seed: int = 0) -> None:
         with _contract(name, " in reset"):
             env.reset(seed=seed, options={"scenario": 0})
         with _contract(name, " in render()"):
-            checked_frame(env.render(), name)
+            try:
+                frame = env.render()
+            except PluginError:
+                raise
+            except GaframeError:  # a documented refusal (a Gymnasium env made without render_mode='rgb_array')
+                frame = None
+            if frame is not None:
+                checked_frame(frame, name)
     if hasattr(env, "replay_moments"):
         with _contract(name, " in replay_moments"):
             moments = [(int(i), str(text)) for i, text in env.replay_moments(episode)]
@@ -467,10 +474,12 @@ def check_evaluator(evaluator: Any, problem: Any, *, population: int = 12, seed:
 
 
 def check_plugin(kind: str, name: str, *, env: str | None = None, env_options: dict[str, Any] | None = None,
-                 **options: Any) -> None:
+                 options_of: dict[str, dict[str, Any]] | None = None, **options: Any) -> None:
     """Build the registered component ``name`` of ``kind`` as a run would, and check it.
 
-    ``options`` are the component's options. A perception, codec or fitness is also
+    ``options`` are the component's options (for a game, ``env_options`` are too);
+    ``options_of`` gives the other components theirs, by kind, as ``--set KIND.KEY=V`` does
+    (``options_of={"fitness": {"high": 1}}``). A perception, codec or fitness is also
     played on a game: ``env`` (with ``env_options``), by default the first game it
     declares it is made for (else the first installed game, for a fitness or an evaluator). Every failure is an
     ``AssertionError`` that names the component as a run would: name, distribution,
@@ -483,7 +492,8 @@ def check_plugin(kind: str, name: str, *, env: str | None = None, env_options: d
     try:
         label = registry.label(kind, name)
         labels: dict[str, str] = {}
-        _check_plugin(registry, kind, name, env, options, dict(env_options or {}), labels)
+        _check_plugin(registry, kind, name, env, options, dict(env_options or {}), labels,
+                      {k: dict(v) for k, v in (options_of or {}).items()})
     except AssertionError as exc:
         message = str(exc)
         head, sep, rest = message.partition(": ")
@@ -504,14 +514,15 @@ def _labelled(task: Any, labels: dict[str, str]) -> None:
 
 
 def _check_plugin(registry: Any, kind: str, name: str, env: str | None, options: dict[str, Any],
-                  env_options: dict[str, Any], labels: dict[str, str]) -> None:
+                  env_options: dict[str, Any], labels: dict[str, str], others: dict[str, dict[str, Any]]) -> None:
     from gaframe.config import RunConfig
     from gaframe.evaluation import Problem
     from gaframe.run import check_pairing, create_engine
 
     spec = registry.spec(kind, name)
     if kind == "environment":
-        config = RunConfig(env=name, evaluator="serial", options={"env": options}).resolved(registry)
+        config = RunConfig(env=name, evaluator="serial",
+                           options={**others, "env": {**env_options, **options}}).resolved(registry)
         check_pairing(config, registry)  # its default perception, codec and fitness are made for it
         task = Problem.of(config, registry).build()
         _labelled(task, labels)
@@ -528,7 +539,7 @@ def _check_plugin(registry: Any, kind: str, name: str, env: str | None, options:
         fallback = (noisy or installed)[0] if installed and kind in ("fitness", "evaluator") else None
         env = env or (declared[0] if declared else fallback)
     if kind in ("perception", "codec", "fitness") and env is not None:
-        settings = {kind: name, "options": {kind: options, "env": env_options}}
+        settings = {kind: name, "options": {**others, kind: options, "env": env_options}}
         config = RunConfig(env=env, evaluator="serial", **settings).resolved(registry)
         check_pairing(config, registry)
         task = Problem.of(config, registry).build()

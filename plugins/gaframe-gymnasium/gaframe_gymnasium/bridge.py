@@ -29,7 +29,7 @@ from typing import Any
 
 import numpy as np
 
-from gaframe import Episodes, GaframeError
+from gaframe import Episodes, GaframeError, PluginError
 
 from gaframe_gymnasium.known import DETERMINISTIC_IDS, DETERMINISTIC_UNLESS_SLIPPERY, family as family_of
 
@@ -53,6 +53,12 @@ VECTOR_FASTER = ("CartPole",)
 #: Below this many tables one environment at a time measured faster (a lockstep step costs
 #: about as much for 10 copies as for 100, and lasts as long as the longest episode).
 VECTOR_MIN_TABLES = 50
+
+
+def _shown_value(value: Any) -> str:
+    """A value for a message: its repr, cut short, and its type."""
+    text = repr(value)
+    return f"{text[:60] + '...' if len(text) > 60 else text} ({type(value).__name__})"
 
 
 def _one_line(exc: BaseException) -> str:
@@ -107,6 +113,15 @@ class GymEnv:
     def _spec(gymnasium: Any, id: str) -> Any:
         import importlib
 
+        module, sep, name = id.rpartition(":")
+        if sep:  # "mymodule:MyWorld-v0", as gymnasium.make takes it: the module registers the id when imported
+            try:
+                importlib.import_module(module)
+            except Exception as exc:  # noqa: BLE001 - the user's module: one line, what it raised
+                raise GaframeError(f"environment 'gym': id {id!r} names the module {module!r}, which cannot be "
+                                   f"imported ({_one_line(exc)}); it must be on sys.path "
+                                   f"(PYTHONPATH=. for a module beside you)") from None
+            id = name
         if id.startswith("MiniGrid-") and id not in gymnasium.registry:
             try:
                 importlib.import_module("minigrid")  # registers the MiniGrid environments
@@ -196,15 +211,41 @@ class GymEnv:
 
     # -- playing -----------------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: Any = None) -> tuple[Any, dict[str, Any]]:
-        observation, _ = self.env.reset(seed=seed)
+        out = self.env.reset(seed=seed)
+        if type(out) is not tuple or len(out) != 2 or not isinstance(out[1], dict):
+            raise PluginError("environment", f"{self.id}'s reset() returned {_shown_value(out)}, not (observation, "
+                                             f"info dict), Gymnasium's API since 0.26 (old gym returned the "
+                                             f"observation alone)")
+        observation = out[0]
         self.t = 0
         return observation, {"last_reward": 0.0}
 
     def step(self, action: Any) -> tuple[Any, float, bool, bool, dict[str, Any]]:
-        observation, reward, terminated, truncated, _ = self.env.step(action)
+        try:
+            out = self.env.step(action)
+        except (TypeError, ValueError) as exc:  # a Gymnasium wrapper unpacking the env's old-style 4-tuple
+            if "unpack" not in str(exc):
+                raise
+            raise PluginError("environment", f"{self.id}'s step() does not return (observation, reward, "
+                                             f"terminated, truncated, info), Gymnasium's API since 0.26 (old "
+                                             f"gym's was (obs, reward, done, info)): {_one_line(exc)}") from exc
+        if type(out) is not tuple or len(out) != 5:
+            raise PluginError("environment", f"{self.id}'s step() returned {_shown_value(out)}, not (observation, "
+                                             f"reward, terminated, truncated, info), Gymnasium's API since 0.26 "
+                                             f"(old gym's was (obs, reward, done, info))")
+        observation, reward, terminated, truncated, _ = out
         self.t += 1
         reward = float(reward)
         return observation, reward, bool(terminated), bool(truncated) or self.t >= self.cap, {"last_reward": reward}
+
+    def render(self) -> np.ndarray:
+        """The environment's own frame, for ``gaframe replay``: Gymnasium draws one only when made with
+        ``render_mode="rgb_array"``, so a run to replay is made with ``--set render_mode=rgb_array``."""
+        if getattr(self.env, "render_mode", None) != "rgb_array":
+            raise GaframeError(f"environment 'gym': {self.id} was made with render_mode="
+                               f"{getattr(self.env, 'render_mode', None)!r}; Gymnasium gives frames only with "
+                               f"render_mode='rgb_array': to replay, make the run with --set render_mode=rgb_array")
+        return self.env.render()
 
     def random_observations(self, steps: int, seed: int = 0) -> list[Any]:
         """Observations of ``steps`` steps of uniformly random actions, seeded (for bounds and quantiles)."""
