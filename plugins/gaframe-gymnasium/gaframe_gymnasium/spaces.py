@@ -215,9 +215,10 @@ class GymAuto:
             pairs = [(float(lo), float(hi)) for lo, hi in bounds]
         except (TypeError, ValueError):
             pairs = []
-        if len(pairs) != count or any(not lo < hi for lo, hi in pairs):
+        if len(pairs) != count or any(not lo < hi or not math.isfinite(lo) or not math.isfinite(hi)
+                                      for lo, hi in pairs):
             raise GaframeError(f"perception 'gym-auto': bounds must be 'auto', 'estimate' or a list of {count} "
-                               f"[low, high] pairs with low < high, one per Box dimension, got {bounds!r}")
+                               f"finite [low, high] pairs with low < high, one per Box dimension, got {bounds!r}")
         return pairs
 
     @staticmethod

@@ -241,6 +241,15 @@ def test_vector_on_where_there_is_no_vector_form_is_one_line(tmp_path):
     assert "MountainCar-v0 has no vector form" in line
 
 
+@pytest.mark.parametrize("bounds", ["[[-1,1],[-1,1],[-0.2,0.2],[0,inf]]", "[[-1,1],[-1,1],[-0.2,0.2],[-inf,2]]",
+                                    "[[-1,1],[-1,1],[0.2,-0.2],[-2,2]]"])
+def test_bounds_that_cannot_be_cut_into_bins_are_one_line(tmp_path, bounds):
+    """An infinite bound would put every value in one bin: refused, as low >= high is."""
+    line = one_line_error(invoke("run", "--env", "gym", "--set", f"perception.bounds={bounds}",
+                                 "--out", tmp_path / "x"))
+    assert "finite [low, high] pairs with low < high" in line and not (tmp_path / "x").exists()
+
+
 # -- the step cap --------------------------------------------------------------------------------
 def test_the_step_cap():
     assert GymEnv(id="CartPole-v1").cap == 500                     # its TimeLimit
