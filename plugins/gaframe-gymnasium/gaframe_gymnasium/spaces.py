@@ -172,6 +172,14 @@ class GymAuto:
             else:
                 d.edges = d.low + (d.high - d.low) * np.arange(1, count) / count
         self.bins = bins
+        flat = [d.name for d in dims if d.kind == "bins" and d.bits and d.source.startswith("random play")
+                and not d.low < d.high]
+        if flat:  # its bits would double the table for nothing, and its bounds cannot be recorded
+            import warnings
+
+            warnings.warn(f"perception 'gym-auto': {', '.join(flat)} of {self.env_name} stayed at one value in "
+                          f"{samples} steps of random play, so its bins tell nothing apart; give it 0 bits "
+                          f"(perception.bits) or bounds of its own (perception.bounds)", stacklevel=2)
         self.n = sum(d.bits for d in dims)
         if self.n > MAX_BITS:
             raise GaframeError(f"perception 'gym-auto': the observation space of {self.env_name} ({space}) needs "

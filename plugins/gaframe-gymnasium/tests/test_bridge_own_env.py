@@ -5,6 +5,7 @@ The module below is written where the test puts it on sys.path, as a user's modu
 """
 
 import sys
+import warnings
 
 import gymnasium
 import pytest
@@ -64,7 +65,24 @@ class Crashes(Corridor):
         return self.x / 0  # line 51 of the module
 
 
+class Unbounded(Corridor):
+    """A Box without bounds whose second dimension never moves in random play."""
+
+    def __init__(self, render_mode=None):
+        super().__init__(render_mode)
+        self.observation_space = spaces.Box(-np.inf, np.inf, shape=(2,))
+
+    def reset(self, *, seed=None, options=None):
+        x, info = super().reset(seed=seed)
+        return np.array([x, 0.0], np.float32), info
+
+    def step(self, action):
+        x, reward, terminated, truncated, info = super().step(action)
+        return np.array([x, 0.0], np.float32), reward, terminated, truncated, info
+
+
 gym.register(id="OwnCrashes-v0", entry_point="own_gym_world:Crashes", max_episode_steps=40)
+gym.register(id="OwnUnbounded-v0", entry_point="own_gym_world:Unbounded", max_episode_steps=40)
 gym.register(id="OwnCorridor-v0", entry_point="own_gym_world:Corridor", max_episode_steps=40)
 gym.register(id="OwnOldReset-v0", entry_point="own_gym_world:OldReset", max_episode_steps=40)
 gym.register(id="OwnOldStep-v0", entry_point="own_gym_world:OldStep", max_episode_steps=40)
@@ -78,7 +96,7 @@ def own_world(tmp_path, monkeypatch):
     monkeypatch.syspath_prepend(str(tmp_path))
     yield "own_gym_world"
     sys.modules.pop("own_gym_world", None)
-    for id in ("OwnCorridor-v0", "OwnOldReset-v0", "OwnOldStep-v0", "OwnCrashes-v0"):
+    for id in ("OwnCorridor-v0", "OwnOldReset-v0", "OwnOldStep-v0", "OwnCrashes-v0", "OwnUnbounded-v0"):
         gymnasium.registry.pop(id, None)
 
 
@@ -133,3 +151,17 @@ def test_an_id_whose_module_cannot_be_imported_is_one_line(tmp_path):
                            "--out", tmp_path / "run", *OWN))
     assert "names the module 'no_such_gym_module', which cannot be imported" in line
     assert not (tmp_path / "run").exists()
+
+
+def test_a_dimension_random_play_never_moves_is_warned_about(own_world):
+    """Its bounds are estimated as [0, 0]: its bit doubles the table for nothing, and cannot be recorded."""
+    from gaframe_gymnasium.bridge import GymEnv
+    from gaframe_gymnasium.spaces import GymAuto
+
+    env = GymEnv(id=f"{own_world}:OwnUnbounded-v0")
+    with pytest.warns(UserWarning, match=r"x1 of own_gym_world:OwnUnbounded-v0 stayed at one value in 2000 steps "
+                                         r"of random play.*give it 0 bits"):
+        GymAuto(env)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # its own bounds, or no bits: no warning
+        GymAuto(env, bits=[2, 0])
