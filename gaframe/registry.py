@@ -135,9 +135,9 @@ class Registry:
                      if attr.startswith(f"{hookspecs.PROJECT}_") and callable(getattr(plugin, attr, None))]
         if not functions:
             where = getattr(plugin, "__name__", type(plugin).__name__)
-            self._fail(name, provider, f"{where} defines no gaframe hook (gaframe_environments, gaframe_perceptions, ...), "
-                                       f"so it registers nothing: point the entry point at the module with the "
-                                       f"@gaframe.hookimpl functions")
+            self._fail(name, provider, f"{where} defines no gaframe hook (gaframe_environments, "
+                                       f"gaframe_perceptions, ...), so it registers nothing: point the entry "
+                                       f"point at the module with the @gaframe.hookimpl functions")
         for attr in functions:
             value = getattr(plugin, attr, None)
             marked = hasattr(value, f"{hookspecs.PROJECT}_impl")

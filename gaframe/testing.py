@@ -161,7 +161,8 @@ def check_environment(env: Any, perception: Any, codec: Any, *, seeds: Sequence[
 
 
 def check_pictures(env: Any, episode: Any, *, seed: int = 0) -> None:
-    """``render()`` after ``reset``, ``replay_moments(episode)`` and ``draw([episode], path)``, where the game has them."""
+    """``render()`` after ``reset``, ``replay_moments(episode)`` and ``draw([episode], path)``, where the
+    game has them."""
     from gaframe.replay import checked_frame
 
     name = type(env).__name__
