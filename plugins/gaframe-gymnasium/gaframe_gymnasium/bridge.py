@@ -37,6 +37,9 @@ from gaframe_gymnasium.known import DETERMINISTIC_IDS, DETERMINISTIC_UNLESS_SLIP
 DEFAULT_CAP = 200
 BRIDGE_OPTIONS = ("id", "max_steps", "vector")
 MAKE_OPTIONS = ("max_episode_steps", "disable_env_checker")
+#: The options of this distribution's other components, for a hint when one is given as the game's.
+OTHERS_OPTIONS = {"fitness": ("high", "low", "last_reward"),
+                  "perception": ("bits", "bins", "bounds", "samples", "skip")}
 
 
 def _sync_cartpole(vector: Any, single: Any, count: int) -> None:
@@ -148,6 +151,10 @@ class GymEnv:
             choices = [*BRIDGE_OPTIONS, *accepted, *MAKE_OPTIONS]
             close = difflib.get_close_matches(key, choices, n=1)
             hint = f" Did you mean {close[0]!r}?" if close else ""
+            owner = next((kind for kind, keys in OTHERS_OPTIONS.items() if key in keys), None)
+            if owner:  # another component's option, given as the game's
+                hint = (f" {key!r} is the {owner}'s option: --set {owner}.{key}=VALUE (from Python: "
+                        f"options={{{owner!r}: {{{key!r}: VALUE}}}}).")
             raise GaframeError(f"environment 'gym' has no option {key!r} and {self.id} takes none of that name.{hint} "
                                f"The bridge's options: {', '.join(BRIDGE_OPTIONS)}; {self.id}'s: "
                                f"{', '.join(accepted) or 'none'}; gymnasium.make's: {', '.join(MAKE_OPTIONS)}")

@@ -235,6 +235,16 @@ def test_an_unsupported_action_space_is_one_line(tmp_path):
     assert not (tmp_path / "x").exists()
 
 
+@pytest.mark.parametrize("key, owner", [("high", "fitness"), ("bits", "perception")])
+def test_another_components_option_given_as_the_games_says_whose_it_is(tmp_path, key, owner):
+    line = one_line_error(invoke("run", "--env", "gym", "--set", f"{key}=2", "--out", tmp_path / "x"))
+    assert f"'{key}' is the {owner}'s option: --set {owner}.{key}=VALUE" in line
+    with pytest.raises(GaframeError, match=rf"from Python: options=\{{'{owner}': \{{'{key}': VALUE\}}\}}"):
+        import gaframe
+
+        gaframe.evolve("gym", generations=1, **{key: 2})
+
+
 def test_vector_on_where_there_is_no_vector_form_is_one_line(tmp_path):
     line = one_line_error(invoke("run", "--env", "gym", "--set", "id=MountainCar-v0", "--set", "vector=on",
                                  "--out", tmp_path / "x"))
