@@ -87,6 +87,17 @@ def _leaves(space: Any, path: tuple[Any, ...], label: str, env_name: str, skip: 
                        f"{where}; it encodes {SUPPORTED_OBSERVATIONS}{hint}")
 
 
+def _dict_keys(space: Any) -> set[str]:
+    """Every key of every Dict in the space (nested in Tuples and Dicts): what ``skip`` may name."""
+    from gymnasium import spaces
+
+    if isinstance(space, spaces.Tuple):
+        return set().union(*(_dict_keys(sub) for sub in space.spaces))
+    if isinstance(space, spaces.Dict):
+        return set(space.spaces).union(*(_dict_keys(sub) for sub in space.spaces.values()))
+    return set()
+
+
 def _flat(leaf: Leaf, observation: Any) -> np.ndarray:
     for key in leaf.path:
         observation = observation[key]
@@ -119,6 +130,15 @@ class GymAuto:
         self.env_name = getattr(env, "id", type(env).__name__)
         family = getattr(env, "family", "")
         space = env.observation_space
+        if not isinstance(skip, (list, tuple)) or not all(isinstance(k, str) for k in skip):
+            raise GaframeError(f"perception 'gym-auto': skip must be a list of Dict keys, e.g. "
+                               f"skip=[\"mission\"], got {skip!r}")
+        keys = _dict_keys(space)
+        unknown = [k for k in skip if k not in keys]
+        if unknown:  # a key left out that is not there leaves nothing out: the user meant another
+            has = f"its Dict keys are {', '.join(sorted(keys))}" if keys else "it has no Dict"
+            raise GaframeError(f"perception 'gym-auto': skip names {', '.join(map(repr, unknown))}, which the "
+                               f"observation space of {self.env_name} does not hold ({has})")
         leaves = _leaves(space, (), "", self.env_name, tuple(skip))
         self.leaves = leaves
         box_dims = sum(int(np.prod(leaf.space.shape)) for leaf in leaves if _is_box(leaf.space))

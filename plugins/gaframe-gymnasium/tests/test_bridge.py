@@ -1,6 +1,7 @@
 """The Gymnasium bridge on real Gymnasium environments: runs, conformance, errors, the batch path."""
 
 import json
+import re
 
 import gymnasium
 import numpy as np
@@ -178,6 +179,19 @@ def test_multibinary_spaces_and_a_dict_key_left_out():
     table = np.arange(8)[:, None]  # plays the pattern it sees: success at the first step
     episode = rollout(env, perception, table, codec, seed=3)
     assert episode.steps == 1 and Success()(Episodes.stack([episode]))[0] == 1.0
+
+
+@pytest.mark.parametrize("id, skip, message", [
+    ("gaframe-test/Lamps-v0", ["notes"], "skip names 'notes', which the observation space of gaframe-test/Lamps-v0 "
+                                         "does not hold (its Dict keys are note, pattern)"),
+    ("CartPole-v1", ["mission"], "skip names 'mission', which the observation space of CartPole-v1 does not hold "
+                                 "(it has no Dict)"),
+    ("CartPole-v1", [3], "skip must be a list of Dict keys"),
+])
+def test_a_skip_that_leaves_nothing_out_is_refused(id, skip, message):
+    """A key that is not there would leave nothing out, silently: the user meant another."""
+    with pytest.raises(GaframeError, match=re.escape(message)):
+        GymAuto(GymEnv(id=id), skip=skip)
 
 
 # -- codecs and fitness --------------------------------------------------------------------------
