@@ -214,6 +214,12 @@ def raised(kind: str, exc: BaseException, during: str = "") -> PluginError:
     return error
 
 
+def fitness_raised(exc: BaseException, episodes: Any) -> PluginError:
+    """What a fitness raised; a KeyError, with the info columns the episodes do have."""
+    missing = f" (the episodes' info has {sorted(episodes.info)})" if isinstance(exc, KeyError) else ""
+    return raised("fitness", exc, missing)
+
+
 def _machinery(path: str) -> bool:
     """A frame of what calls a component or what it calls in turn: the kernel, pluggy, numpy, the
     standard library (its own folder, not the site-packages inside it) or compiled code."""

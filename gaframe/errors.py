@@ -59,5 +59,13 @@ class PluginError(GaframeError):
         return ", ".join(parts)
 
 
+def extended(exc: GaframeError, tail: str) -> GaframeError:
+    """The same error with ``tail`` added to its line (what became of the run or sweep, the way on); a
+    PluginError keeps its kind, component and place."""
+    if isinstance(exc, PluginError):
+        return exc.named("", tail)
+    return GaframeError(f"{exc}{tail}")
+
+
 class GaframeDeprecationWarning(DeprecationWarning):
     """A plugin uses a 0.1 contract that still works but will go; shown once per process."""

@@ -24,7 +24,7 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from gaframe.contract import check_episodes, check_fitness, raised
+from gaframe.contract import check_episodes, check_fitness, fitness_raised, raised
 from gaframe.config import parse_value
 from gaframe.errors import GaframeError, PluginError
 from gaframe.gamedata import scenario_names as names_of
@@ -374,8 +374,7 @@ class Task:
         except GaframeError:
             raise
         except Exception as exc:  # noqa: BLE001
-            missing = f" (the episodes' info has {sorted(episodes.info)})" if isinstance(exc, KeyError) else ""
-            raise self._named(raised("fitness", exc, missing)) from exc
+            raise self._named(fitness_raised(exc, episodes)) from exc
         try:
             return check_fitness(values, len(episodes))
         except PluginError as exc:

@@ -29,7 +29,7 @@ import numpy as np
 
 from gaframe.config import RunConfig
 from gaframe.contract import Checked, check_fitness, check_genomes, raised
-from gaframe.errors import GaframeError, PluginError
+from gaframe.errors import GaframeError, PluginError, extended
 from gaframe.evaluation import Problem, Task, default_evaluator
 from gaframe.protocols import EngineSetup
 from gaframe.registry import Registry, check_options, deprecated, get_registry, say_once
@@ -850,9 +850,7 @@ class Run:
         elif self.directory is not None:
             tail = (f"; the checkpoint of generation {self._checkpointed} in {self.directory.path} is intact: "
                     f"{fix}, then: gaframe resume {self.directory.path}")
-        if isinstance(exc, PluginError):
-            return exc.named("", tail)
-        return GaframeError(f"{exc}{tail}")
+        return extended(exc, tail)
 
     # -- files ------------------------------------------------------------------------------
     def _checkpoint(self, at_most_every: float | None = None) -> None:

@@ -37,7 +37,7 @@ from pathlib import Path
 from typing import Any, Callable
 
 from gaframe.config import RunConfig, parse_sets, parse_value
-from gaframe.errors import GaframeError, PluginError
+from gaframe.errors import GaframeError, extended
 
 FIELDS = set(RunConfig.field_names()) - {"options", "env", "seed"}
 COLUMNS = ["setting", "runs", "solved", "solved_low", "solved_high", "solved_gen1", "gen1_low", "gen1_high",
@@ -288,12 +288,9 @@ def sweep(base: RunConfig, variations: list[Variation], seeds: list[int], out: P
     except GaframeError as exc:  # a run met a mistake: its one line, and what became of the sweep
         if not resume and all(p.is_dir() or p.name == RECORD for p in out.rglob("*")):
             shutil.rmtree(out, ignore_errors=True)  # nothing ran to the end or kept a checkpoint: leave nothing
-            raise exc.named(exc.who, "; no sweep directory was kept") if isinstance(exc, PluginError) \
-                else GaframeError(f"{exc}; no sweep directory was kept") from exc.__cause__
-        hint = (f"; the sweep's other runs are kept in {str(out)!r}: finish it with the same command and "
-                f"--resume")
-        raise exc.named(exc.who, hint) if isinstance(exc, PluginError) else GaframeError(f"{exc}{hint}") \
-            from exc.__cause__
+            raise extended(exc, "; no sweep directory was kept") from exc.__cause__
+        raise extended(exc, f"; the sweep's other runs are kept in {str(out)!r}: finish it with the same command "
+                            f"and --resume") from exc.__cause__
     rows = summarize(runs)
     with open(out / "summary.csv", "w", newline="", encoding="utf-8") as fh:
         held_out = [HELD_OUT] if any(row.get(HELD_OUT, "") != "" for row in rows) else []

@@ -314,8 +314,7 @@ def check_fitness(fitness: Any, episodes: Episodes) -> None:
     except (PluginError, AssertionError):
         raise
     except Exception as exc:  # noqa: BLE001 - what a run says of it, with the info columns there are
-        missing = f" (the episodes' info has {sorted(episodes.info)})" if isinstance(exc, KeyError) else ""
-        _fail(name, contract.raised("fitness", exc, missing).message)
+        _fail(name, contract.fitness_raised(exc, episodes).message)
     with _contract(name):
         contract.check_fitness(values, len(episodes))
     if not (np.array_equal(before[0], episodes.reward) and np.array_equal(before[1], episodes.steps)):
