@@ -86,17 +86,21 @@ class _Recording:
         self.sink(self.index, rendered(self.env, self.who), code)
 
 
-def rendered(env: Any, who: str) -> np.ndarray:
-    """``env.render()``, checked: what it raised, or a frame of the wrong kind, as the game's one-line error."""
+def _game(who: str, during: str, call: Callable[..., Any], *args: Any, **kwargs: Any) -> Any:
+    """``call(*args, **kwargs)`` on the game: what it raises is the game's one-line error, named ``who``."""
     try:
-        frame = env.render()
+        return call(*args, **kwargs)
     except GaframeError:
         raise
     except Exception as exc:  # noqa: BLE001 - a game's bug, reported as the game's
         from gaframe.contract import raised
 
-        raise raised("environment", exc, " in render()").named(who) from exc
-    return checked_frame(frame, who)
+        raise raised("environment", exc, during).named(who) from exc
+
+
+def rendered(env: Any, who: str) -> np.ndarray:
+    """``env.render()``, checked: what it raised, or a frame of the wrong kind, as the game's one-line error."""
+    return checked_frame(_game(who, " in render()", env.render), who)
 
 
 def checked_frame(frame: Any, who: str) -> np.ndarray:
@@ -177,14 +181,8 @@ class Replay:
         if choose is None:
             picks = sorted(set(np.linspace(0, steps, min(6, steps + 1)).round().astype(int).tolist()))
             return [(i, "") for i in picks]
-        try:
-            moments = [(int(i), str(text)) for i, text in choose(scene.episode)]
-        except GaframeError:
-            raise
-        except Exception as exc:  # noqa: BLE001
-            from gaframe.contract import raised
-
-            raise raised("environment", exc, " in replay_moments").named(self.env_label) from exc
+        moments = _game(self.env_label, " in replay_moments",
+                        lambda: [(int(i), str(text)) for i, text in choose(scene.episode)])
         bad = [i for i, _ in moments if not 0 <= i <= steps]
         if bad or not moments:
             raise PluginError("environment", f"replay_moments gave frame indices {[i for i, _ in moments]}; they "
@@ -370,14 +368,7 @@ def replay(run_dir: str | Path, out: str | Path | None = None, *, fps: float = 2
     rep.plan(stride, still is not None)
     sizes = []
     for scene in rep.scenes:  # the canvas: the largest frame (render after reset; a game's frame keeps its size)
-        try:
-            scene.env.reset(seed=scene.seed, options=scene.options)
-        except GaframeError:
-            raise
-        except Exception as exc:  # noqa: BLE001
-            from gaframe.contract import raised
-
-            raise raised("environment", exc, " in reset").named(rep.env_label) from exc
+        _game(rep.env_label, " in reset", scene.env.reset, seed=scene.seed, options=scene.options)
         sizes.append(rendered(scene.env, rep.env_label).shape[:2])
     size = (max(s[0] for s in sizes), max(s[1] for s in sizes))
     with contextlib.ExitStack() as files:
