@@ -132,7 +132,7 @@ def _execute(run_: Any, progress: Any) -> Any:
     except (click.exceptions.Abort, KeyboardInterrupt) as exc:
         if progress:
             progress.close()
-        terminated = isinstance(exc, Terminated) or isinstance(exc.__cause__, Terminated)
+        terminated = Terminated.behind(exc)
         where = run_.directory.path if run_.directory is not None else None
         if where is None or not where.exists():
             state = "nothing was written"
@@ -349,7 +349,7 @@ def sweep_(env: str, config_file: str | None, seeds: str, vary: tuple[str, ...],
                      resume=resume, progress=bar)
     except (click.exceptions.Abort, KeyboardInterrupt) as exc:  # Ctrl-C or SIGTERM: say how to finish it
         bar.close()
-        terminated = isinstance(exc, Terminated) or isinstance(exc.__cause__, Terminated)
+        terminated = Terminated.behind(exc)
         click.echo(f"\n{'terminated' if terminated else 'interrupted'}: the sweep's finished runs are kept and "
                    f"each unfinished one has its checkpoint; finish it with the same command and --resume",
                    err=True)
@@ -562,6 +562,11 @@ def _one_line_warning(message: Any, category: Any, filename: str, lineno: int, f
 class Terminated(KeyboardInterrupt):
     """SIGTERM, handled as Ctrl-C is: the checkpoint of the last finished generation stands."""
 
+    @staticmethod
+    def behind(exc: BaseException) -> bool:
+        """Was this interruption SIGTERM (itself, or the cause of click's Abort), not Ctrl-C?"""
+        return isinstance(exc, Terminated) or isinstance(exc.__cause__, Terminated)
+
 
 def _terminate(signum: int, frame: Any) -> None:
     raise Terminated()
@@ -621,7 +626,7 @@ def _main(argv: list[str] | None) -> None:
         click.echo(f"error: {file_error(exc, 'use')}", err=True)
         sys.exit(2)
     except (click.exceptions.Abort, KeyboardInterrupt) as exc:  # click turns Ctrl-C into Abort
-        terminated = isinstance(exc, Terminated) or isinstance(exc.__cause__, Terminated)
+        terminated = Terminated.behind(exc)
         click.echo(f"\n{'terminated' if terminated else 'interrupted'}: the run directory's checkpoint holds the "
                    "last finished generation; continue with: gaframe resume RUN", err=True)
         sys.exit(143 if terminated else 130)
