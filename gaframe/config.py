@@ -181,7 +181,7 @@ class RunConfig:
                 return registry.qualified(registry.get(kind, f"{item.provider.distribution}:{name}"))
             except GaframeError:
                 pass
-            if getattr(self, kind) is None and name.rpartition(":")[2] not in registry.names(kind):  # nobody has it
+            if name.rpartition(":")[2] not in registry.names(kind):  # the game's default, and nobody registers it
                 from gaframe.specs import KINDS
 
                 raise GaframeError(
