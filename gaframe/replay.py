@@ -103,6 +103,16 @@ def rendered(env: Any, who: str) -> np.ndarray:
     return checked_frame(_game(who, " in render()", env.render), who)
 
 
+def checked_moments(env: Any, episode: Any, who: str) -> list[tuple[int, str]]:
+    """``env.replay_moments(episode)``, checked: a non-empty list of (frame index within the episode, caption)."""
+    moments = _game(who, " in replay_moments",
+                    lambda: [(int(i), str(text)) for i, text in env.replay_moments(episode)])
+    if not moments or not all(0 <= i <= episode.steps for i, _ in moments):
+        raise PluginError("environment", f"replay_moments gave frame indices {[i for i, _ in moments]}; they "
+                                         f"must be a non-empty list within [0, {episode.steps}]", who)
+    return moments
+
+
 def checked_frame(frame: Any, who: str) -> np.ndarray:
     """A frame as render() must give it: an (H, W, 3) uint8 array (Gymnasium's rgb_array)."""
     if not isinstance(frame, np.ndarray) or frame.ndim != 3 or frame.shape[2] != 3 or frame.dtype != np.uint8 \
@@ -181,13 +191,7 @@ class Replay:
         if choose is None:
             picks = sorted(set(np.linspace(0, steps, min(6, steps + 1)).round().astype(int).tolist()))
             return [(i, "") for i in picks]
-        moments = _game(self.env_label, " in replay_moments",
-                        lambda: [(int(i), str(text)) for i, text in choose(scene.episode)])
-        bad = [i for i, _ in moments if not 0 <= i <= steps]
-        if bad or not moments:
-            raise PluginError("environment", f"replay_moments gave frame indices {[i for i, _ in moments]}; they "
-                                             f"must be a non-empty list within [0, {steps}]", self.env_label)
-        return moments
+        return checked_moments(scene.env, scene.episode, self.env_label)
 
     @property
     def frames(self) -> int:

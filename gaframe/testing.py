@@ -163,27 +163,22 @@ def check_environment(env: Any, perception: Any, codec: Any, *, seeds: Sequence[
 def check_pictures(env: Any, episode: Any, *, seed: int = 0) -> None:
     """``render()`` after ``reset``, ``replay_moments(episode)`` and ``draw([episode], path)``, where the
     game has them."""
-    from gaframe.replay import checked_frame
+    from gaframe.replay import checked_moments, rendered  # the checks gaframe replay makes
 
     name = type(env).__name__
     if hasattr(env, "render"):
         with _contract(name, " in reset"):
             env.reset(seed=seed, options={"scenario": 0})
-        with _contract(name, " in render()"):
+        with _contract(name):
             try:
-                frame = env.render()
+                rendered(env, name)
             except PluginError:
                 raise
             except GaframeError:  # a documented refusal (a Gymnasium env made without render_mode='rgb_array')
-                frame = None
-            if frame is not None:
-                checked_frame(frame, name)
+                pass
     if hasattr(env, "replay_moments"):
-        with _contract(name, " in replay_moments"):
-            moments = [(int(i), str(text)) for i, text in env.replay_moments(episode)]
-        if not moments or not all(0 <= i <= episode.steps for i, _ in moments):
-            _fail(name, f"replay_moments gave frame indices {[i for i, _ in moments]}; they must be a non-empty "
-                        f"list within [0, {episode.steps}]")
+        with _contract(name):
+            checked_moments(env, episode, name)
     if hasattr(env, "draw"):
         import tempfile
         from pathlib import Path
