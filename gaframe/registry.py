@@ -185,8 +185,8 @@ class Registry:
         registered as its own provider, ``mygame local``; a module that cannot be imported is a
         load problem, as a broken entry point is.
         """
-        for name in (n.strip() for n in names.split(",")):
-            if not name or self.manager.has_plugin(f"{name}:local"):
+        for name in local_names(names):
+            if self.manager.has_plugin(f"{name}:local"):
                 continue
             provider = Provider(name, LOCAL)
             try:
@@ -453,6 +453,11 @@ def get_registry(refresh: bool = False) -> Registry:
     return _default
 
 
+def local_names(text: str) -> list[str]:
+    """The module names of a ``GAFRAME_PLUGINS`` value: comma-separated, blanks ignored."""
+    return [n.strip() for n in text.split(",") if n.strip()]
+
+
 def use_plugin(module: Any) -> None:
     """Register a plugin module in this process and in every worker it starts: no distribution needed.
 
@@ -471,7 +476,7 @@ def use_plugin(module: Any) -> None:
         importlib.import_module(name)
     except Exception as exc:  # noqa: BLE001 - the user's module: one line, what it raised
         raise GaframeError(f"use_plugin: cannot import {name!r}: {type(exc).__name__}: {exc}") from exc
-    names = [n.strip() for n in os.environ.get(PLUGINS_VARIABLE, "").split(",") if n.strip()]
+    names = local_names(os.environ.get(PLUGINS_VARIABLE, ""))
     if name not in names:
         os.environ[PLUGINS_VARIABLE] = ",".join([*names, name])
     get_registry().load_local(name)

@@ -189,6 +189,41 @@ def seed_range(text: str) -> list[int]:
                        f"FIRST <= LAST (e.g. 200-399), got {text!r}")
 
 
+def _play(todo: list[Planned], jobs: int, finished: Callable[[Planned], None]) -> None:
+    """Play the runs ``todo``, ``jobs`` at a time, calling ``finished(run)`` after each."""
+    if jobs > 1 and len(todo) > 1:
+        # J - 1 forked workers, and this process plays runs too: one fork fewer, and its runs touch
+        # no copied-on-write pages (a forked worker's run costs about a tenth more CPU)
+        queue, workers = list(reversed(todo)), min(jobs, len(todo)) - 1
+        with ProcessPoolExecutor(workers, mp_context=_context()) as pool:
+            pending: dict[Any, Planned] = {}
+            try:
+                while queue or pending:
+                    # each worker's run and the next, but only one each near the end, so that no worker is
+                    # left with two runs while this process has none
+                    ahead = 2 * workers if len(queue) > 2 * workers else workers
+                    while queue and len(pending) < ahead:
+                        r = queue.pop()
+                        pending[pool.submit(_one, r.config, str(r.path))] = r
+                    if queue:
+                        r = queue.pop()
+                        _one(r.config, str(r.path))
+                        finished(r)
+                    ready, _ = wait(pending, timeout=0 if queue else None, return_when=FIRST_COMPLETED)
+                    for future in ready:
+                        r = pending.pop(future)
+                        future.result()
+                        finished(r)
+            except BaseException:
+                for future in pending:
+                    future.cancel()
+                raise
+    else:
+        for r in todo:
+            _one(r.config, str(r.path))
+            finished(r)
+
+
 def sweep(base: RunConfig, variations: list[Variation], seeds: list[int], out: Path, jobs: int = 1,
           resume: bool = False, progress: Callable[[int, int, int], None] | None = None,
           report: Callable[[str], None] | None = None) -> list[dict[str, Any]]:
@@ -254,37 +289,7 @@ def sweep(base: RunConfig, variations: list[Variation], seeds: list[int], out: P
     try:
         if progress:
             progress(done, total, solved)
-        if jobs > 1 and len(todo) > 1:
-            # J - 1 forked workers, and this process plays runs too: one fork fewer, and its runs touch
-            # no copied-on-write pages (a forked worker's run costs about a tenth more CPU)
-            queue, workers = list(reversed(todo)), min(jobs, len(todo)) - 1
-            with ProcessPoolExecutor(workers, mp_context=_context()) as pool:
-                pending: dict[Any, Planned] = {}
-                try:
-                    while queue or pending:
-                        # each worker's run and the next, but only one each near the end, so that no worker is
-                        # left with two runs while this process has none
-                        ahead = 2 * workers if len(queue) > 2 * workers else workers
-                        while queue and len(pending) < ahead:
-                            r = queue.pop()
-                            pending[pool.submit(_one, r.config, str(r.path))] = r
-                        if queue:
-                            r = queue.pop()
-                            _one(r.config, str(r.path))
-                            finished(r)
-                        ready, _ = wait(pending, timeout=0 if queue else None, return_when=FIRST_COMPLETED)
-                        for future in ready:
-                            r = pending.pop(future)
-                            future.result()
-                            finished(r)
-                except BaseException:
-                    for future in pending:
-                        future.cancel()
-                    raise
-        else:
-            for r in todo:
-                _one(r.config, str(r.path))
-                finished(r)
+        _play(todo, jobs, finished)
     except GaframeError as exc:  # a run met a mistake: its one line, and what became of the sweep
         if not resume and all(p.is_dir() or p.name == RECORD for p in out.rglob("*")):
             shutil.rmtree(out, ignore_errors=True)  # nothing ran to the end or kept a checkpoint: leave nothing
