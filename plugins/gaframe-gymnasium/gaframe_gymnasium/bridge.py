@@ -37,9 +37,6 @@ from gaframe_gymnasium.known import DETERMINISTIC_IDS, DETERMINISTIC_UNLESS_SLIP
 DEFAULT_CAP = 200
 BRIDGE_OPTIONS = ("id", "max_steps", "vector")
 MAKE_OPTIONS = ("max_episode_steps", "disable_env_checker")
-#: The options of this distribution's other components, for a hint when one is given as the game's.
-OTHERS_OPTIONS = {"fitness": ("high", "low", "last_reward"),
-                  "perception": ("bits", "bins", "bounds", "samples", "skip")}
 
 
 def _sync_cartpole(vector: Any, single: Any, count: int) -> None:
@@ -56,6 +53,18 @@ VECTOR_FASTER = ("CartPole",)
 #: Below this many tables one environment at a time measured faster (a lockstep step costs
 #: about as much for 10 copies as for 100, and lasts as long as the longest episode).
 VECTOR_MIN_TABLES = 50
+
+
+def _others_options() -> dict[str, list[str]]:
+    """The options of this distribution's fitness functions and perception, read from their factories, for a
+    hint when one is given as the game's."""
+    from gaframe_gymnasium.fitness import NormalizedReturn, Success
+    from gaframe_gymnasium.spaces import GymAuto
+
+    def taken(*factories: Any) -> list[str]:
+        return [p for f in factories for p in inspect.signature(f).parameters if p != "env"]
+
+    return {"fitness": taken(NormalizedReturn, Success), "perception": taken(GymAuto)}
 
 
 def _shown_value(value: Any) -> str:
@@ -151,7 +160,7 @@ class GymEnv:
             choices = [*BRIDGE_OPTIONS, *accepted, *MAKE_OPTIONS]
             close = difflib.get_close_matches(key, choices, n=1)
             hint = f" Did you mean {close[0]!r}?" if close else ""
-            owner = next((kind for kind, keys in OTHERS_OPTIONS.items() if key in keys), None)
+            owner = next((kind for kind, keys in _others_options().items() if key in keys), None)
             if owner:  # another component's option, given as the game's
                 hint = (f" {key!r} is the {owner}'s option: --set {owner}.{key}=VALUE (from Python: "
                         f"options={{{owner!r}: {{{key!r}: VALUE}}}}).")
