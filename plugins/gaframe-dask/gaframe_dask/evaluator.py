@@ -35,7 +35,11 @@ def _evaluate(problem: Problem, genomes: np.ndarray, seed: int, first: int = 0) 
 def _cluster(workers: int) -> Any:
     """A LocalCluster whose processes ignore Ctrl-C: a terminal sends it to the whole process group,
     and the run's process decides what it means (checkpoint, one line, exit); workers that took
-    it too would each print a traceback. An ignored signal stays ignored in the processes started."""
+    it too would each print a traceback. An ignored signal stays ignored in the processes started.
+
+    Its logs are silenced below CRITICAL: what goes wrong in an evaluation reaches the run as the
+    exception it is (one line), and what a worker logs at ERROR is its own shutdown race (a
+    heartbeat to a scheduler closed a moment before it, after Ctrl-C), not something to act on."""
     import signal
     import threading
 
@@ -45,7 +49,7 @@ def _cluster(workers: int) -> Any:
     previous = signal.signal(signal.SIGINT, signal.SIG_IGN) if main else None
     try:
         return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None,
-                            silence_logs=logging.ERROR)
+                            silence_logs=logging.CRITICAL)
     finally:
         if main:
             signal.signal(signal.SIGINT, previous)
