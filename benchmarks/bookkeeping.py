@@ -61,14 +61,14 @@ class BenchPlugin:
 
 
 def config(generations: int, seed: int):
-    from gaframe.config import RunConfig
+    from gaframe.runtime.config import RunConfig
 
     return RunConfig(env="platformer", evaluator="onemax", generations=generations, seed=seed, target=1.0,
                      validation=0)
 
 
 def registry():
-    from gaframe.registry import Provider, get_registry
+    from gaframe.runtime.registry import Provider, get_registry
 
     reg = get_registry()
     if "bench:onemax" not in reg._providers:
@@ -78,7 +78,7 @@ def registry():
 
 def bare(generations: int, seed: int) -> float:
     """Seconds per generation of ask, evaluate, tell: the engine Run builds, without Run."""
-    from gaframe.run import Run
+    from gaframe.runtime.run import Run
 
     run = Run(config(generations, seed), registry=registry(), write=False)
     engine, evaluator = run.engine, OneMaxEvaluator(None)
@@ -118,7 +118,7 @@ class Timed:
 def whole(generations: int, seed: int, out: Path) -> tuple[float, float]:
     """Seconds per generation of Run.execute's loop (from the first finished generation to the last),
     and of the GA and the evaluator inside those generations."""
-    from gaframe.run import Run
+    from gaframe.runtime.run import Run
 
     stamps: list[tuple[float, float]] = []
     run = Run(config(generations, seed), out=out, registry=registry(),

@@ -24,9 +24,9 @@ import time
 import numpy as np
 
 from gaframe import EngineSetup, TableLayout
-from gaframe.config import RunConfig
-from gaframe.contract import Checked, check_episodes, check_genomes, check_mask, check_mutated, check_parents
-from gaframe.evaluation import Problem
+from gaframe.runtime.config import RunConfig
+from gaframe.contract.checks import Checked, check_episodes, check_genomes, check_mask, check_mutated, check_parents
+from gaframe.runtime.problem import Problem
 from gaframe_ga.engine import GenerationalGA
 from gaframe_ga.operators import BitFlip, OnePoint
 from gaframe_selection.schemes import Tournament

@@ -26,9 +26,9 @@ import statistics
 
 import numpy as np
 
-from gaframe.config import RunConfig, parse_sets
-from gaframe.evaluation import Problem
-from gaframe.sweep import seed_range, wilson
+from gaframe.runtime.config import RunConfig, parse_sets
+from gaframe.runtime.problem import Problem
+from gaframe.tools.sweep import seed_range, wilson
 from gaframe_ga.operators import BitFlip
 
 

@@ -86,7 +86,7 @@ def main() -> None:
                         help="only print gaframe explain of the walls level's seed 1 (docs/explain.md's example)")
     opts = parser.parse_args()
     if opts.example:
-        from gaframe.explain import explain
+        from gaframe.tools.explain import explain
 
         game, label, args = next(x for x in SETTINGS if x[1] == EXAMPLE)
         path = opts.out / game / folder(label) / "seed-1"
@@ -101,7 +101,7 @@ def main() -> None:
             print(f"\rruns {i}/{len(plan)}", end="", file=sys.stderr, flush=True)
     print(file=sys.stderr)
 
-    from gaframe.explain import explain
+    from gaframe.tools.explain import explain
 
     rows = collections.defaultdict(list)
     for i, (game, label, _, path, _) in enumerate(plan, 1):
@@ -119,7 +119,7 @@ def main() -> None:
 
 
 def entries_table(rows: dict) -> None:
-    from gaframe.sweep import wilson
+    from gaframe.tools.sweep import wilson
 
     print("| game | setting | solved (95% interval) | solved in generation 1 | entries | used: median (range) "
           "| essential: median (range) | essential share of used |")
@@ -163,7 +163,7 @@ def move_back_table(rows: dict) -> None:
 
 def back_then_jump(path: str) -> bool:
     """Whether the elitist's episodes hold a move-back step directly followed by a jump (m = 1: a step decides)."""
-    from gaframe.explain import open_elitist, played
+    from gaframe.tools.explain import open_elitist, played
 
     elitist = open_elitist(path)
     names = list(elitist.task.codec.names)

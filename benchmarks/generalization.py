@@ -73,9 +73,9 @@ def on_random_starts(run: Path, result: dict) -> float:
     is held out on: ``validation_seed(seed, i)`` for i < 20, 5 episodes each, its own fitness."""
     import numpy as np
 
-    from gaframe.config import RunConfig
-    from gaframe.evaluation import Problem
-    from gaframe.run import validation_seed
+    from gaframe.runtime.config import RunConfig
+    from gaframe.runtime.problem import Problem
+    from gaframe.runtime.seeds import validation_seed
 
     config = RunConfig.from_mapping(RunConfig.load(run / "config.toml"))
     env = {k: v for k, v in config.options.get("env", {}).items() if k not in ("train", "test")}
@@ -91,7 +91,7 @@ def main() -> None:
     parser.add_argument("game", choices=sorted(SPLITS))
     parser.add_argument("--seeds", type=int, default=20)
     args = parser.parse_args()
-    from gaframe.sweep import wilson
+    from gaframe.tools.sweep import wilson
 
     perceptions, fitness, splits, _ = SPLITS[args.game]
     gaframe = str(Path(sys.executable).with_name("gaframe"))

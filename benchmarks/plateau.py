@@ -22,9 +22,9 @@ import statistics
 import numpy as np
 
 from gaframe import EngineSetup
-from gaframe.config import RunConfig
-from gaframe.evaluation import Problem
-from gaframe.run import engine_rng
+from gaframe.runtime.config import RunConfig
+from gaframe.runtime.problem import Problem
+from gaframe.runtime.seeds import engine_rng
 from gaframe_ga.engine import GenerationalGA
 from gaframe_ga.operators import BitFlip, OnePoint
 from gaframe_ga.replacement import RestrictedTournament

@@ -23,9 +23,9 @@ import argparse
 
 import numpy as np
 
-from gaframe.config import RunConfig
-from gaframe.evaluation import Problem
-from gaframe.sweep import wilson
+from gaframe.runtime.config import RunConfig
+from gaframe.runtime.problem import Problem
+from gaframe.tools.sweep import wilson
 
 JITTER = {"start_jitter": 1.5, "heading_jitter": 30}  # the docs' random starts
 SETUPS = [  # game, label, env options, fitness, series length[, episodes per evaluation]

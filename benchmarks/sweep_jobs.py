@@ -30,8 +30,8 @@ import tempfile
 import time
 from pathlib import Path
 
-from gaframe.config import RunConfig
-from gaframe.sweep import sweep
+from gaframe.runtime.config import RunConfig
+from gaframe.tools.sweep import sweep
 
 SEEDS = 20
 

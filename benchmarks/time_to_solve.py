@@ -45,7 +45,7 @@ TARGET = 1.0
 
 def default_course() -> str:
     """The vehicle's default course, as its plugin declares it (not hard-coded here)."""
-    from gaframe.registry import get_registry
+    from gaframe.runtime.registry import get_registry
 
     factory = get_registry().spec("environment", "vehicle").load()
     return str(inspect.signature(factory).parameters["course"].default)
@@ -66,8 +66,8 @@ def label(name: str, course: str) -> str:
 
 
 def run_gaframe(env: str, options: dict, m: int, seed: int, out: Path) -> tuple[float, int | None]:
-    from gaframe.config import RunConfig
-    from gaframe.run import Run
+    from gaframe.runtime.config import RunConfig
+    from gaframe.runtime.run import Run
 
     start = time.perf_counter()
     config = RunConfig(env=env, series_length=m, seed=seed, target=TARGET, options={"env": options} if options else {})
@@ -80,8 +80,8 @@ def run_gaframe(env: str, options: dict, m: int, seed: int, out: Path) -> tuple[
 def run_deap(env: str, options: dict, m: int, seed: int, limit: float, generations: int) -> tuple[float, int | None]:
     """The same generational GA in DEAP; the game played one individual at a time, reference path."""
     from deap import base, creator, tools
-    from gaframe.config import RunConfig
-    from gaframe.evaluation import Problem
+    from gaframe.runtime.config import RunConfig
+    from gaframe.runtime.problem import Problem
 
     start = time.perf_counter()
     config = RunConfig(env=env, series_length=m, seed=seed, rollout="reference",

@@ -94,8 +94,8 @@ def split_setting(label: str, keys: list[str]) -> dict[str, str]:
 def random_share(words: list[str], setting: str) -> float:
     """The share of random tables solving the first run of ``setting`` (the config.toml of its lowest seed:
     seed-0, or the first of ``--seeds FIRST-LAST``)."""
-    from gaframe.config import RunConfig
-    from gaframe.run import Run
+    from gaframe.runtime.config import RunConfig
+    from gaframe.runtime.run import Run
 
     out = Path(words[words.index("--out") + 1])
     runs = sorted((out / setting.replace("/", "_")).glob("seed-*"), key=lambda p: int(p.name[5:]))
@@ -113,7 +113,7 @@ def percent(share: float) -> str:
 
 
 def table(words: list[str], vary: dict[str, list[str]], out: Path) -> str:
-    from gaframe.sweep import wilson
+    from gaframe.tools.sweep import wilson
 
     with open(out / "summary.csv", newline="", encoding="utf-8") as fh:
         rows = list(csv.DictReader(fh))

@@ -3,7 +3,9 @@
 ``import gaframe`` imports no plugin. A plugin needs only what is exported here:
 the hook marker and spec classes, the episode and table types, the engine's setup
 object, the errors, the data-file helpers and, for evaluators, ``Problem`` and
-``free_cores`` (imported on first use, so ``import gaframe`` stays light).
+``free_cores`` (imported on first use, so ``import gaframe`` stays light); for an engine, ``Checked``
+(the kernel's wrapper around the operators it hands over); for a bridge that builds components
+as a run does, ``get_registry``.
 
 For scripts and notebooks: ``evolve``, ``open_run``, ``load_policy``, ``make_engine`` and
 ``use_plugin`` (a plugin module without a distribution; ``docs/python.md``), also imported on
@@ -12,12 +14,14 @@ first use.
 
 from typing import Any
 
-from gaframe.errors import GaframeDeprecationWarning, GaframeError, PluginError
-from gaframe.gamedata import check_count, numbered_lines, one_scenario, read_data_file, scenario_names
-from gaframe.hookspecs import hookimpl
-from gaframe.protocols import EngineSetup
-from gaframe.rollout import Episode, Episodes, rollout
-from gaframe.specs import (
+from gaframe import _moved
+from gaframe.contract.checks import Checked
+from gaframe.contract.episodes import Episode, Episodes
+from gaframe.contract.errors import GaframeDeprecationWarning, GaframeError, PluginError
+from gaframe.contract.gamedata import check_count, numbered_lines, one_scenario, read_data_file, scenario_names
+from gaframe.contract.hookspecs import hookimpl
+from gaframe.contract.protocols import EngineSetup
+from gaframe.contract.specs import (
     ActionCodecSpec,
     CrossoverSpec,
     EngineSpec,
@@ -29,13 +33,18 @@ from gaframe.specs import (
     PerceptionSpec,
     SelectionSpec,
 )
-from gaframe.table import TableLayout
+from gaframe.contract.table import TableLayout
+from gaframe.runtime.rollout import rollout
 
-__version__ = "0.2.0"
+__version__ = "0.3.0"
 
-_LAZY = {"Problem": "gaframe.evaluation", "Task": "gaframe.evaluation", "free_cores": "gaframe.evaluation",
+_moved.install()  # the 0.2 module paths (gaframe.run, gaframe.config, ...), with a warning, for one release
+
+_LAZY = {"Problem": "gaframe.runtime.problem", "Task": "gaframe.runtime.problem",
+         "free_cores": "gaframe.runtime.evaluators", "get_registry": "gaframe.runtime.registry",
+         "use_plugin": "gaframe.runtime.registry",
          "evolve": "gaframe.api", "open_run": "gaframe.api", "load_policy": "gaframe.api",
-         "make_engine": "gaframe.api", "Result": "gaframe.api", "use_plugin": "gaframe.registry"}
+         "make_engine": "gaframe.api", "Result": "gaframe.api"}
 
 
 def __getattr__(name: str) -> Any:
@@ -48,6 +57,7 @@ def __getattr__(name: str) -> Any:
 
 __all__ = [
     "ActionCodecSpec",
+    "Checked",
     "CrossoverSpec",
     "EngineSetup",
     "EngineSpec",
@@ -70,6 +80,7 @@ __all__ = [
     "check_count",
     "evolve",
     "free_cores",
+    "get_registry",
     "hookimpl",
     "load_policy",
     "make_engine",

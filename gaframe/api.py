@@ -20,9 +20,9 @@ from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
 
-from gaframe.config import OPTION_KINDS, RunConfig
-from gaframe.errors import GaframeError
-from gaframe.table import TableLayout
+from gaframe.contract.errors import GaframeError
+from gaframe.contract.table import TableLayout
+from gaframe.runtime.config import OPTION_KINDS, RunConfig
 
 SETTINGS = set(RunConfig.field_names()) - {"env", "options"}
 
@@ -77,7 +77,7 @@ class Policy:
     def code(self, observation: Any) -> int:
         """The next action's code in ``[0, 2**k)``: what a Gymnasium ``Discrete(2**k)`` action space takes."""
         if not self._series:
-            from gaframe.contract import check_code
+            from gaframe.contract.checks import check_code
 
             perceived = check_code(self.perception(observation), len(self.table), observation)
             self._series = [int(c) for c in self.table[perceived]]
@@ -96,7 +96,7 @@ class Elitist:
 
     def _described(self) -> dict[str, Any]:
         if self._run.elitist is None:
-            from gaframe.run import describe_elitist
+            from gaframe.runtime.elitist import describe_elitist
 
             episodes = self._run.task.play(self._run.best_genome, self._run.best_seed)
             self._run.elitist = describe_elitist(self._run.task, self._run.best_genome, self._run.best_fitness,
@@ -113,8 +113,8 @@ class Elitist:
 
     def play(self, **env_options: Any) -> Played:
         """Play every scenario, the run's or others' (``play(course="hairpin")``), recording each step."""
-        from gaframe.evaluation import Problem
-        from gaframe.run import check_pairing
+        from gaframe.runtime.compose import check_pairing
+        from gaframe.runtime.problem import Problem
 
         if env_options:
             config = self._run.config.with_options({"env": env_options}).resolved(self._run.registry)
@@ -292,7 +292,7 @@ def evolve(env: str, *, seed: int | None = None, out: str | Path | None = None,
     ``.best``, ``.mean``, ...) and stops the run by returning True. Ctrl-C stops at the end
     of the generation and returns the result so far.
     """
-    from gaframe.run import Run
+    from gaframe.runtime.run import Run
 
     run_settings, opts = _split(settings, options)
     config = RunConfig.from_mapping({"env": env, "seed": _plain(seed), **run_settings, "options": opts},
@@ -326,7 +326,8 @@ def _execute(run: Any) -> None:
 
 def open_run(path: str | Path) -> Result:
     """A run directory (finished, or interrupted with a checkpoint) as a :class:`Result`."""
-    from gaframe.run import Run, RunResult
+    from gaframe.contract.observed import RunResult
+    from gaframe.runtime.run import Run
 
     run = Run.load(path)
     if (run.directory.path / "result.json").exists():
@@ -354,10 +355,10 @@ def make_engine(layout: TableLayout, population: int = 100, *, engine: str | Non
     one-point 0.9, bit-flip 0.05, elitism 1); every operator's output is checked as in a
     run. ``layout.decode(genomes)`` turns the genomes into tables of action codes.
     """
-    from gaframe.contract import Checked
-    from gaframe.protocols import EngineSetup
-    from gaframe.registry import get_registry
-    from gaframe.run import create_engine
+    from gaframe.contract.checks import Checked
+    from gaframe.contract.protocols import EngineSetup
+    from gaframe.runtime.compose import create_engine
+    from gaframe.runtime.registry import get_registry
 
     registry = registry or get_registry()
     options = {k: dict(v) for k, v in dict(options or {}).items()}

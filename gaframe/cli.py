@@ -20,10 +20,10 @@ from typing import Any
 import click
 import numpy as np
 
-from gaframe.config import RunConfig, parse_sets
-from gaframe.errors import GaframeError
-from gaframe.registry import get_registry
-from gaframe.specs import KINDS
+from gaframe.contract.errors import GaframeError
+from gaframe.contract.specs import KINDS
+from gaframe.runtime.config import RunConfig, parse_sets
+from gaframe.runtime.registry import get_registry
 
 DEFAULTS = {f.name: f.default for f in dataclasses.fields(RunConfig) if f.default is not dataclasses.MISSING}
 
@@ -87,7 +87,7 @@ def cli() -> None:
 def run(config_file: str | None, out: str | None, seed_from: str | None, sets: tuple[str, ...],
         quiet: bool, **flags: Any) -> None:
     """Evolve a controller for an environment and write a run directory."""
-    from gaframe.run import Run
+    from gaframe.runtime.run import Run
 
     data: dict[str, Any] = RunConfig.load(config_file) if config_file else {}
     data.update({k: v for k, v in flags.items() if v is not None})
@@ -110,7 +110,7 @@ def run(config_file: str | None, out: str | None, seed_from: str | None, sets: t
 @click.option("--quiet", "-q", is_flag=True, help="Print nothing but errors.")
 def resume(run_dir: str, generations: int | None, quiet: bool) -> None:
     """Continue a run from its checkpoint, exactly where it stopped."""
-    from gaframe.run import Run
+    from gaframe.runtime.run import Run
 
     progress = None if quiet else Progress()
     run_ = Run.resume(run_dir, generations, progress=progress)
@@ -162,9 +162,10 @@ def _execute(run_: Any, progress: Any) -> Any:
 def eval_(run_dir: str | None, controller: str | None, env: str | None, sets: tuple[str, ...],
           png: str | None, seeds: int | None) -> None:
     """Play a run's elitist (or a slimmed controller) again, optionally in another setting; print its fitness."""
-    from gaframe.evaluation import Problem
-    from gaframe.run import check_pairing, load_elitist_bits
-    from gaframe.store import RunDirectory
+    from gaframe.runtime.compose import check_pairing
+    from gaframe.runtime.directory import RunDirectory
+    from gaframe.runtime.elitist import load_elitist_bits
+    from gaframe.runtime.problem import Problem
 
     if (run_dir is None) == (controller is None):
         raise GaframeError("eval plays a run directory (gaframe eval RUN) or a controller file "
@@ -172,11 +173,11 @@ def eval_(run_dir: str | None, controller: str | None, env: str | None, sets: tu
     if env is not None and controller is None:
         raise GaframeError("--env goes with --controller; a run directory plays its own environment")
     if png:
-        from gaframe.store import new_file
+        from gaframe.runtime.directory import new_file
 
         png = new_file(png, (".png",), "--png")
     if controller is not None:
-        from gaframe.slim import controller_config, load
+        from gaframe.tools.slim import controller_config, load
 
         slimmed = load(controller)
         config = controller_config(slimmed, controller, env, parse_sets(sets))
@@ -207,7 +208,7 @@ def eval_(run_dir: str | None, controller: str | None, env: str | None, sets: tu
     if seeds:
         _eval_seeds(task, genome, config, seeds)
     if png:
-        from gaframe.store import writing_new
+        from gaframe.runtime.directory import writing_new
 
         with writing_new(png, "--png") as tmp:
             if not task.draw(episodes[::per], tmp):
@@ -222,7 +223,7 @@ def _eval_seeds(task: Any, genome: Any, config: RunConfig, count: int) -> None:
         return
     import numpy as np
 
-    from gaframe.run import validation_seed
+    from gaframe.runtime.seeds import validation_seed
 
     per = np.stack([task.scenario_scores(genome[None, :], validation_seed(config.seed, i))[:, 0]
                     for i in range(count)])  # (seeds, scenarios)
@@ -242,7 +243,7 @@ def _eval_seeds(task: Any, genome: Any, config: RunConfig, count: int) -> None:
 @click.option("--evaluator", default=None, help="Evaluator of the variant tables.  [default: as a run picks]")
 def explain(run_dir: str, fmt: str, alternatives: str, evaluator: str | None) -> None:
     """Each entry the elitist used: its perception in words, actions, decisions, and an ablation."""
-    from gaframe.explain import explain as explain_run
+    from gaframe.tools.explain import explain as explain_run
 
     click.echo(explain_run(run_dir, alternatives=alternatives, evaluator=evaluator).render(fmt))
 
@@ -255,7 +256,7 @@ def explain(run_dir: str, fmt: str, alternatives: str, evaluator: str | None) ->
                    "by name or code.")
 def slim(run_dir: str, out: str, default: str) -> None:
     """Write the elitist's used entries, plus a default, as a controller file for gaframe eval --controller."""
-    from gaframe.slim import slim as slim_run
+    from gaframe.tools.slim import slim as slim_run
 
     data = slim_run(run_dir, out, default)
     click.echo(f"wrote {out}: {data['entries_used']} of {data['entries_total']} entries, default "
@@ -266,7 +267,7 @@ def slim(run_dir: str, out: str, default: str) -> None:
 @click.argument("run_dir", type=click.Path(file_okay=False))
 def show(run_dir: str) -> None:
     """Summarize a run directory."""
-    from gaframe.store import RunDirectory
+    from gaframe.runtime.directory import RunDirectory
 
     directory = RunDirectory.open(run_dir)
     config = RunConfig.from_mapping(RunConfig.load(directory.config_path), where=str(directory.config_path))
@@ -336,7 +337,7 @@ def sweep_(env: str, config_file: str | None, seeds: str, vary: tuple[str, ...],
            population: int | None) -> None:
     """Run every setting with several seeds and tabulate how often each solved (95% Wilson intervals),
     and how often generation 1, the random initial population, already did."""
-    from gaframe.sweep import Variation, seed_range, sweep
+    from gaframe.tools.sweep import Variation, seed_range, sweep
 
     seed_list = seed_range(seeds)
     data: dict[str, Any] = RunConfig.load(config_file) if config_file else {}
@@ -407,9 +408,7 @@ class SweepBar:
               help="PNG to write (must not exist).  [default: RUN/fitness.png]")
 def plot(run_dirs: tuple[str, ...], out: str | None) -> None:
     """Draw best and mean fitness per generation of one or more runs to a PNG."""
-    from gaframe.store import RunDirectory
-
-    from gaframe.store import new_file, writing_new
+    from gaframe.runtime.directory import RunDirectory, new_file, writing_new
 
     directories = [RunDirectory.open(d) for d in run_dirs]
     target = new_file(Path(out) if out else directories[0].path / "fitness.png", (".png",), "--out")
@@ -452,7 +451,7 @@ def plot(run_dirs: tuple[str, ...], out: str | None) -> None:
               help="Folder to write (must not exist).  [default: ./gaframe-NAME]")
 def new_plugin_(name: str, kind: str, out: str | None) -> None:
     """Write a working plugin distribution to start from: pyproject, component, README, test."""
-    from gaframe.scaffold import new_plugin
+    from gaframe.tools.scaffold import new_plugin
 
     folder = new_plugin(name, kind, Path(out) if out else None)
     click.echo(f"wrote {folder}: pip install -e \"{folder}[test]\", then pytest {folder}")
@@ -461,7 +460,7 @@ def new_plugin_(name: str, kind: str, out: str | None) -> None:
 @cli.command()
 def plugins() -> None:
     """List every registered component by kind, and plugins that failed to load."""
-    from gaframe.registry import get_registry
+    from gaframe.runtime.registry import get_registry
 
     registry = get_registry()
     for kind in KINDS:
@@ -486,7 +485,7 @@ def plugins() -> None:
             click.echo(f"  {message}")
 
 
-from gaframe.replay import replay_command  # noqa: E402 - light: Pillow and the game load when it runs
+from gaframe.tools.replay import replay_command  # noqa: E402 - light: Pillow and the game load when it runs
 
 cli.add_command(replay_command)
 
@@ -621,7 +620,7 @@ def _main(argv: list[str] | None) -> None:
     except OSError as exc:  # a file or folder the command reads or writes: one line, not a traceback
         if os.environ.get("GAFRAME_TRACEBACK", "") not in ("", "0"):
             traceback.print_exception(exc)
-        from gaframe.store import file_error
+        from gaframe.runtime.directory import file_error
 
         click.echo(f"error: {file_error(exc, 'use')}", err=True)
         sys.exit(2)

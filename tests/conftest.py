@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 
 from gaframe.testing import invoke
-from gaframe.registry import get_registry
+from gaframe.runtime.registry import get_registry
 
 HERE = Path(__file__).parent
 TEST_PLUGINS = HERE / "plugins"

@@ -16,7 +16,7 @@ import sys
 
 import pytest
 
-from gaframe.store import RunDirectory
+from gaframe.runtime.directory import RunDirectory
 
 FAST = ("--evaluator", "serial", "--population", "20", "--generations", "3", "--seed", "1")
 

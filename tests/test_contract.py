@@ -15,8 +15,8 @@ import sys
 
 import pytest
 
-from gaframe.registry import get_registry
-from gaframe.store import RunDirectory
+from gaframe.runtime.registry import get_registry
+from gaframe.runtime.directory import RunDirectory
 from gaframe.testing import check_plugin
 
 pytestmark = pytest.mark.usefixtures("broken_plugin")

@@ -70,6 +70,6 @@ def test_a_damaged_last_checkpoint_falls_back_to_the_one_before(finished, tmp_pa
     result = invoke("resume", copy, "--generations", "5", "--quiet")
     assert result.code == 0, result.err
     assert "checkpoint.npz: damaged" in result.err and "using the checkpoint before it (generation 2)" in result.err
-    from gaframe.store import RunDirectory
+    from gaframe.runtime.directory import RunDirectory
 
     assert RunDirectory.open(copy).read_json("result.json")["generations"] == 5

@@ -47,7 +47,7 @@ def test_every_results_table_is_the_one_its_command_makes(page):
 
 
 def tables_wilson(k, n):
-    from gaframe.sweep import wilson
+    from gaframe.tools.sweep import wilson
 
     return wilson(k, n)
 

@@ -9,10 +9,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from gaframe.evaluation import Problem
-from gaframe.explain import (canonical_codes, describers, explain, open_elitist, played, series_alternatives,
+from gaframe.runtime.problem import Problem
+from gaframe.tools.explain import (canonical_codes, describers, explain, open_elitist, played, series_alternatives,
                              variant_genomes)
-from gaframe.table import TableLayout
+from gaframe.contract.table import TableLayout
 
 RUNS = {  # small real runs: each solves in a few generations
     "platformer": ("--env", "platformer", "--set", "level=walls", "--seed", "1"),
@@ -173,7 +173,7 @@ def test_a_slimmed_controller_plays_exactly_the_run_s_episodes(runs, gaframe, tm
     lines = gaframe("eval", "--controller", out).out.splitlines()
     assert float(lines[-1].split()[-1]) == round(result["best_fitness"], 4)
 
-    from gaframe.slim import load
+    from gaframe.tools.slim import load
 
     elitist = open_elitist(path)
     controller = load(out)
@@ -188,7 +188,7 @@ def test_a_slimmed_controller_plays_exactly_the_run_s_episodes(runs, gaframe, tm
 
 
 def test_the_most_frequent_default_is_the_busiest_entry_s_series(runs, tmp_path):
-    from gaframe.slim import slim
+    from gaframe.tools.slim import slim
 
     data = slim(runs["platformer"], tmp_path / "c.json")
     busiest = max(data["entries"].values(), key=lambda e: e["decisions"])

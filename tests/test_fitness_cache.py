@@ -5,8 +5,9 @@ own fitness, whatever mix of repeats, cached genomes and hash collisions a gener
 import numpy as np
 import pytest
 
-from gaframe.config import RunConfig
-from gaframe.run import FitnessCache, Run
+from gaframe.runtime.config import RunConfig
+from gaframe.runtime.cache import FitnessCache
+from gaframe.runtime.run import Run
 
 
 class Recorder:

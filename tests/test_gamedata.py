@@ -10,7 +10,7 @@ import time
 
 import pytest
 
-from gaframe.gamedata import MAX_DATA_BYTES, numbered_lines
+from gaframe.contract.gamedata import MAX_DATA_BYTES, numbered_lines
 
 OVAL = """start 5 3 0
 wall 0 0 40 0

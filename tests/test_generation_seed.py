@@ -4,7 +4,7 @@
 import numpy as np
 import pytest
 
-from gaframe.run import generation_seed
+from gaframe.runtime.seeds import generation_seed
 
 
 def reference(seed, generation):

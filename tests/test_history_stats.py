@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from gaframe.run import mean_std
+from gaframe.runtime.loop import mean_std
 
 
 @pytest.mark.parametrize("count", [2, 3, 8, 9, 100, 101, 1000])

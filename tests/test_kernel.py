@@ -14,10 +14,10 @@ import pytest
 
 import gaframe
 from gaframe import Episodes, EnvironmentSpec, FitnessSpec, PerceptionSpec, ActionCodecSpec
-from gaframe.config import RunConfig
-from gaframe.evaluation import Problem
-from gaframe.registry import Provider, Registry
-from gaframe.run import Run
+from gaframe.runtime.config import RunConfig
+from gaframe.runtime.problem import Problem
+from gaframe.runtime.registry import Provider, Registry
+from gaframe.runtime.run import Run
 
 SEEDS_SEEN: list[tuple[int, int]] = []
 
@@ -122,7 +122,7 @@ def config(**kw):
 
 
 def test_the_registry_a_caller_passes_is_used_everywhere(registry, tmp_path):
-    from gaframe.registry import get_registry
+    from gaframe.runtime.registry import get_registry
 
     assert "dice" not in get_registry().names("environment")
     result = Run(config(), tmp_path / "r", registry=registry).execute()
@@ -150,7 +150,7 @@ def test_a_noisy_game_is_rescored_on_held_out_seeds(registry, tmp_path):
     result = run.execute()
     assert result.validation_evaluations == 30 and not result.deterministic
     # the held-out score is the elitist's mean over 30 fresh evaluations, recomputed here
-    from gaframe.run import validation_seed
+    from gaframe.runtime.seeds import validation_seed
 
     again = np.mean([run.task.evaluate(run.best_genome[None], validation_seed(5, i))[0] for i in range(30)])
     assert result.validation_fitness == pytest.approx(again)

@@ -13,8 +13,8 @@ import time
 
 import pytest
 
-from gaframe.config import RunConfig
-from gaframe.run import Run
+from gaframe.runtime.config import RunConfig
+from gaframe.runtime.run import Run
 
 pytestmark = pytest.mark.usefixtures("broken_plugin")
 

@@ -5,7 +5,7 @@ import re
 import sys
 from pathlib import Path
 
-from gaframe.registry import get_registry
+from gaframe.runtime.registry import get_registry
 
 DOC = Path(__file__).parent.parent / "docs" / "python.md"
 

@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 
 from gaframe import GaframeError
-from gaframe.registry import get_registry
+from gaframe.runtime.registry import get_registry
 
 
 def test_unknown_name_suggests_the_closest_and_lists_the_rest():

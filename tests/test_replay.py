@@ -19,7 +19,7 @@ import pytest
 
 from gaframe import rollout
 from gaframe.api import open_run
-from gaframe.replay import BAND, kept_indices
+from gaframe.tools.replay import BAND, kept_indices
 
 PIL = pytest.importorskip("PIL.Image")
 

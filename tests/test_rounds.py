@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from gaframe.store import RunDirectory
+from gaframe.runtime.directory import RunDirectory
 
 MAZE = ("--env", "maze", "-m", "3", "--fitness", "collected", "--evaluator", "serial", "--quiet")
 GAFRAME = Path(sys.executable).with_name("gaframe")
@@ -112,8 +112,8 @@ def test_resume_after_a_kill_mid_round_gives_the_uncut_run(tmp_path):
 
 
 def test_an_observer_stop_mid_round_then_resume_is_the_uncut_run(tmp_path):
-    from gaframe.config import RunConfig
-    from gaframe.run import Run
+    from gaframe.runtime.config import RunConfig
+    from gaframe.runtime.run import Run
 
     config = RunConfig(env="maze", series_length=3, fitness="collected", evaluator="serial", generations=8,
                        rounds=3, stagnation=5, seed=9)

@@ -169,9 +169,9 @@ def test_help_shows_the_defaults(gaframe):
 
 def test_observer_hooks_see_every_generation_and_can_stop_the_run(echo_plugin, tmp_path):
     from gaframe import hookimpl
-    from gaframe.config import RunConfig
-    from gaframe.registry import get_registry
-    from gaframe.run import Run
+    from gaframe.runtime.config import RunConfig
+    from gaframe.runtime.registry import get_registry
+    from gaframe.runtime.run import Run
 
     seen = []
 
@@ -200,8 +200,8 @@ def test_observer_hooks_see_every_generation_and_can_stop_the_run(echo_plugin, t
 
 
 def test_fitness_is_cached_for_a_deterministic_game_only(echo_plugin, tmp_path):
-    from gaframe.config import RunConfig
-    from gaframe.run import Run
+    from gaframe.runtime.config import RunConfig
+    from gaframe.runtime.run import Run
 
     config = RunConfig(env="echo", evaluator="serial", population=20, generations=3, seed=1, target=1.0)
     result = Run(config, tmp_path / "r").execute()
@@ -280,9 +280,9 @@ def test_a_noisy_game_reports_validation_fitness_and_a_fixed_one_is_cached(echo_
 
 @pytest.mark.filterwarnings("ignore:.*playing one episode at a time")
 def test_the_default_evaluator_is_the_fastest_here_for_the_task(echo_plugin, tmp_path):
-    from gaframe.config import RunConfig
-    from gaframe.evaluation import free_cores
-    from gaframe.run import Run
+    from gaframe.runtime.config import RunConfig
+    from gaframe.runtime.evaluators import free_cores
+    from gaframe.runtime.run import Run
 
     assert Run(RunConfig(env="maze", seed=1)).config.evaluator == "serial"  # the batch path: no pool
     # slow Python episodes (about 5 s a generation here): a pool; a plain-Python game whose generation
@@ -296,8 +296,9 @@ def test_the_default_evaluator_is_the_fastest_here_for_the_task(echo_plugin, tmp
 
 
 def test_the_kit_catches_an_evaluator_that_ignores_the_seed(echo_plugin):
-    from gaframe.config import RunConfig
-    from gaframe.evaluation import Problem, SerialEvaluator
+    from gaframe.runtime.config import RunConfig
+    from gaframe.runtime.evaluators import SerialEvaluator
+    from gaframe.runtime.problem import Problem
     from gaframe.testing import check_evaluator
 
     class SeedZero(SerialEvaluator):
@@ -343,7 +344,7 @@ def test_sigterm_is_handled_like_ctrl_c_and_the_run_resumes(tmp_path):
     assert err.strip().splitlines()[-1] == (f"terminated: the checkpoint in {out} holds the last finished generation; "
                                             f"continue with: gaframe resume {out}")
     assert "Traceback" not in err
-    from gaframe.store import RunDirectory
+    from gaframe.runtime.directory import RunDirectory
 
     done = RunDirectory.open(out).read_checkpoint()[1]["engine"]["generation"]
     resumed = subprocess.run([str(gaframe_exe), "resume", str(out), "--generations", str(done + 2), "--quiet"],
@@ -386,7 +387,7 @@ def test_one_writer_per_run_directory_and_a_dead_writers_lock_is_no_obstacle(tmp
     assert second.returncode == 2 and len(errors) == 1 and f"is being written by pid {first.pid} on " in errors[0]
     first.send_signal(signal.SIGKILL)  # a writer that dies holds nothing: the kernel drops its lock
     first.wait(timeout=30)
-    from gaframe.store import RunDirectory
+    from gaframe.runtime.directory import RunDirectory
 
     done = RunDirectory.open(out).read_checkpoint()[1]["engine"]["generation"]
     third = subprocess.run([str(gaframe_exe), "resume", str(out), "--generations", str(done + 1), "--quiet"],
@@ -430,7 +431,7 @@ def test_an_option_of_the_wrong_type_is_one_line_before_anything_runs(gaframe, t
 
 def test_a_list_option_is_checked_item_by_item_against_the_default():
     from gaframe import GaframeError
-    from gaframe.registry import check_option_type
+    from gaframe.runtime.registry import check_option_type
 
     check_option_type("perception 'p'", "bits", [2, 1, 3], 1)  # a value per dimension
     with pytest.raises(GaframeError, match="option 'bits' must be an integer, got 'two'"):

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from gaframe.scaffold import KINDS
+from gaframe.tools.scaffold import KINDS
 from gaframe.testing import invoke
 
 

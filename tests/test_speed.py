@@ -29,9 +29,10 @@ def test_help_and_plugins_import_no_game_and_no_plotting_library(args):
 
 
 def test_the_checkpoint_is_written_at_most_once_a_second_and_at_the_stop(echo_plugin, tmp_path):
-    from gaframe.config import RunConfig
-    from gaframe.run import CHECKPOINT_SECONDS, Run
-    from gaframe.store import RunDirectory
+    from gaframe.runtime.config import RunConfig
+    from gaframe.runtime.recorder import CHECKPOINT_SECONDS
+    from gaframe.runtime.run import Run
+    from gaframe.runtime.directory import RunDirectory
 
     out = tmp_path / "run"
     seen = []  # (seconds into the run, the generation in checkpoint.npz on disk)
@@ -61,8 +62,8 @@ def test_the_checkpoint_is_written_at_most_once_a_second_and_at_the_stop(echo_pl
 def test_a_run_cut_between_checkpoints_resumes_exactly(echo_plugin, tmp_path):
     """The state of an unwritten generation is written on the way out of an error: a resume from it
     plays exactly the rest of the uncut run."""
-    from gaframe.config import RunConfig
-    from gaframe.run import Run
+    from gaframe.runtime.config import RunConfig
+    from gaframe.runtime.run import Run
 
     config = RunConfig(env="echo", evaluator="serial", population=30, generations=30, seed=5, target=1.0,
                        options={"env": {"fixed": True, "length": 64}})
@@ -94,8 +95,8 @@ def test_a_kill_during_the_final_writes_leaves_a_resume_that_rewrites_history(ec
     """The last checkpoint is written while the elitist is replayed and drawn: a SIGKILL there can leave
     the checkpoint of the last generation with an older history.csv and no result.json. The resume
     plays nothing and writes history.csv from the checkpoint with the final files."""
-    from gaframe.config import RunConfig
-    from gaframe.run import Run
+    from gaframe.runtime.config import RunConfig
+    from gaframe.runtime.run import Run
 
     config = RunConfig(env="echo", evaluator="serial", population=2, generations=12, seed=3, target=1.0,
                        mutation_rate=0.5, options={"env": {"fixed": True}})
@@ -141,7 +142,7 @@ def test_the_progress_line_is_redrawn_at_most_ten_times_a_second_and_ends_on_the
     import io
 
     from gaframe.cli import Progress
-    from gaframe.run import GenerationStats
+    from gaframe.contract.observed import GenerationStats
 
     class Terminal(io.StringIO):
         def isatty(self):

@@ -15,7 +15,7 @@ from pathlib import Path
 import pytest
 
 from gaframe.cli import SweepBar
-from gaframe.sweep import Planned, summarize, wilson
+from gaframe.tools.sweep import Planned, summarize, wilson
 
 COLUMNS = ["setting", "runs", "solved", "solved_low", "solved_high", "solved_gen1", "gen1_low", "gen1_high",
            "median_generations", "median_seconds", "median_best_fitness"]

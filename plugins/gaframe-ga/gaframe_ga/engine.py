@@ -19,8 +19,7 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from gaframe import EngineSetup, GaframeError
-from gaframe.contract import Checked
+from gaframe import Checked, EngineSetup, GaframeError
 from gaframe_ga.operators import BitFlip, OnePoint
 
 

@@ -48,8 +48,8 @@ def test_one_plus_one_state_round_trips_and_needs_a_population_of_two():
 
 
 def test_the_controls_run_through_the_kernel_with_their_budget(tmp_path):
-    from gaframe.config import RunConfig
-    from gaframe.run import Run
+    from gaframe.runtime.config import RunConfig
+    from gaframe.runtime.run import Run
 
     one = Run(RunConfig(env="maze", series_length=5, engine="one-plus-one", population=2, generations=200,
                         evaluator="serial", seed=1), write=False).execute()

@@ -101,8 +101,8 @@ ENGINES = pytest.mark.parametrize("name", ["crowding", "restricted-tournament", 
 
 @ENGINES
 def test_same_seed_same_run_whatever_the_evaluator_and_the_sweep_jobs(tmp_path, name):
-    from gaframe.config import RunConfig
-    from gaframe.run import Run
+    from gaframe.runtime.config import RunConfig
+    from gaframe.runtime.run import Run
 
     runs = [Run(RunConfig(env="maze", series_length=3, fitness="collected", engine=name, generations=12,
                           rounds=2, seed=5, evaluator=evaluator), write=False) for evaluator in ("serial", "processes")]
@@ -128,7 +128,7 @@ def test_resume_after_a_kill_gives_the_uncut_run(tmp_path, name):
     args = [*MAZE, "--engine", name, "--seed", "2", "--generations", "150", "--rounds", "2", "--evaluator", "serial"]
     out = tmp_path / "cut"
     proc = subprocess.Popen([str(GAFRAME), "run", *args, "--out", str(out)], stderr=subprocess.PIPE, text=True)
-    from gaframe.store import RunDirectory
+    from gaframe.runtime.directory import RunDirectory
 
     deadline, seen = time.time() + 120, 0
     while time.time() < deadline and proc.poll() is None:

@@ -64,7 +64,7 @@ RAW: dict[str, tuple[Callable[[Any], spaces.Space], Callable[[Any], Any]]] = {
 
 
 def _registry() -> Any:
-    from gaframe.registry import get_registry
+    from gaframe import get_registry
 
     return get_registry()
 

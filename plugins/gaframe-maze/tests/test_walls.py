@@ -37,8 +37,8 @@ def test_the_code_is_the_direction_then_up_right_down_left():
 
 
 def test_a_run_with_the_walls_plays_the_batch_path_with_256_entries():
-    from gaframe.config import RunConfig
-    from gaframe.run import Run
+    from gaframe.runtime.config import RunConfig
+    from gaframe.runtime.run import Run
 
     run = Run(RunConfig(env="maze", perception="item-direction-walls", series_length=2, generations=2,
                         evaluator="serial", seed=0), write=False)

@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from gaframe.api import open_run
+from gaframe import open_run
 from gaframe_platformer.physics import RUN_SPEED
 
 

@@ -109,7 +109,8 @@ def test_jittered_starts_same_seed_same_run_with_any_number_of_workers(gaframe, 
     assert 0 < result["test_fitness"] <= 1 and result["validation_evaluations"] == 4
     assert result["test_fitness"] == json.loads(read("two", "result.json"))["test_fitness"]
     # the held-out score, played on the batch path, is the elitist's recorded pymunk episodes' score
-    from gaframe.run import Run, validation_seed
+    from gaframe.runtime.run import Run
+    from gaframe.runtime.seeds import validation_seed
 
     run = Run.load(tmp_path / "serial")
     test = run.test_task

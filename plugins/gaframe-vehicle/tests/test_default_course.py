@@ -6,7 +6,7 @@ import tomllib
 
 import numpy as np
 
-from gaframe.store import RunDirectory
+from gaframe.runtime.directory import RunDirectory
 
 SMALL = ("--population", "4", "--generations", "1", "--evaluator", "serial", "--fitness", "paper")
 

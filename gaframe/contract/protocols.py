@@ -11,10 +11,10 @@ from typing import TYPE_CHECKING, Any, Mapping, Protocol, Sequence, runtime_chec
 
 import numpy as np
 
-from gaframe.table import TableLayout
+from gaframe.contract.table import TableLayout
 
 if TYPE_CHECKING:
-    from gaframe.rollout import Episodes
+    from gaframe.contract.episodes import Episodes
 
 
 @runtime_checkable

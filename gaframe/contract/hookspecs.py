@@ -19,11 +19,11 @@ from typing import TYPE_CHECKING, Any, Iterable
 
 import pluggy
 
-from gaframe.errors import GaframeDeprecationWarning
+from gaframe.contract.errors import GaframeDeprecationWarning
 
 if TYPE_CHECKING:
-    from gaframe.run import GenerationStats, RunResult, RunView
-    from gaframe.specs import (
+    from gaframe.contract.observed import GenerationStats, RunResult, RunView
+    from gaframe.contract.specs import (
         ActionCodecSpec,
         CrossoverSpec,
         EngineSpec,
@@ -167,7 +167,7 @@ def gaframe_evaluators() -> Iterable[EvaluatorSpec]:
 
         @gaframe.hookimpl
         def gaframe_evaluators():
-            yield EvaluatorSpec(name="serial", factory="gaframe.evaluation:SerialEvaluator")
+            yield EvaluatorSpec(name="serial", factory="gaframe.runtime.evaluators:SerialEvaluator")
     """
 
 

@@ -8,8 +8,8 @@ checkpoint is an ``.npz`` of plain arrays plus one JSON string: no pickle.
 from __future__ import annotations
 
 import contextlib
-import errno
 import csv
+import errno
 import io
 import json
 import os
@@ -22,7 +22,7 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from gaframe.errors import GaframeError
+from gaframe.contract.errors import GaframeError
 
 HISTORY_FIELDS = ("generation", "best", "mean", "std", "evaluations", "seconds")
 #: Columns newer than HISTORY_FIELDS, with the value a row (or a file) from before them reads as;

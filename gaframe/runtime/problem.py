@@ -1,4 +1,4 @@
-"""Genomes -> fitness: the problem a run poses, and the kernel's two evaluators.
+"""Genomes -> fitness: the problem a run poses (:class:`Problem`) and the game built to play it (:class:`Task`).
 
 A :class:`Problem` names its parts (environment, perception, codec, fitness
 and their options), so it pickles as a few strings and any worker process
@@ -6,30 +6,28 @@ can build it from the installed plugins. A :class:`Task` is a built Problem.
 
 Every individual of a generation meets the same episode seed (common random
 numbers), so fitness depends only on the genome and the generation's seed,
-never on which worker evaluated it.
+never on which worker evaluated it. The evaluators are in
+:mod:`gaframe.runtime.evaluators`.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import inspect
-import os
 import re
-import signal
-import warnings
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
-from multiprocessing import get_context
 from typing import Any, Mapping
 
 import numpy as np
 
-from gaframe.contract import check_episodes, check_fitness, fitness_raised, raised
-from gaframe.config import parse_value
-from gaframe.errors import GaframeError, PluginError
-from gaframe.gamedata import scenario_names as names_of
-from gaframe.rollout import Episode, Episodes, alarm, rollout
-from gaframe.table import TableLayout
+from gaframe.contract.checks import check_episodes, check_fitness, fitness_raised, raised
+from gaframe.contract.episodes import Episode, Episodes
+from gaframe.contract.errors import GaframeError, PluginError
+from gaframe.contract.gamedata import scenario_names as names_of
+from gaframe.contract.table import TableLayout
+from gaframe.runtime.config import parse_value
+from gaframe.runtime.rollout import alarm, rollout
+from gaframe.runtime.seeds import episode_seed
 
 
 def expand_ranges(names: list[str]) -> list[str]:
@@ -46,11 +44,6 @@ def expand_ranges(names: list[str]) -> list[str]:
                                f"1000 of them, e.g. {stem}:0-9")
         out.extend(f"{stem}:{i}" for i in range(low, high + 1))
     return out
-
-
-def episode_seed(seed: int, scenario: int, episode: int) -> int:
-    """The seed of one episode of an evaluation: distinct for every scenario and episode."""
-    return int(np.random.SeedSequence([seed, scenario, episode]).generate_state(1, np.uint32)[0])
 
 
 @dataclass(frozen=True)
@@ -107,7 +100,7 @@ class Problem:
         return task
 
     def build(self, registry: Any = None) -> Task:
-        from gaframe.registry import get_registry
+        from gaframe.runtime.registry import get_registry
 
         registry = registry or self.registry or get_registry()
         labels = {kind: registry.label(kind, name) for kind, name in (
@@ -179,7 +172,7 @@ class Problem:
         part in training. ``NAME:A-B`` names the seeds A..B of a game's generated scenarios
         (``map=generated:0-9``).
         """
-        from gaframe.registry import get_registry
+        from gaframe.runtime.registry import get_registry
 
         env = self.component_options("env")
         if "test" not in env:
@@ -203,7 +196,7 @@ class Problem:
         supports = getattr(env, "supports_batch", None)
         if self.rollout == "reference":
             if supports is not None and supports(perception, codec):
-                from gaframe.registry import say_once
+                from gaframe.runtime.registry import say_once
 
                 say_once(f"{labels['environment']}: playing one episode at a time (--rollout reference); "
                          f"its batch path plays these components and is used otherwise")
@@ -214,7 +207,7 @@ class Problem:
             except Exception as exc:  # noqa: BLE001
                 raise raised("environment", exc, " in supports_batch").named(labels["environment"]) from exc
         else:  # 0.1: the batch path was used with the game's own default perception and codec
-            from gaframe.registry import deprecated
+            from gaframe.runtime.registry import deprecated
 
             deprecated(f"{labels['environment']}: rollout_batch without supports_batch(perception, codec) is "
                         f"deprecated since gaframe 0.2; the batch path is used only with the game's default "
@@ -426,131 +419,3 @@ class Task:
         return float(np.mean(per_scenario) if self.aggregate == "mean" else np.min(per_scenario))
 
 
-class SerialEvaluator:
-    """Evaluate in this process. The reference every other evaluator must match."""
-
-    def __init__(self, problem: Problem) -> None:
-        self.task = problem.task()
-
-    def evaluate(self, genomes: np.ndarray, seed: int) -> np.ndarray:
-        return self.task.evaluate(genomes, seed)
-
-    def close(self) -> None:
-        pass
-
-
-_worker_task: Task | None = None
-
-
-def die_with_parent(parent: int) -> None:
-    """End this worker process when the run's process ends, even by SIGKILL (Linux; elsewhere a no-op).
-
-    Without it a killed run leaves its workers (and multiprocessing's resource tracker, which
-    waits for them) alive, blocked on a queue nobody will write to.
-    """
-    try:
-        import ctypes
-
-        libc = ctypes.CDLL(None, use_errno=True)
-        libc.prctl(1, signal.SIGKILL, 0, 0, 0)  # PR_SET_PDEATHSIG
-    except (OSError, AttributeError):  # pragma: no cover - not Linux
-        return
-    if os.getppid() != parent:  # the run ended before the line above took effect
-        os._exit(1)
-
-
-def _init_worker(problem: Problem, parent: int = 0) -> None:
-    global _worker_task
-    if parent:
-        die_with_parent(parent)
-    warnings.simplefilter("ignore")  # the run's own process has shown them already
-    # Ctrl-C in a terminal reaches the whole process group: the run's process decides what
-    # it means (stop at the end of the generation, or checkpoint and exit), not each worker
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    _worker_task = problem.build()
-
-
-def _evaluate_chunk(genomes: np.ndarray, seed: int, first: int = 0) -> np.ndarray:
-    assert _worker_task is not None
-    return _worker_task.evaluate(genomes, seed, first)
-
-
-def free_cores() -> int:
-    try:
-        return len(os.sched_getaffinity(0))
-    except AttributeError:  # pragma: no cover - macOS
-        return os.cpu_count() or 1
-
-
-class ProcessEvaluator:
-    """Evaluate in a pool of worker processes, the population split into chunks.
-
-    ``workers`` defaults to the free cores; ``chunks_per_worker`` (default 2)
-    balances uneven episodes. Each worker builds the problem once.
-    """
-
-    def __init__(self, problem: Problem, workers: int = 0, chunks_per_worker: int = 2) -> None:
-        if workers < 0 or chunks_per_worker < 1:
-            raise GaframeError("evaluator 'processes': workers must be >= 0 and chunks_per_worker >= 1")
-        self.workers = workers or free_cores()
-        self.chunks = self.workers * chunks_per_worker
-        problem.task()  # fail here, with a clear error, not in a worker (built once: the run has it already)
-        self.pool = ProcessPoolExecutor(
-            max_workers=self.workers,
-            mp_context=get_context("spawn"),
-            initializer=_init_worker,
-            initargs=(problem, os.getpid()),
-        )
-
-    def evaluate(self, genomes: np.ndarray, seed: int) -> np.ndarray:
-        parts = [p for p in np.array_split(genomes, min(self.chunks, len(genomes))) if len(p)]
-        firsts = np.cumsum([0] + [len(p) for p in parts[:-1]]).tolist()
-        return np.concatenate(list(self.pool.map(_evaluate_chunk, parts, [seed] * len(parts), firsts)))
-
-    def close(self) -> None:
-        self.pool.shutdown(wait=True, cancel_futures=True)
-
-
-#: A generation that plays longer than this (seconds, in one process) goes to a process pool: its
-#: workers take about a second to start (spawn, import, build the game), which a few such
-#: generations win back on two cores; a shorter one stays in this process.
-POOL_GENERATION_SECONDS = 0.25
-
-
-def default_evaluator(task: Task | None = None, population: int = 100) -> str:
-    """The evaluator that is fastest here for this task, as measured on the built-in games.
-
-    ``serial`` where the game's batch path plays the population (a process pool only adds
-    start-up and pickling), where only one core is free, or where a generation is short;
-    ``processes`` where episodes are played one at a time in Python and a generation of
-    ``population`` genomes would take longer than ``POOL_GENERATION_SECONDS``, as
-    :func:`generation_seconds` estimates by playing a few random genomes (a tenth of a second
-    or so). ``benchmarks/evaluators.py`` measures both and checks this choice.
-    """
-    if (task is not None and task.fast) or free_cores() < 2:
-        return "serial"
-    if task is None:
-        return "processes"
-    return "processes" if generation_seconds(task, population) > POOL_GENERATION_SECONDS else "serial"
-
-
-def generation_seconds(task: Task, population: int, budget: float = 0.1, most: int = 4) -> float:
-    """A generation's seconds in one process, estimated from random genomes played one after the other
-    (at most ``most`` of them, or fewer once ``budget`` seconds have passed; the median genome's time
-    times ``population``). They draw from their own
-    generator and play seed 0, so the run's results do not change; a genome that fails here makes it
-    0 (serial), so the run itself reports the failure where it always does."""
-    import time
-
-    genomes = task.layout.random(most, np.random.default_rng(0))
-    start, seconds = time.perf_counter(), []
-    try:
-        for genome in genomes:
-            began = time.perf_counter()
-            task.evaluate(genome[None, :], 0)
-            seconds.append(time.perf_counter() - began)
-            if time.perf_counter() - start > budget:
-                break
-    except Exception:  # noqa: BLE001
-        return 0.0
-    return float(np.median(seconds)) * population  # the median: a busy machine's pauses do not decide

@@ -15,7 +15,7 @@ from typing import Any, Callable
 
 import numpy as np
 
-from gaframe.errors import GaframeError, PluginError
+from gaframe.contract.errors import GaframeError, PluginError
 
 
 def show(value: Any, limit: int = 60) -> str:
@@ -64,7 +64,7 @@ REQUIRED_COLUMNS = ("steps", "reward", "terminated", "truncated", "visited", "in
 
 def check_episodes(episodes: Any, count: int, entries: int) -> None:
     """What a batch path returns: an ``Episodes`` with ``count`` rows in every column."""
-    from gaframe.rollout import Episodes
+    from gaframe.contract.episodes import Episodes
 
     if not isinstance(episodes, Episodes):
         raise PluginError("environment", f"rollout_batch must return gaframe.Episodes, got {show(episodes)}")

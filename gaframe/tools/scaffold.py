@@ -13,7 +13,7 @@ import re
 import textwrap
 from pathlib import Path
 
-from gaframe.errors import GaframeError
+from gaframe.contract.errors import GaframeError
 
 KINDS = ("game", "selection", "crossover", "mutation", "fitness", "perception")
 

@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 from types import MappingProxyType
 from typing import Any, Literal, Mapping
 
-from gaframe.errors import GaframeError
+from gaframe.contract.errors import GaframeError
 
 
 def _frozen(options: Mapping[str, Any] | None) -> Mapping[str, Any]:

@@ -36,9 +36,9 @@ from typing import Any
 
 import numpy as np
 
-from gaframe.config import RunConfig
-from gaframe.errors import GaframeError
-from gaframe.table import TableLayout
+from gaframe.contract.errors import GaframeError
+from gaframe.contract.table import TableLayout
+from gaframe.runtime.config import RunConfig
 
 FORMAT = "gaframe-controller"
 VERSION = 1
@@ -90,8 +90,8 @@ def parse_default(text: str, layout: TableLayout, names: list[str]) -> list[int]
 
 def slim(run_dir: str | Path, out: str | Path, default: str = "most-frequent") -> dict[str, Any]:
     """Write the slimmed controller of a finished run to ``out`` (a new ``.json`` file)."""
-    from gaframe.explain import describers, key_of, open_elitist, played
-    from gaframe.store import json_default, new_file, writing_new
+    from gaframe.runtime.directory import json_default, new_file, writing_new
+    from gaframe.tools.explain import describers, key_of, open_elitist, played
 
     out = new_file(out, (".json",), "--out")  # never one that exists; its folder must be there and writable
     elitist = open_elitist(run_dir)
@@ -139,7 +139,7 @@ def load(path: str | Path) -> Controller:
     def bad(what: str) -> GaframeError:
         return GaframeError(f"{path}: {what}; not a controller file written by gaframe slim, or a damaged one")
 
-    from gaframe.store import load_json
+    from gaframe.runtime.directory import load_json
 
     data = load_json(path, f"controller file {str(path)!r} does not exist", bad)
     if not isinstance(data, dict) or data.get("format") != FORMAT:
@@ -195,7 +195,7 @@ def controller_config(controller: Controller, path: str | Path, env: str | None,
     unless ``env`` names another game: then that game's defaults, at the controller's m.
     ``sets`` (``--set``) change options either way.
     """
-    from gaframe.registry import get_registry
+    from gaframe.runtime.registry import get_registry
 
     registry = registry or get_registry()
     setting = controller.setting

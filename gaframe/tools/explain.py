@@ -36,11 +36,12 @@ from typing import Any
 
 import numpy as np
 
-from gaframe.config import RunConfig
-from gaframe.errors import GaframeError
-from gaframe.evaluation import Problem, Task, default_evaluator
-from gaframe.rollout import Episode
-from gaframe.table import TableLayout
+from gaframe.contract.episodes import Episode
+from gaframe.contract.errors import GaframeError
+from gaframe.contract.table import TableLayout
+from gaframe.runtime.config import RunConfig
+from gaframe.runtime.evaluators import default_evaluator
+from gaframe.runtime.problem import Problem, Task
 
 #: ``alternatives="auto"`` tries every series of an entry when it has at most this many.
 ALL_SERIES_MAX = 256
@@ -237,9 +238,10 @@ class Elitist:
 
 def open_elitist(run_dir: str | Path) -> Elitist:
     """A finished run directory's elitist, built as the run built it (one line when it cannot be)."""
-    from gaframe.registry import get_registry
-    from gaframe.run import check_pairing, load_elitist_bits
-    from gaframe.store import RunDirectory
+    from gaframe.runtime.compose import check_pairing
+    from gaframe.runtime.directory import RunDirectory
+    from gaframe.runtime.elitist import load_elitist_bits
+    from gaframe.runtime.registry import get_registry
 
     directory = RunDirectory.open(run_dir)
     config = RunConfig.from_mapping(RunConfig.load(directory.config_path), where=str(directory.config_path))
@@ -354,7 +356,7 @@ def variant_genomes(layout: TableLayout, genome: np.ndarray, changes: list[tuple
 
 def describers(task: Task) -> tuple[Any, Any]:
     """The perception's ``describe`` and the codec's ``describe_series``, or the fallbacks."""
-    from gaframe.run import _reported
+    from gaframe.runtime.elitist import _reported
 
     layout = task.layout
     names = list(task.codec.names)
@@ -372,7 +374,7 @@ def key_of(layout: TableLayout, code: int) -> str:
 def explain(run_dir: str | Path, *, alternatives: str = "auto", evaluator: str | None = None,
             registry: Any = None) -> Explanation:
     """Explain a finished run's elitist: see the module's docstring."""
-    from gaframe.registry import get_registry
+    from gaframe.runtime.registry import get_registry
 
     if alternatives not in ALTERNATIVES:
         raise GaframeError(f"--alternatives must be one of {', '.join(ALTERNATIVES)}, got {alternatives!r}")
@@ -410,7 +412,7 @@ def explain(run_dir: str | Path, *, alternatives: str = "auto", evaluator: str |
 
 def evaluate(elitist: Elitist, genomes: np.ndarray, evaluator: str | None, registry: Any) -> np.ndarray:
     """Fitness of each genome on the elitist's episode seed, by the evaluator a run would use, in chunks."""
-    from gaframe.contract import check_fitness
+    from gaframe.contract.checks import check_fitness
 
     cfg = elitist.config
     name = evaluator or cfg.evaluator or default_evaluator(elitist.task)

@@ -29,7 +29,7 @@ from typing import Any, Mapping
 
 import tomli_w
 
-from gaframe.errors import GaframeError
+from gaframe.contract.errors import GaframeError
 
 #: How episodes are played: the game's batch path where it declares one ("auto"), always it, or never.
 ROLLOUTS = ("auto", "batch", "reference")
@@ -170,7 +170,7 @@ class RunConfig:
         """
         import secrets
 
-        from gaframe.registry import get_registry
+        from gaframe.runtime.registry import get_registry
 
         registry = registry or get_registry()
         item = registry.get("environment", self.env)
@@ -182,7 +182,7 @@ class RunConfig:
             except GaframeError:
                 pass
             if name.rpartition(":")[2] not in registry.names(kind):  # the game's default, and nobody registers it
-                from gaframe.specs import KINDS
+                from gaframe.contract.specs import KINDS
 
                 raise GaframeError(
                     f"environment {spec.name!r} ({item.provider}) names {kind} {name!r} as its default, but no "
@@ -234,7 +234,7 @@ def with_former_options(data: dict[str, Any]) -> dict[str, Any]:
     """
     if not all(key in data for key in RECORDED) or not isinstance(data.get("options", {}), Mapping):
         return data
-    from gaframe.registry import get_registry
+    from gaframe.runtime.registry import get_registry
 
     try:
         former = dict(getattr(get_registry().get("environment", data["env"]).spec, "former_options", {}))

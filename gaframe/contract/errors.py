@@ -6,6 +6,8 @@ The CLI prints either as a single line and exits with status 2; with
 
 from __future__ import annotations
 
+import warnings
+
 
 class GaframeError(Exception):
     """A user's mistake: a bad name, value, file or directory. The message says what is right."""
@@ -68,4 +70,22 @@ def extended(exc: GaframeError, tail: str) -> GaframeError:
 
 
 class GaframeDeprecationWarning(DeprecationWarning):
-    """A plugin uses a 0.1 contract that still works but will go; shown once per process."""
+    """A 0.1 contract, or a 0.2 import path, that still works but will go; shown once per process."""
+
+
+_shown: set[str] = set()
+
+
+def say_once(message: str, category: type[Warning] = UserWarning) -> None:
+    """A warning said once per process, however often the code that says it runs."""
+    if message not in _shown:
+        _shown.add(message)
+        warnings.warn(message, category, stacklevel=3)
+
+
+def deprecated(message: str) -> None:
+    """A 0.1 contract still in use: said once per process, then it keeps working."""
+    say_once(message, GaframeDeprecationWarning)
+
+
+warnings.filterwarnings("default", category=GaframeDeprecationWarning)

@@ -21,10 +21,10 @@ from typing import Any, Iterable, Mapping
 
 import pluggy
 
-from gaframe import hookspecs
-from gaframe.contract import raised
-from gaframe.errors import GaframeDeprecationWarning, GaframeError, PluginError
-from gaframe.specs import KINDS, SPEC_TYPES, ComponentSpec, OperatorSpec
+from gaframe.contract import hookspecs
+from gaframe.contract.checks import raised
+from gaframe.contract.errors import GaframeDeprecationWarning, GaframeError, PluginError, deprecated, say_once  # noqa: F401 - say_once: 0.2 callers import it here
+from gaframe.contract.specs import KINDS, SPEC_TYPES, ComponentSpec, OperatorSpec
 
 ENTRY_POINT_GROUP = "gaframe"
 #: Plugin modules registered by name, without a distribution (comma-separated).
@@ -68,22 +68,6 @@ def _kind_of(spec: ComponentSpec) -> str:
     return spec.operator if isinstance(spec, OperatorSpec) else spec.kind
 
 
-_shown: set[str] = set()
-
-
-def say_once(message: str, category: type[Warning] = UserWarning) -> None:
-    """A warning said once per process, however often the code that says it runs."""
-    if message not in _shown:
-        _shown.add(message)
-        warnings.warn(message, category, stacklevel=3)
-
-
-def deprecated(message: str) -> None:
-    """A 0.1 contract still in use: said once per process, then it keeps working."""
-    say_once(message, GaframeDeprecationWarning)
-
-
-warnings.filterwarnings("default", category=GaframeDeprecationWarning)
 
 
 def normalize(distribution: str) -> str:
@@ -444,7 +428,7 @@ def get_registry(refresh: bool = False) -> Registry:
     global _default
     if _default is None or refresh:
         registry = Registry()
-        from gaframe import builtin
+        from gaframe.runtime import builtin
 
         registry.register(builtin, "gaframe:builtin", Provider("gaframe", _kernel_version()))
         registry.load_entry_points()

@@ -36,8 +36,8 @@ from multiprocessing import get_all_start_methods, get_context
 from pathlib import Path
 from typing import Any, Callable
 
-from gaframe.config import RunConfig, parse_sets, parse_value
-from gaframe.errors import GaframeError, extended
+from gaframe.contract.errors import GaframeError, extended
+from gaframe.runtime.config import RunConfig, parse_sets, parse_value
 
 FIELDS = set(RunConfig.field_names()) - {"options", "env", "seed"}
 COLUMNS = ["setting", "runs", "solved", "solved_low", "solved_high", "solved_gen1", "gen1_low", "gen1_high",
@@ -90,7 +90,7 @@ class Planned:
 
 def plan(base: RunConfig, variations: list[Variation], seeds: list[int], out: Path) -> list[Planned]:
     """Every run of the sweep; each setting is validated (built, not played) before any runs."""
-    from gaframe.run import Run
+    from gaframe.runtime.run import Run
 
     settings = list(itertools.product(*[[(v, x) for x in v.values] for v in variations])) or [()]
     runs: list[Planned] = []
@@ -117,7 +117,7 @@ def _finished(path: Path) -> bool:
 
 def _one(config: RunConfig, path: str) -> None:
     """One run of the sweep, new or interrupted; its files say how it went."""
-    from gaframe.run import Run
+    from gaframe.runtime.run import Run
 
     where = Path(path)
     if _finished(where):

@@ -12,8 +12,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Sequence
 
-from gaframe.errors import GaframeError
-
+from gaframe.contract.errors import GaframeError
 
 #: The largest data file a game reads (a course, level or map of the paper's size is a few KB);
 #: a larger one is refused before it is read, let alone parsed or simulated.

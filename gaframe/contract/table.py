@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from gaframe.errors import GaframeError
+from gaframe.contract.errors import GaframeError
 
 #: A genome longer than this is refused outright (2**30 bits = 128 MiB packed per genome).
 MAX_GENOME_BITS = 2**30

@@ -36,7 +36,7 @@ from typing import Any, Callable
 import click
 import numpy as np
 
-from gaframe.errors import GaframeError, PluginError
+from gaframe.contract.errors import GaframeError, PluginError
 
 BAND = 16                 # caption band above each frame, pixels
 HOLD_SECONDS = 1.0        # the last frame of each scenario
@@ -93,7 +93,7 @@ def _game(who: str, during: str, call: Callable[..., Any], *args: Any, **kwargs:
     except GaframeError:
         raise
     except Exception as exc:  # noqa: BLE001 - a game's bug, reported as the game's
-        from gaframe.contract import raised
+        from gaframe.contract.checks import raised
 
         raise raised("environment", exc, during).named(who) from exc
 
@@ -151,10 +151,9 @@ class Replay:
     """A run directory's elitist, ready to be replayed scenario by scenario."""
 
     def __init__(self, run_dir: str | Path) -> None:
-        from gaframe.api import open_run
+        from gaframe.runtime.run import Run
 
-        result = open_run(run_dir)
-        run = result._run
+        run = Run.load(run_dir)
         if run.best_genome is None:
             raise GaframeError(f"{run_dir}: the run has no elitist yet (no generation finished)")
         self.run_dir = Path(run_dir)
@@ -199,7 +198,7 @@ class Replay:
 
     def play(self, on_frame: Callable[[Scene, int, np.ndarray, int | None], None]) -> None:
         """Play every scene again, rendering; ``on_frame(scene, index, frame, code)`` gets each kept frame."""
-        from gaframe.rollout import rollout
+        from gaframe.runtime.rollout import rollout
 
         for scene in self.scenes:
             kept = set(scene.kept)
@@ -354,7 +353,7 @@ def replay(run_dir: str | Path, out: str | Path | None = None, *, fps: float = 2
     Each file is written beside its name and linked into place at the end, so an existing
     file is never replaced, not even one made meanwhile, and a failure leaves nothing.
     """
-    from gaframe.store import RunDirectory, new_file, writing_new
+    from gaframe.runtime.directory import RunDirectory, new_file, writing_new
 
     if not fps > 0:
         raise GaframeError(f"--fps must be > 0, got {fps}")

@@ -1,0 +1,148 @@
+"""The kernel's own evaluators (``serial``, ``processes``) and the choice of the default one.
+
+Every individual of a generation meets the same episode seed (common random numbers), so fitness
+depends only on the genome and the generation's seed, never on which worker evaluated it.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import warnings
+from concurrent.futures import ProcessPoolExecutor
+from multiprocessing import get_context
+
+import numpy as np
+
+from gaframe.contract.errors import GaframeError
+from gaframe.runtime.problem import Problem, Task
+
+
+class SerialEvaluator:
+    """Evaluate in this process. The reference every other evaluator must match."""
+
+    def __init__(self, problem: Problem) -> None:
+        self.task = problem.task()
+
+    def evaluate(self, genomes: np.ndarray, seed: int) -> np.ndarray:
+        return self.task.evaluate(genomes, seed)
+
+    def close(self) -> None:
+        pass
+
+
+_worker_task: Task | None = None
+
+
+def die_with_parent(parent: int) -> None:
+    """End this worker process when the run's process ends, even by SIGKILL (Linux; elsewhere a no-op).
+
+    Without it a killed run leaves its workers (and multiprocessing's resource tracker, which
+    waits for them) alive, blocked on a queue nobody will write to.
+    """
+    try:
+        import ctypes
+
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(1, signal.SIGKILL, 0, 0, 0)  # PR_SET_PDEATHSIG
+    except (OSError, AttributeError):  # pragma: no cover - not Linux
+        return
+    if os.getppid() != parent:  # the run ended before the line above took effect
+        os._exit(1)
+
+
+def _init_worker(problem: Problem, parent: int = 0) -> None:
+    global _worker_task
+    if parent:
+        die_with_parent(parent)
+    warnings.simplefilter("ignore")  # the run's own process has shown them already
+    # Ctrl-C in a terminal reaches the whole process group: the run's process decides what
+    # it means (stop at the end of the generation, or checkpoint and exit), not each worker
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    _worker_task = problem.build()
+
+
+def _evaluate_chunk(genomes: np.ndarray, seed: int, first: int = 0) -> np.ndarray:
+    assert _worker_task is not None
+    return _worker_task.evaluate(genomes, seed, first)
+
+
+def free_cores() -> int:
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # pragma: no cover - macOS
+        return os.cpu_count() or 1
+
+
+class ProcessEvaluator:
+    """Evaluate in a pool of worker processes, the population split into chunks.
+
+    ``workers`` defaults to the free cores; ``chunks_per_worker`` (default 2)
+    balances uneven episodes. Each worker builds the problem once.
+    """
+
+    def __init__(self, problem: Problem, workers: int = 0, chunks_per_worker: int = 2) -> None:
+        if workers < 0 or chunks_per_worker < 1:
+            raise GaframeError("evaluator 'processes': workers must be >= 0 and chunks_per_worker >= 1")
+        self.workers = workers or free_cores()
+        self.chunks = self.workers * chunks_per_worker
+        problem.task()  # fail here, with a clear error, not in a worker (built once: the run has it already)
+        self.pool = ProcessPoolExecutor(
+            max_workers=self.workers,
+            mp_context=get_context("spawn"),
+            initializer=_init_worker,
+            initargs=(problem, os.getpid()),
+        )
+
+    def evaluate(self, genomes: np.ndarray, seed: int) -> np.ndarray:
+        parts = [p for p in np.array_split(genomes, min(self.chunks, len(genomes))) if len(p)]
+        firsts = np.cumsum([0] + [len(p) for p in parts[:-1]]).tolist()
+        return np.concatenate(list(self.pool.map(_evaluate_chunk, parts, [seed] * len(parts), firsts)))
+
+    def close(self) -> None:
+        self.pool.shutdown(wait=True, cancel_futures=True)
+
+
+#: A generation that plays longer than this (seconds, in one process) goes to a process pool: its
+#: workers take about a second to start (spawn, import, build the game), which a few such
+#: generations win back on two cores; a shorter one stays in this process.
+POOL_GENERATION_SECONDS = 0.25
+
+
+def default_evaluator(task: Task | None = None, population: int = 100) -> str:
+    """The evaluator that is fastest here for this task, as measured on the built-in games.
+
+    ``serial`` where the game's batch path plays the population (a process pool only adds
+    start-up and pickling), where only one core is free, or where a generation is short;
+    ``processes`` where episodes are played one at a time in Python and a generation of
+    ``population`` genomes would take longer than ``POOL_GENERATION_SECONDS``, as
+    :func:`generation_seconds` estimates by playing a few random genomes (a tenth of a second
+    or so). ``benchmarks/evaluators.py`` measures both and checks this choice.
+    """
+    if (task is not None and task.fast) or free_cores() < 2:
+        return "serial"
+    if task is None:
+        return "processes"
+    return "processes" if generation_seconds(task, population) > POOL_GENERATION_SECONDS else "serial"
+
+
+def generation_seconds(task: Task, population: int, budget: float = 0.1, most: int = 4) -> float:
+    """A generation's seconds in one process, estimated from random genomes played one after the other
+    (at most ``most`` of them, or fewer once ``budget`` seconds have passed; the median genome's time
+    times ``population``). They draw from their own
+    generator and play seed 0, so the run's results do not change; a genome that fails here makes it
+    0 (serial), so the run itself reports the failure where it always does."""
+    import time
+
+    genomes = task.layout.random(most, np.random.default_rng(0))
+    start, seconds = time.perf_counter(), []
+    try:
+        for genome in genomes:
+            began = time.perf_counter()
+            task.evaluate(genome[None, :], 0)
+            seconds.append(time.perf_counter() - began)
+            if time.perf_counter() - start > budget:
+                break
+    except Exception:  # noqa: BLE001
+        return 0.0
+    return float(np.median(seconds)) * population  # the median: a busy machine's pauses do not decide
