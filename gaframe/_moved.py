@@ -94,7 +94,11 @@ class MovedModules(importlib.abc.MetaPathFinder, importlib.abc.Loader):
                 raise AttributeError(name)
             return forwarded(old, name, elsewhere.get(name, home))
 
+        def __dir__() -> list[str]:  # what the module had, so pluggy finds a moved plugin module's hooks
+            return sorted(set(dir(importlib.import_module(home))) | set(elsewhere))
+
         module.__getattr__ = __getattr__  # type: ignore[attr-defined]
+        module.__dir__ = __dir__  # type: ignore[attr-defined]
 
 
 def install() -> None:

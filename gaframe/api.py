@@ -202,7 +202,7 @@ class Result:
                                f"pass generations > {run.engine.generation}")
         if run.generation_solved is not None:
             return self
-        run.config = run.config.replace(generations=generations)
+        run.lengthen(generations)
         if run.directory is not None:
             run.directory.write_text("config.toml", run.config.to_toml())
         run.on_generation = on_generation

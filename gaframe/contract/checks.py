@@ -231,7 +231,7 @@ def _machinery(path: str) -> bool:
     global _MACHINERY
     if _MACHINERY is None:
         folders = [os.path.dirname(os.path.abspath(m.__file__)) for m in (np, pluggy)]
-        folders.append(os.path.dirname(os.path.abspath(__file__)))
+        folders.append(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))  # gaframe/, every layer
         _MACHINERY = (tuple(os.path.join(f, "") for f in folders),
                       tuple(os.path.join(os.path.abspath(sysconfig.get_paths()[key]), "")
                             for key in ("stdlib", "platstdlib")))

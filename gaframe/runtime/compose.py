@@ -9,7 +9,6 @@ directory read it and never change it.
 
 from __future__ import annotations
 
-import dataclasses
 import inspect
 from dataclasses import dataclass
 from typing import Any
@@ -32,14 +31,16 @@ COMPONENTS = ("environment", "perception", "codec", "fitness", "engine", "select
               "evaluator")
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Composition:
     """Everything a run is made of, built once from its configuration (:func:`compose`).
 
     ``config`` is the resolved configuration as ``config.toml`` records it (defaults filled in,
     the components' recorded options, the evaluator chosen); ``task`` the built game, which the
     serial evaluator, the final replay and the validation share; ``test_task`` the held-out
-    scenarios' (``--set test=...``) or None; ``setup`` the first round's engine setup.
+    scenarios' (``--set test=...``) or None; ``selection``, ``crossover`` and ``mutation`` the
+    operators, each inside the kernel's checks; ``seed_elitist`` the genome ``--from`` starts from.
+    Nothing in it changes afterwards: each engine it makes draws from a generator of its own.
     """
 
     registry: Registry
@@ -47,9 +48,12 @@ class Composition:
     problem: Problem
     task: Task
     test_task: Task | None
-    setup: EngineSetup
+    selection: Checked
+    crossover: Checked
+    mutation: Checked
     engine_label: str
-    seed_from: str | None
+    seed_from: str | None = None
+    seed_elitist: np.ndarray | None = None
 
     @property
     def layout(self) -> TableLayout:
@@ -59,19 +63,22 @@ class Composition:
     def deterministic(self) -> bool:
         return self.task.deterministic
 
-    @property
-    def mutation(self) -> Checked:
-        return self.setup.mutation  # type: ignore[return-value]
+    def setup(self, round: int = 1, elitist: np.ndarray | None = None) -> EngineSetup:
+        """What an engine is built from: the first round's starts from ``--from``'s elitist if there is
+        one, a later round's from ``elitist`` (the best of all rounds so far); each with a new generator,
+        ``[seed, 0]`` for the first round, ``[seed, 3, round]`` for a later one."""
+        cfg = self.config
+        rng = engine_rng(cfg.seed, round)  # type: ignore[arg-type]
+        start, where = (self.seed_elitist, str(self.seed_from)) if round == 1 else (elitist, f"round {round}")
+        initial = self.seeded_population(start, rng, where) if start is not None else None
+        return EngineSetup(layout=self.layout, population=cfg.population, selection=self.selection,
+                           crossover=self.crossover, mutation=self.mutation, crossover_rate=cfg.crossover_rate,
+                           mutation_rate=cfg.mutation_rate, elitism=cfg.elitism, rng=rng, initial=initial)
 
     def engine(self, round: int = 1, elitist: np.ndarray | None = None) -> Any:
-        """A new engine: the first round's from ``setup``; a later round's from the elitist (the
-        best of all rounds so far), as ``--from`` starts a run: see :meth:`seeded_population`."""
-        setup = self.setup
-        if round > 1:
-            assert elitist is not None
-            rng = engine_rng(self.config.seed, round)  # type: ignore[arg-type]
-            setup = dataclasses.replace(setup, rng=rng, initial=self.seeded_population(elitist, rng, f"round {round}"))
-        return create_engine(self.registry, self.config.engine, self.config.options.get("engine"), setup)
+        """A new engine for ``round`` (see :meth:`setup`)."""
+        return create_engine(self.registry, self.config.engine, self.config.options.get("engine"),
+                             self.setup(round, elitist))
 
     def seeded_population(self, elitist: np.ndarray, rng: np.random.Generator, where: str) -> np.ndarray:
         """Iterated learning: the elitist, half the population its mutants, the rest random."""
@@ -121,21 +128,17 @@ def compose(config: RunConfig, registry: Registry | None = None, seed_from: Any 
     checked = {kind: Checked(reg.create(kind, getattr(cfg, kind), opts.get(kind)), kind,
                              reg.label(kind, getattr(cfg, kind)))
                for kind in ("selection", "crossover", "mutation")}
-    rng = engine_rng(cfg.seed)  # type: ignore[arg-type]
-    initial = None
-    if seed_from is not None:
-        initial = seeded_population(layout, cfg, checked["mutation"], load_elitist_bits(seed_from), rng,
-                                    str(seed_from))
-    setup = EngineSetup(layout=layout, population=cfg.population, selection=checked["selection"],
-                        crossover=checked["crossover"], mutation=checked["mutation"],
-                        crossover_rate=cfg.crossover_rate, mutation_rate=cfg.mutation_rate,
-                        elitism=cfg.elitism, rng=rng, initial=initial)
+    seed_elitist = None
+    if seed_from is not None:  # its table must fit this run's: checked now, before anything runs
+        seed_elitist = load_elitist_bits(seed_from)
+        check_fits(layout, seed_elitist, str(seed_from))
     evaluator_factory = reg.spec("evaluator", cfg.evaluator).load()
     check_options(evaluator_factory, opts.get("evaluator", {}), f"evaluator {cfg.evaluator!r}",
                   reserved={"problem"})
-    return Composition(registry=reg, config=cfg, problem=problem, task=task, test_task=test_task, setup=setup,
+    return Composition(registry=reg, config=cfg, problem=problem, task=task, test_task=test_task,
+                       selection=checked["selection"], crossover=checked["crossover"], mutation=checked["mutation"],
                        engine_label=reg.label("engine", cfg.engine),
-                       seed_from=str(seed_from) if seed_from is not None else None)
+                       seed_from=str(seed_from) if seed_from is not None else None, seed_elitist=seed_elitist)
 
 
 def _held_out_task(problem: Problem, registry: Registry, layout: TableLayout) -> Task | None:
@@ -153,15 +156,19 @@ def _held_out_task(problem: Problem, registry: Registry, layout: TableLayout) ->
     return test_task
 
 
-def seeded_population(layout: TableLayout, config: RunConfig, mutation: Any, elitist: np.ndarray,
-                      rng: np.random.Generator, where: str) -> np.ndarray:
-    """Iterated learning: the elitist, half the population its mutants (at the run's mutation rate),
-    the rest random."""
+def check_fits(layout: TableLayout, elitist: np.ndarray, where: str) -> None:
     if elitist.shape[0] != layout.genome_length:
         raise GaframeError(
             f"{where}: its elitist has {elitist.shape[0]} bits, this run's table needs "
             f"{layout.genome_length} (n={layout.n}, k={layout.k}, m={layout.m})"
         )
+
+
+def seeded_population(layout: TableLayout, config: RunConfig, mutation: Any, elitist: np.ndarray,
+                      rng: np.random.Generator, where: str) -> np.ndarray:
+    """Iterated learning: the elitist, half the population its mutants (at the run's mutation rate),
+    the rest random."""
+    check_fits(layout, elitist, where)
     size = config.population
     population = layout.random(size, rng)
     mutants = size // 2

@@ -16,6 +16,7 @@ the end, what is left behind when something fails, and resuming from a checkpoin
 
 from __future__ import annotations
 
+import dataclasses
 import shutil
 from pathlib import Path
 from typing import Any, Callable
@@ -104,6 +105,15 @@ class Run:
 
     def versions(self) -> dict[str, str]:
         return self.composition.versions()
+
+    def lengthen(self, generations: int) -> None:
+        """Let the run go on to ``generations`` generations a round (``Result.resume``): the same
+        composition with that limit, for the search and the recorder too."""
+        config = self.config.replace(generations=generations)
+        self.composition = dataclasses.replace(self.composition, config=config)
+        self.search.composition, self.search.config = self.composition, config
+        if self.recorder is not None:
+            self.recorder.config = config
 
     # -- the run ------------------------------------------------------------------------------
     def execute(self) -> RunResult:

@@ -7,10 +7,11 @@ import pytest
 
 from gaframe.runtime.config import RunConfig
 from gaframe.runtime.cache import FitnessCache
+from gaframe.runtime.evaluation import Evaluation
 from gaframe.runtime.run import Run
 
 
-class Recorder:
+class Counting:
     """Fitness a fixed function of the genome; records the genomes it was asked to evaluate."""
 
     def __init__(self):
@@ -55,20 +56,21 @@ def test_the_cache_evaluates_exactly_the_genomes_not_seen_this_generation_or_the
             monkeypatch.setattr(FitnessCache, name, classmethod(
                 lambda cls, rows, real=real: None if (h := real(cls, rows)) is None else h % np.uint64(buckets)))
     run = Run(RunConfig(env="maze", population=12, seed=1), write=False)
-    assert run.deterministic and run._fresh_populations
-    run._fresh_populations = fresh  # an engine that may change its arrays: the cache copies them
-    evaluator, rng = Recorder(), np.random.default_rng(length)
+    assert run.deterministic and run.search.fresh_populations  # the maze, and the GA's engine
+    evaluation = Evaluation(seed=1, deterministic=True, who="evaluator 'recorder'")  # the run's, alone
+    evaluation.fresh_populations = fresh  # an engine that may change its arrays: the cache copies them
+    evaluator, rng = Counting(), np.random.default_rng(length)
     previous: set[bytes] = set()
     for generation, pop in enumerate(generations(rng, 12, length, 25)):
         evaluator.seen.clear()
-        before = run.evaluations
+        before = evaluation.evaluations
         handed = pop.copy()
-        fitness = run._evaluate(evaluator, handed, generation)
+        fitness = evaluation.evaluate(evaluator, handed, generation)
         if not fresh:
             handed ^= 1  # the engine breeds the next generation in the same array
         keys = [bytes(g) for g in pop]
         expected_fresh = list(dict.fromkeys(k for k in keys if k not in previous))
         assert evaluator.seen == expected_fresh
-        assert run.evaluations - before == len(expected_fresh)
-        assert np.array_equal(fitness, Recorder().evaluate(pop, 0))
+        assert evaluation.evaluations - before == len(expected_fresh)
+        assert np.array_equal(fitness, Counting().evaluate(pop, 0))
         previous = set(keys)

@@ -106,7 +106,7 @@ class DicePlugin:
 def registry(monkeypatch):
     """The installed plugins plus the dice game, in a registry that is not the process-wide one."""
     monkeypatch.setitem(sys.modules, "test_kernel", sys.modules[__name__])
-    from gaframe import builtin
+    from gaframe.runtime import builtin
 
     reg = Registry()
     reg.register(builtin, "gaframe:builtin", Provider("gaframe", gaframe.__version__))
@@ -166,7 +166,7 @@ def test_determinism_may_depend_on_the_options_and_a_deterministic_game_is_cache
     # the elite and unchanged children of a deterministic game are not played again
     assert fixed.evaluations < 12 * fixed.generations
     uncached = Run(config(generations=8, options={"env": {"noisy": False}}), tmp_path / "c", registry=registry)
-    uncached.deterministic = False
+    uncached.search.evaluation.deterministic = False  # the fitness cache off, nothing else
     plain = uncached.execute()
     history = lambda d: [l.split(",")[1:4] for l in (d / "history.csv").read_text().splitlines()]  # noqa: E731
     assert history(tmp_path / "b") == history(tmp_path / "c")  # the cache changes no fitness

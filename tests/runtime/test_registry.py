@@ -91,7 +91,7 @@ def test_strict_mode_reraises_a_broken_plugin(troubles_plugin):
 
 
 
-EXAMPLES = Path(__file__).parent.parent / "docs" / "examples"
+EXAMPLES = Path(__file__).parents[2] / "docs" / "examples"
 
 
 @pytest.fixture

@@ -325,7 +325,7 @@ def test_an_installed_plugins_line_is_named_not_numpys(tmp_path, monkeypatch):
 
     import sysconfig
 
-    from gaframe import contract
+    from gaframe.contract import checks as contract
 
     lib = tmp_path / "venv" / "lib" / "python3.11"  # a venv's platstdlib, as sysconfig gives it in a venv
     site = lib / "site-packages"

@@ -7,7 +7,7 @@ from pathlib import Path
 
 from gaframe.runtime.registry import get_registry
 
-DOC = Path(__file__).parent.parent / "docs" / "python.md"
+DOC = Path(__file__).parents[2] / "docs" / "python.md"
 
 
 def test_every_code_block_of_the_python_page_runs(tmp_path, monkeypatch, capsys):

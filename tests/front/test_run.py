@@ -10,6 +10,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from gaframe import __version__ as KERNEL_VERSION
+
 FAST = ("--env", "echo", "--evaluator", "serial", "--population", "30", "--quiet")
 
 
@@ -101,7 +103,7 @@ def test_plugins_lists_components_with_their_distributions(echo_plugin, gaframe)
     out = gaframe("plugins").out
     assert "boltzmann   gaframe-echo 0.4.0" in out
     assert "tournament  gaframe-selection 0.1.0" in out
-    assert "serial     gaframe 0.2.0" in out
+    assert f"serial     gaframe {KERNEL_VERSION}" in out
 
 
 def test_a_third_party_selection_is_used_without_touching_the_kernel(echo_plugin, tmp_path):

@@ -5,9 +5,9 @@ import inspect
 import re
 from pathlib import Path
 
-from gaframe import hookspecs
+from gaframe.contract import hookspecs
 
-ROOT = Path(__file__).parent.parent
+ROOT = Path(__file__).parents[2]
 HOOKS = {name: fn for name, fn in vars(hookspecs).items()
          if name.startswith("gaframe_") and callable(fn) and hasattr(fn, "gaframe_spec")}
 
@@ -37,7 +37,7 @@ def hook_implementations(paths) -> set[str]:
 
 def test_every_hook_is_implemented_by_something_the_tests_install_or_register():
     """Each hook has a real implementation in a test module or a test distribution, so a test calls it."""
-    files = [*ROOT.glob("tests/*.py"), *ROOT.glob("tests/plugins/*/*/*.py"), *ROOT.glob("plugins/*/tests/*.py")]
+    files = [*ROOT.glob("tests/**/test_*.py"), *ROOT.glob("tests/plugins/*/*/*.py"), *ROOT.glob("plugins/*/tests/*.py")]
     missing = set(HOOKS) - hook_implementations(files)
     assert not missing, f"no test implements {sorted(missing)}"
 

@@ -1,0 +1,173 @@
+"""The three parts of a run, each alone: composing (once, frozen), the loop (no files) and the
+recorder (no engine). ``tests/runtime/test_run.py`` drives them together as ``gaframe run`` does."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+
+import numpy as np
+import pytest
+
+from gaframe import GaframeError
+from gaframe.runtime.cache import FitnessCache
+from gaframe.runtime.compose import Composition, compose
+from gaframe.runtime.config import RunConfig
+from gaframe.runtime.directory import RunDirectory, json_default
+from gaframe.runtime.loop import Search, Snapshot
+from gaframe.runtime.recorder import Recorder
+from gaframe.runtime.run import Run
+
+MAZE = RunConfig(env="maze", series_length=3, population=30, generations=8, seed=4, evaluator="serial")
+
+
+def played(search: Search) -> list[dict]:
+    return [{k: v for k, v in row.items() if k != "seconds"} for row in search.history]
+
+
+# -- composing ----------------------------------------------------------------------------------
+def test_compose_resolves_the_configuration_and_builds_every_part():
+    parts = compose(RunConfig(env="maze", seed=1))
+    assert isinstance(parts, Composition)
+    cfg = parts.config
+    # defaults filled in and qualified, as config.toml records them
+    assert cfg.engine.endswith("generational") and cfg.selection.endswith("tournament")
+    assert cfg.evaluator is not None
+    assert parts.layout.genome_length == parts.task.layout.genome_length > 0
+    assert parts.setup().population == 100 and parts.setup().mutation is parts.mutation
+    assert set(parts.versions()) >= {"gaframe", "gaframe-maze", "gaframe-ga", "gaframe-selection"}
+
+
+def test_a_composition_is_frozen():
+    parts = compose(MAZE)
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        parts.config = MAZE  # type: ignore[misc]
+
+
+def test_compose_refuses_a_mistake_before_anything_exists(tmp_path):
+    with pytest.raises(GaframeError, match="selection"):
+        compose(MAZE.replace(selection="tournamnet"))
+    with pytest.raises(GaframeError, match="test="):
+        compose(MAZE.with_options({"env": {"test": "no-such-map"}}))
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_each_engine_from_a_composition_is_new_and_seeded_alike():
+    parts = compose(MAZE)
+    first, again = parts.engine(), parts.engine()
+    assert first is not again
+    assert np.array_equal(first.ask(), again.ask())
+
+
+def test_a_later_round_starts_from_the_elitist():
+    parts = compose(MAZE)
+    elitist = parts.layout.random(1, np.random.default_rng(0))[0]
+    population = parts.engine(2, elitist).ask()
+    assert np.array_equal(population[0], elitist)
+    assert not np.array_equal(population, parts.engine(2, 1 - elitist).ask())
+
+
+# -- the loop ---------------------------------------------------------------------------------
+def test_the_loop_plays_generations_without_writing_anything(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    search = Search(compose(MAZE))
+    evaluator = search.composition.evaluator()
+    seen = []
+    search.run(evaluator, lambda stats: seen.append(stats.generation) and False)
+    evaluator.close()
+    assert seen == [row["generation"] for row in search.history] == list(range(1, len(seen) + 1))
+    assert 1 <= len(seen) <= MAZE.generations
+    assert search.best_fitness == max(row["best"] for row in search.history)
+    assert search.generation_solved is None or search.best_fitness >= MAZE.target
+    assert list(tmp_path.iterdir()) == []  # no run directory, no file
+
+
+def test_the_loop_stops_when_told_and_is_deterministic():
+    def play(stop_at: int) -> Search:
+        search = Search(compose(MAZE.replace(target=1.0, generations=6)))
+        evaluator = search.composition.evaluator()
+        search.run(evaluator, lambda stats: stats.generation >= stop_at)
+        evaluator.close()
+        return search
+
+    short, again = play(2), play(2)
+    assert len(short.history) == 2 or short.generation_solved is not None
+    assert played(short) == played(again)
+    assert np.array_equal(short.best_genome, again.best_genome)
+
+
+def test_a_restored_search_continues_exactly():
+    cfg = MAZE.replace(generations=6)
+    whole = Search(compose(cfg))
+    evaluator = whole.composition.evaluator()
+    whole.run(evaluator, lambda stats: False)
+
+    cut = Search(compose(cfg))
+    cut.run(evaluator, lambda stats: stats.generation >= 3)
+    snap = cut.snapshot()
+    meta = {"best_fitness": snap.best_fitness, "best_seed": snap.best_seed, "generation_solved": snap.generation_solved,
+            "evaluations": snap.evaluations, "elapsed": snap.elapsed, "history": cut.history[:snap.rows],
+            "rounds": {"round": snap.round, "start": snap.round_start, "improved_at": snap.improved_at,
+                       "starts": list(snap.round_starts)}}
+    engine = {k: v.copy() if isinstance(v, np.ndarray) else json.loads(json.dumps(v, default=json_default))
+              for k, v in snap.engine.items()}  # as a checkpoint gives it back
+    cache = FitnessCache.from_packed(snap.cache.packed(), snap.cache.values, cut.composition.layout.genome_length)
+    resumed = Search(compose(cfg))
+    resumed.restore(engine, snap.best_genome.copy(), meta, cache)
+    resumed.run(evaluator, lambda stats: False)
+    evaluator.close()
+    assert played(resumed) == played(whole)
+    assert resumed.evaluations == whole.evaluations
+
+
+# -- the recorder -----------------------------------------------------------------------------
+def snapshot(generation: int, engine: dict | None = None) -> Snapshot:
+    genome = np.arange(16, dtype=np.uint8) % 2
+    return Snapshot(engine if engine is not None else {"population": np.zeros((2, 16), np.uint8), "generation": generation},
+                    genome, FitnessCache(genome[None, :], np.array([0.5])), 0.5, 7, None, 2 * generation, 0.1,
+                    1, 0, 0, (0,), generation)
+
+
+def history(rows: int) -> list[dict]:
+    return [{"generation": g, "best": 0.5, "mean": 0.25, "std": 0.1, "evaluations": 2 * g, "seconds": 0.1, "round": 1}
+            for g in range(1, rows + 1)]
+
+
+def test_the_recorder_writes_a_checkpoint_and_history_from_plain_data(tmp_path):
+    directory = RunDirectory.create(tmp_path / "run", MAZE.to_toml())
+    recorder = Recorder(directory, MAZE, None, "engine 'plain'")
+    rows = history(3)
+    recorder.take(snapshot(3), rows)  # no at_most_every: written now
+    assert recorder.checkpointed == 3 and not recorder.pending
+    arrays, meta = directory.read_checkpoint()
+    assert meta["history"] == rows and meta["engine"] == {"generation": 3}
+    assert arrays["engine.population"].shape == (2, 16)
+    assert (tmp_path / "run" / "history.csv").read_text().count("\n") == 4
+
+
+def test_the_recorder_writes_at_most_every_so_often_and_flushes_the_rest(tmp_path):
+    directory = RunDirectory.create(tmp_path / "run", MAZE.to_toml())
+    recorder = Recorder(directory, MAZE, None, "engine 'plain'")
+    rows = history(5)
+    for generation in range(1, 6):
+        recorder.take(snapshot(generation), rows, at_most_every=3600.0)
+    assert recorder.checkpointed is None and recorder.pending  # an hour has not passed
+    recorder.flush(background=True)
+    recorder.join()
+    assert recorder.checkpointed == 5
+    assert directory.read_checkpoint()[1]["history"] == rows
+
+
+def test_the_recorder_refuses_an_engine_state_a_file_cannot_hold(tmp_path):
+    directory = RunDirectory.create(tmp_path / "run", MAZE.to_toml())
+    recorder = Recorder(directory, MAZE, None, "engine 'odd' (odd 1.0)")
+    with pytest.raises(GaframeError, match=r"engine 'odd' \(odd 1.0\).*numpy arrays and JSON values"):
+        recorder.take(snapshot(1, {"rng": object()}), history(1))
+
+
+def test_the_parts_together_are_a_run(tmp_path):
+    run = Run(MAZE, out=tmp_path / "run")
+    assert run.composition.config is run.config and run.search.engine is run.engine
+    result = run.execute()
+    assert result.generations == run.search.generation == len(run.history)
+    assert run.recorder is not None and run.recorder.checkpointed == result.generations
