@@ -12,6 +12,7 @@ For scripts and notebooks: ``evolve``, ``open_run``, ``load_policy``, ``make_eng
 first use.
 """
 
+import sys
 from typing import Any
 
 from gaframe import _moved
@@ -38,7 +39,7 @@ from gaframe.runtime.rollout import rollout
 
 __version__ = "0.3.0"
 
-_moved.install()  # the 0.2 module paths (gaframe.run, gaframe.config, ...), with a warning, for one release
+_moved.install(sys.modules[__name__])  # the 0.2 module paths (gaframe.run, gaframe.config, ...), with a warning, for one release
 
 _LAZY = {"Problem": "gaframe.runtime.problem", "Task": "gaframe.runtime.problem",
          "free_cores": "gaframe.runtime.evaluators", "get_registry": "gaframe.runtime.registry",

@@ -101,6 +101,25 @@ class MovedModules(importlib.abc.MetaPathFinder, importlib.abc.Loader):
         module.__dir__ = __dir__  # type: ignore[attr-defined]
 
 
-def install() -> None:
+class Package(ModuleType):
+    """The ``gaframe`` package's type: importing an old module keeps a name the package exports.
+
+    Python binds a submodule to its parent's attribute when it is first imported, so
+    ``from gaframe.rollout import Episodes`` would replace the function ``gaframe.rollout`` with
+    the old module of that name (in 0.2 the package's own import came first, and the function
+    won). A moved module never replaces an attribute the package already has.
+    """
+
+    def __setattr__(self, name: str, value: Any) -> None:
+        if (isinstance(value, ModuleType) and f"{self.__name__}.{name}" in MOVED
+                and isinstance(getattr(value, "__spec__", None) and value.__spec__.loader, MovedModules)
+                and name in self.__dict__):
+            return
+        super().__setattr__(name, value)
+
+
+def install(package: ModuleType) -> None:
+    """Serve the old paths, and keep ``package``'s own names from being replaced by them."""
     if not any(isinstance(finder, MovedModules) for finder in sys.meta_path):
         sys.meta_path.append(MovedModules())
+    package.__class__ = Package

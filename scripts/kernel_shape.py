@@ -27,8 +27,10 @@ def module_name(root: Path, path: Path) -> str:
 
 
 def imports(root: Path, path: Path, modules: set[str]) -> set[str]:
+    """Every gaframe module ``path`` imports, anywhere in it (function-level imports too): ``from gaframe.x
+    import y`` counts as ``gaframe.x.y`` where that is one of ``modules``, else as ``gaframe.x``."""
     tree = ast.parse(path.read_text(encoding="utf-8"))
-    own = module_name(root, path)
+    own = module_name(root, path) if path.is_relative_to(root) else path.stem
     package = own if path.name == "__init__.py" else own.rpartition(".")[0]
     out: set[str] = set()
     for node in ast.walk(tree):
@@ -47,6 +49,7 @@ def imports(root: Path, path: Path, modules: set[str]) -> set[str]:
 
 
 def circles(edges: dict[str, set[str]]) -> list[list[str]]:
+    """The strongly connected components of more than one module (Tarjan), each sorted."""
     index: dict[str, int] = {}
     low: dict[str, int] = {}
     stack: list[str] = []

@@ -11,6 +11,7 @@ Plugins import these names from ``gaframe`` itself, not from here.
 """
 
 import importlib
+import sys
 import warnings
 from typing import Any
 
@@ -25,6 +26,8 @@ def __getattr__(name: str) -> Any:
         raise AttributeError(f"module 'gaframe.contract' has no attribute {name!r}")
     from gaframe.contract.errors import GaframeDeprecationWarning
 
-    warnings.warn(f"gaframe.contract.{name} is deprecated since gaframe 0.3 and goes in 0.4: "
-                  f"from gaframe.contract.checks import {name}", GaframeDeprecationWarning, stacklevel=2)
+    public = name in getattr(sys.modules.get("gaframe"), "__all__", ())  # the package, imported before this one
+    where = f"from gaframe import {name}" if public else f"from gaframe.contract.checks import {name}"
+    warnings.warn(f"gaframe.contract.{name} is deprecated since gaframe 0.3 and goes in 0.4: {where}",
+                  GaframeDeprecationWarning, stacklevel=2)
     return getattr(checks, name)

@@ -8,12 +8,15 @@ draws the same layers.
 
 from __future__ import annotations
 
-import ast
+import importlib.util
 from pathlib import Path
 
 import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
+_spec = importlib.util.spec_from_file_location("kernel_shape", ROOT / "scripts" / "kernel_shape.py")
+shape = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(shape)  # the reading scripts/kernel_shape.py prints, asserted here
 KERNEL = ROOT / "gaframe"
 #: the layers, lowest first; a top-level module of gaframe/ is a front door
 LAYERS = ("contract", "runtime", "tools", "front")
@@ -21,10 +24,7 @@ PUBLIC = {"gaframe", "gaframe.testing"}
 
 
 def module_name(path: Path) -> str:
-    parts = list(path.relative_to(ROOT).with_suffix("").parts)
-    if parts[-1] == "__init__":
-        parts.pop()
-    return ".".join(parts)
+    return shape.module_name(ROOT, path)
 
 
 def kernel_modules() -> dict[str, Path]:
@@ -37,25 +37,7 @@ def layer(module: str) -> str:
 
 
 def imported(path: Path, modules: set[str] | None = None) -> set[str]:
-    """Every gaframe module ``path`` imports, anywhere in it. ``from gaframe.x import y`` counts as
-    ``gaframe.x.y`` where that is a module (``modules``), else as ``gaframe.x``."""
-    tree = ast.parse(path.read_text(encoding="utf-8"))
-    own = module_name(path) if path.is_relative_to(ROOT) else path.stem
-    package = own if path.name == "__init__.py" else own.rpartition(".")[0]
-    out: set[str] = set()
-    for node in ast.walk(tree):
-        if isinstance(node, ast.Import):
-            out.update(a.name for a in node.names if a.name.split(".")[0] == "gaframe")
-        elif isinstance(node, ast.ImportFrom):
-            base = node.module or ""
-            if node.level:
-                base = ".".join(package.split(".")[: len(package.split(".")) - node.level + 1] + ([base] if base else []))
-            if base.split(".")[0] != "gaframe":
-                continue
-            for alias in node.names:
-                sub = f"{base}.{alias.name}"
-                out.add(sub if modules is not None and sub in modules else base)
-    return out
+    return shape.imports(ROOT, path, modules or set())
 
 
 def graph() -> dict[str, set[str]]:
@@ -86,39 +68,7 @@ def test_the_contract_imports_nothing_else_of_gaframe():
     assert not outside, "\n".join(outside)
 
 
-def circles(edges: dict[str, set[str]]) -> list[list[str]]:
-    """The strongly connected components of more than one module (Tarjan)."""
-    index: dict[str, int] = {}
-    low: dict[str, int] = {}
-    stack: list[str] = []
-    on: set[str] = set()
-    found: list[list[str]] = []
-
-    def visit(v: str) -> None:
-        index[v] = low[v] = len(index)
-        stack.append(v)
-        on.add(v)
-        for w in edges.get(v, ()):
-            if w not in index:
-                visit(w)
-                low[v] = min(low[v], low[w])
-            elif w in on:
-                low[v] = min(low[v], index[w])
-        if low[v] == index[v]:
-            component = []
-            while True:
-                w = stack.pop()
-                on.discard(w)
-                component.append(w)
-                if w == v:
-                    break
-            if len(component) > 1:
-                found.append(sorted(component))
-
-    for v in sorted(edges):
-        if v not in index:
-            visit(v)
-    return found
+circles = shape.circles
 
 
 def test_there_is_no_import_circle():

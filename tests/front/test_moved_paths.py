@@ -77,3 +77,17 @@ def test_every_old_module_resolves():
             assert hasattr(importlib.import_module(where), name), f"{old}.{name} -> {where}"
         assert module.__doc__.startswith("Deprecated since gaframe 0.3")
         importlib.import_module(home)
+
+
+def test_an_old_module_never_replaces_a_name_the_package_exports():
+    # gaframe.rollout is a function of the package and was a module in 0.2: importing the old module
+    # (here, or in any plugin) must leave the function where plugins call it
+    import importlib
+
+    function = gaframe.rollout
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        old = importlib.import_module("gaframe.rollout")
+        from gaframe.rollout import Episodes  # noqa: F401
+    assert gaframe.rollout is function and callable(gaframe.rollout)
+    assert old is not function
