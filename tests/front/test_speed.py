@@ -30,9 +30,9 @@ def test_help_and_plugins_import_no_game_and_no_plotting_library(args):
 
 def test_the_checkpoint_is_written_at_most_once_a_second_and_at_the_stop(echo_plugin, tmp_path):
     from gaframe.runtime.config import RunConfig
+    from gaframe.runtime.directory import RunDirectory
     from gaframe.runtime.recorder import CHECKPOINT_SECONDS
     from gaframe.runtime.run import Run
-    from gaframe.runtime.directory import RunDirectory
 
     out = tmp_path / "run"
     seen = []  # (seconds into the run, the generation in checkpoint.npz on disk)

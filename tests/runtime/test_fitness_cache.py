@@ -5,8 +5,8 @@ own fitness, whatever mix of repeats, cached genomes and hash collisions a gener
 import numpy as np
 import pytest
 
-from gaframe.runtime.config import RunConfig
 from gaframe.runtime.cache import FitnessCache
+from gaframe.runtime.config import RunConfig
 from gaframe.runtime.evaluation import Evaluation
 from gaframe.runtime.run import Run
 

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 import gaframe
-from gaframe import Episodes, EnvironmentSpec, FitnessSpec, PerceptionSpec, ActionCodecSpec
+from gaframe import ActionCodecSpec, EnvironmentSpec, Episodes, FitnessSpec, PerceptionSpec
 from gaframe.runtime.config import RunConfig
 from gaframe.runtime.problem import Problem
 from gaframe.runtime.registry import Provider, Registry
