@@ -210,11 +210,15 @@ class MazeEnv(GameEnv):
         super().__init__("maze", **options)
 
 
-class PerceptionCode(gymnasium.ObservationWrapper):
-    """A raw gaframe env (``observation="raw"``) seen through its perception: ``Discrete(2**n)`` codes."""
+class PerceptionCode(gymnasium.ObservationWrapper, gymnasium.utils.RecordConstructorArgs):
+    """A raw gaframe env (``observation="raw"``) seen through its perception: ``Discrete(2**n)`` codes.
+
+    It records its (no) arguments, as Gymnasium's own wrappers do, so ``env.spec`` describes the
+    wrapped env, ``env.spec.make()`` rebuilds it and ``check_env`` accepts it."""
 
     def __init__(self, env: gymnasium.Env) -> None:
-        super().__init__(env)
+        gymnasium.utils.RecordConstructorArgs.__init__(self)
+        gymnasium.ObservationWrapper.__init__(self, env)
         base = env.unwrapped
         if not isinstance(base, GameEnv) or base.observation != "raw":
             raise GaframeError("PerceptionCode wraps a gaframe env made with observation='raw'")
@@ -225,18 +229,19 @@ class PerceptionCode(gymnasium.ObservationWrapper):
         return np.int64(game.code(_as_game(game.game_name, observation)))
 
 
-class ActionSeries(gymnasium.Wrapper):
+class ActionSeries(gymnasium.Wrapper, gymnasium.utils.RecordConstructorArgs):
     """One action of an agent is a whole action series of ``m`` codes, as a gaframe table's entry.
 
     The action space is ``Discrete(2**(k*m))``: action ``a`` plays the codes of ``a``
     written in base ``2**k``, the most significant first (the maze with m=4: 256 series of
     4 moves). The series stops early where the episode ends or the game's info says
     ``interrupt``, as in gaframe's rollout; the reward is the sum over the moves played,
-    ``info["moves"]`` their number.
+    ``info["moves"]`` their number. It records ``m``, so ``env.spec.make()`` rebuilds it.
     """
 
     def __init__(self, env: gymnasium.Env, m: int) -> None:
-        super().__init__(env)
+        gymnasium.utils.RecordConstructorArgs.__init__(self, m=m)
+        gymnasium.Wrapper.__init__(self, env)
         if isinstance(m, bool) or not isinstance(m, int) or m < 1:
             raise GaframeError(f"ActionSeries: m must be an integer >= 1, got {m!r}")
         base = env.action_space

@@ -13,7 +13,7 @@ from gymnasium.utils.env_checker import check_env
 import gaframe
 import gaframe_gymnasium
 from gaframe import GaframeError
-from gaframe_gymnasium.export import GameEnv, PerceptionCode
+from gaframe_gymnasium.export import ActionSeries, GameEnv, PerceptionCode
 
 IDS = ["gaframe/Vehicle-v0", "gaframe/Platformer-v0", "gaframe/Maze-v0"]
 
@@ -210,3 +210,44 @@ def test_action_series_stops_where_an_item_is_collected(tmp_path):
     obs, reward, terminated, _, info = env.step(int("".join(map(str, [down, down, right, right, right])), 4))
     assert info["moves"] == 4 and info["interrupt"] and reward == 1.0 and info["collected"] == 1
     assert list(obs) == [3, 3, 3, 5] and not terminated  # on the first item, the second one targeted
+
+
+def _wrapped(env_id: str, how: str, options: dict) -> gymnasium.Env:
+    if how == "raw":
+        return gymnasium.make(env_id, **options)
+    if how == "code":
+        return PerceptionCode(gymnasium.make(env_id, **options))
+    if how == "series":
+        return ActionSeries(gymnasium.make(env_id, observation="code", **options), 3)
+    return ActionSeries(PerceptionCode(gymnasium.make(env_id, **options)), 2)  # both
+
+
+def _played(env: gymnasium.Env, seed: int = 5, steps: int = 12) -> list:
+    obs, _ = env.reset(seed=seed)
+    seen = [np.asarray(obs).tolist()]
+    rng = np.random.default_rng(seed)
+    for _ in range(steps):
+        obs, reward, terminated, truncated, _ = env.step(int(rng.integers(env.action_space.n)))
+        seen.append((np.asarray(obs).tolist(), float(reward), bool(terminated), bool(truncated)))
+        if terminated or truncated:
+            break
+    return seen
+
+
+@pytest.mark.parametrize("how", ["raw", "code", "series", "both"])
+@pytest.mark.parametrize("env_id, options", [
+    ("gaframe/Vehicle-v0", {"course": "oval"}), ("gaframe/Platformer-v0", {"level": "gaps"}),
+    ("gaframe/Maze-v0", {"map": "rooms"}),
+])
+def test_gymnasiums_checker_passes_every_game_raw_and_wrapped_and_its_spec_rebuilds_it(env_id, options, how):
+    env = _wrapped(env_id, how, options)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        check_env(env if how != "raw" else env.unwrapped)
+    # the one note check_env gives any wrapped env: it is not the bare one
+    said = [str(w.message) for w in caught if "is different from the unwrapped version" not in str(w.message)]
+    assert said == []
+    again = env.spec.make()
+    assert type(again) is type(env) and again.spec == env.spec
+    assert again.observation_space == env.observation_space and again.action_space == env.action_space
+    assert _played(again) == _played(_wrapped(env_id, how, options))
