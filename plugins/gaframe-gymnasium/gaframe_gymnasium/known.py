@@ -55,6 +55,7 @@ RETURNS: dict[str, tuple[float | str, float | None]] = {
     "CliffWalkingSlippery": ("-cap", -13.0),
     "Taxi": ("-cap", None),                  # -1 a step (200 steps), -10 a wrong pickup; threshold 8
     "Blackjack": (-1.0, 1.0),
+    "Pendulum": (-3300.0, -200.0),           # at worst -16.27 a step (200 steps); -200 the usual threshold
 }
 
 #: Families whose episodes do not depend on the seed when ``is_slippery`` is false (a fixed

@@ -31,7 +31,8 @@ def gaframe_perceptions():
 def gaframe_action_codecs():
     yield ActionCodecSpec(name="gym-actions", factory="gaframe_gymnasium.spaces:GymActions",
                           summary="from the action space: Discrete(K) in ceil(log2 K) bits (a spare code plays "
-                                  "code % K), MultiBinary(k) in k bits",
+                                  "code % K), MultiBinary(k) in k bits, MultiDiscrete a field per dimension, a "
+                                  "bounded Box bins= values per dimension (option: bins, default 5)",
                           environments=("gym",))
 
 

@@ -14,7 +14,12 @@ bits and concatenates them, the first dimension in the most significant bits:
 - ``Tuple`` and ``Dict`` (in the space's key order): their parts, concatenated.
 
 ``gym-actions`` encodes ``Discrete(K)`` in ceil(log2 K) bits (a spare code plays action
-``code % K`` and is named so) and ``MultiBinary(k)`` in k bits, one per element.
+``code % K`` and is named so), ``MultiBinary(k)`` in k bits, one per element, ``MultiDiscrete``
+as one Discrete field per dimension (the first dimension in the most significant bits) and a
+bounded ``Box`` as one field per dimension holding the index of one of ``bins`` values evenly
+spaced from its low to its high bound (``--set codec.bins=5``, or a list, one per dimension;
+Pendulum's torque with bins=5 plays -2, -1, 0, 1, 2). A field's spare codes play index
+``code % count``.
 """
 
 from __future__ import annotations
@@ -34,7 +39,8 @@ MAX_BITS = 20
 #: A Box bound this large is treated as no bound (Gymnasium spaces often use float32's max).
 UNBOUNDED = 1e10
 SUPPORTED_OBSERVATIONS = "Discrete, MultiBinary, MultiDiscrete, Box, and Tuple or Dict of these"
-SUPPORTED_ACTIONS = "Discrete(K) (ceil(log2 K) bits) and MultiBinary(k) (k bits, k <= 16)"
+SUPPORTED_ACTIONS = ("Discrete(K) (ceil(log2 K) bits), MultiBinary(k) (k bits, k <= 16), MultiDiscrete (each "
+                     "dimension as a Discrete) and a bounded Box (each dimension's bins= values), 16 bits at most")
 
 
 def _bits_for(values: int) -> int:
@@ -339,14 +345,19 @@ def _is_box(space: Any) -> bool:
 
 
 class GymActions:
-    """Action codes for a Discrete or MultiBinary action space (see the module's docstring)."""
+    """Action codes for a Discrete, MultiBinary, MultiDiscrete or Box action space (see the module's docstring).
 
-    def __init__(self, env: Any) -> None:
+    ``bins`` (Box only): how many values each dimension takes, evenly spaced from its low bound to
+    its high bound, both included: one count for every dimension, or a list with one per dimension.
+    """
+
+    def __init__(self, env: Any, bins: int | list[int] = 5) -> None:
         from gymnasium import spaces
 
         space = env.action_space
         name = getattr(env, "id", type(env).__name__)
         family = getattr(env, "family", "")
+        self.lookup: np.ndarray | None = None
         if isinstance(space, spaces.Discrete) and space.n >= 1:
             count, start = int(space.n), int(space.start)
             self.k = max(1, _bits_for(count))
@@ -360,14 +371,57 @@ class GymActions:
             self.k = int(np.prod(space.shape))
             self.shape = tuple(space.shape)
             self.names = tuple(f"bits {c:0{self.k}b}" for c in range(1 << self.k))
-            self.lookup = None
             self.kind = "binary"
+        elif isinstance(space, spaces.MultiDiscrete):
+            nvec = np.asarray(space.nvec, dtype=np.int64).ravel()
+            start = np.asarray(getattr(space, "start", np.zeros_like(space.nvec)), dtype=np.int64).ravel()
+            self._fields(name, space, [np.arange(s, s + n) for s, n in zip(start.tolist(), nvec.tolist())])
+            self.kind = "multi"
+        elif isinstance(space, spaces.Box):
+            low, high = (np.asarray(b, dtype=np.float64).ravel() for b in (space.low, space.high))
+            if not (np.all(np.isfinite(low)) and np.all(np.isfinite(high))) or np.any(np.abs([low, high]) > UNBOUNDED):
+                raise GaframeError(f"codec 'gym-actions': the Box action space {space} of {name} has an infinite "
+                                   f"bound; the codec plays evenly spaced values between finite bounds")
+            counts = self._bins(bins, low.size, name)
+            self._fields(name, space, [np.linspace(lo, hi, n) for lo, hi, n in zip(low, high, counts)])
+            self.kind = "box"
         else:
             raise GaframeError(f"codec 'gym-actions' cannot encode the action space {space} of {name}; it encodes "
                                f"{SUPPORTED_ACTIONS}")
 
+    @staticmethod
+    def _bins(bins: Any, dimensions: int, name: str) -> list[int]:
+        counts = list(bins) if isinstance(bins, (list, tuple)) else [bins] * dimensions
+        if len(counts) != dimensions or any(isinstance(c, bool) or not isinstance(c, int) or c < 2 for c in counts):
+            raise GaframeError(f"codec 'gym-actions': bins must be an integer >= 2, or a list of {dimensions} of "
+                               f"them (one per dimension of the action space of {name}), got {bins!r}")
+        return counts
+
+    def _fields(self, name: str, space: Any, values: list[np.ndarray]) -> None:
+        """One field of bits per dimension, the first dimension in the most significant bits; a field's
+        spare codes play value ``index % count``. ``values[d]``: the values dimension d takes."""
+        self.shape, self.dtype = tuple(space.shape), space.dtype
+        self.values = values
+        self.widths = [_bits_for(len(v)) for v in values]
+        self.k = max(1, sum(self.widths))
+        if self.k > 16:
+            raise GaframeError(f"codec 'gym-actions': the action space {space} of {name} needs {self.k} bits a "
+                               f"code, more than 16; use fewer bins")
+        table = [self._decoded(c) for c in range(1 << self.k)]
+        self.table = np.stack(table)
+        self.names = tuple("[" + ", ".join(_fmt(x) for x in np.asarray(v).ravel().tolist()) + "]" for v in table)
+
+    def _decoded(self, code: int) -> np.ndarray:
+        out, shift = [], sum(self.widths)
+        for width, values in zip(self.widths, self.values):
+            shift -= width
+            out.append(values[((code >> shift) & ((1 << width) - 1)) % len(values)])
+        return np.asarray(out, dtype=self.dtype).reshape(self.shape)
+
     def decode(self, code: int) -> Any:
         if self.kind == "discrete":
             return int(self.lookup[int(code)])
+        if self.kind in ("multi", "box"):
+            return self.table[int(code)].copy()
         bits = [(int(code) >> (self.k - 1 - i)) & 1 for i in range(self.k)]
         return np.array(bits, dtype=np.int8).reshape(self.shape)

@@ -204,7 +204,7 @@ def test_spare_action_codes_play_code_mod_k_and_say_so():
     assert taxi.k == 3 and taxi.names[7] == "north (code 7 = 7 % 6)" and taxi.decode(7) == 1
 
 
-def test_fitness_bounds():
+def test_fitness_bounds(monkeypatch):
     assert (NormalizedReturn(GymEnv(id="CartPole-v1")).low, NormalizedReturn(GymEnv(id="CartPole-v1")).high) == (0, 475)
     mountain = NormalizedReturn(GymEnv(id="MountainCar-v0"))
     assert (mountain.low, mountain.high) == (-200, -110)
@@ -213,6 +213,11 @@ def test_fitness_bounds():
                         info={"last_reward": np.array([-1.0, -1.0, -1.0])}, visited=np.zeros((3, 4), bool))
     assert np.allclose(mountain(episodes), [0.0, 0.5, 1.0])
     assert list(Success()(episodes)) == [0, 0, 0] and list(Success(last_reward="any")(episodes)) == [0, 1, 1]
+    pendulum = NormalizedReturn(GymEnv(id="Pendulum-v1"))  # no reward_threshold: the bridge's own bounds
+    assert (pendulum.low, pendulum.high) == (-3300, -200)
+    from gaframe_gymnasium import known
+
+    monkeypatch.delitem(known.RETURNS, "Pendulum")  # an environment the bridge knows no bounds of
     with pytest.raises(GaframeError, match="Pendulum-v1 has no reward_threshold.*fitness.high"):
         NormalizedReturn(GymEnv(id="Pendulum-v1"))
     assert NormalizedReturn(GymEnv(id="Pendulum-v1"), low=-1600, high=-200).high == -200
@@ -240,13 +245,6 @@ def test_an_error_inside_gymnasium_make_is_one_line(tmp_path):
     line = one_line_error(invoke("run", "--env", "gym", "--set", "id=FrozenLake-v1", "--set", "map_name=9x9",
                                  "--out", tmp_path / "x"))
     assert "gymnasium.make('FrozenLake-v1', map_name='9x9') failed: KeyError" in line
-
-
-def test_an_unsupported_action_space_is_one_line(tmp_path):
-    line = one_line_error(invoke("run", "--env", "gym", "--set", "id=Pendulum-v1", "--out", tmp_path / "x"))
-    assert "cannot encode the action space Box(-2.0, 2.0, (1,), float32) of Pendulum-v1" in line
-    assert "Discrete(K)" in line and "MultiBinary(k)" in line
-    assert not (tmp_path / "x").exists()
 
 
 @pytest.mark.parametrize("key, owner", [("high", "fitness"), ("bits", "perception")])
