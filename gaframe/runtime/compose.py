@@ -21,7 +21,7 @@ from gaframe.contract.protocols import EngineSetup
 from gaframe.contract.table import TableLayout
 from gaframe.runtime.config import RunConfig
 from gaframe.runtime.elitist import load_elitist_bits
-from gaframe.runtime.evaluators import default_evaluator
+from gaframe.runtime.evaluators import default_evaluator, importing_main_again
 from gaframe.runtime.problem import Problem, Task
 from gaframe.runtime.registry import Registry, check_options, get_registry
 from gaframe.runtime.seeds import engine_rng
@@ -102,7 +102,13 @@ class Composition:
 
 
 def compose(config: RunConfig, registry: Registry | None = None, seed_from: Any = None) -> Composition:
-    """Resolve ``config``, build and check every part of the run; nothing is written."""
+    """Resolve ``config``, build and check every part of the run; nothing is written.
+
+    In a worker process importing the user's script again (multiprocessing's spawn, a script that
+    starts its run outside ``if __name__ == "__main__":``) it ends that worker quietly: the run in
+    the script's own process says why, in one line, instead of a traceback from every worker."""
+    if importing_main_again():
+        raise SystemExit(1)
     reg = registry or get_registry()
     cfg = config.resolved(reg)
     for kind in ("engine", "selection", "crossover", "mutation", "evaluator"):

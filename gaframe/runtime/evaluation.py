@@ -109,9 +109,7 @@ class Evaluation:
         self.cache = FitnessCache(genomes[distinct], fitness[distinct])
         return fitness
 
-    @staticmethod
-    def _evaluated(evaluator: Any, genomes: np.ndarray, seed: int, generation: int,
-                   index: Any) -> Any:
+    def _evaluated(self, evaluator: Any, genomes: np.ndarray, seed: int, generation: int, index: Any) -> Any:
         """The evaluator's values; an error says which genome of the population, in which generation."""
         try:
             return evaluator.evaluate(genomes, seed)
@@ -120,7 +118,8 @@ class Evaluation:
             genome = exc.where.pop("genome", None)
             if genome is not None:
                 where["genome"] = int(index[genome]) if index is not None and 0 <= genome < len(index) else genome
-            raise exc.at(**where) from exc.__cause__
+            located = exc.at(**where)
+            raise (located.named(self.who) if exc.kind == "evaluator" else located) from exc.__cause__
 
     def _checked_fitness(self, values: Any, count: int) -> np.ndarray:
         try:

@@ -9,12 +9,14 @@ from __future__ import annotations
 import os
 import signal
 import warnings
+import sys
 from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures.process import BrokenProcessPool
 from multiprocessing import get_context
 
 import numpy as np
 
-from gaframe.contract.errors import GaframeError
+from gaframe.contract.errors import GaframeError, PluginError
 from gaframe.runtime.problem import Problem, Task
 
 
@@ -67,6 +69,32 @@ def _evaluate_chunk(genomes: np.ndarray, seed: int, first: int = 0) -> np.ndarra
     return _worker_task.evaluate(genomes, seed, first)
 
 
+def importing_main_again() -> bool:
+    """Is this a worker process importing the user's script again, before it starts its work?
+
+    multiprocessing's spawn (the processes evaluator, Dask's local workers) runs the main module
+    once more in every new worker; a script that starts a run outside an
+    ``if __name__ == "__main__":`` block starts it again there, which a worker must not do.
+    """
+    import multiprocessing
+
+    return bool(getattr(multiprocessing.current_process(), "_inheriting", False))  # spawn's flag, as it checks it
+
+
+def unguarded_hint() -> str:
+    """What to say where workers died: the script they imported again, if it started a run unguarded."""
+    main = sys.modules.get("__main__")
+    path = getattr(main, "__file__", None)
+    try:
+        source = open(path, encoding="utf-8").read() if path else ""
+    except OSError:
+        source = ""
+    if source and "__main__" not in source:
+        return (f" (each worker imports {path} again, which starts the run again: put the run under "
+                f"if __name__ == \"__main__\":)")
+    return ""
+
+
 def free_cores() -> int:
     try:
         return len(os.sched_getaffinity(0))
@@ -97,7 +125,12 @@ class ProcessEvaluator:
     def evaluate(self, genomes: np.ndarray, seed: int) -> np.ndarray:
         parts = [p for p in np.array_split(genomes, min(self.chunks, len(genomes))) if len(p)]
         firsts = np.cumsum([0] + [len(p) for p in parts[:-1]]).tolist()
-        return np.concatenate(list(self.pool.map(_evaluate_chunk, parts, [seed] * len(parts), firsts)))
+        try:
+            return np.concatenate(list(self.pool.map(_evaluate_chunk, parts, [seed] * len(parts), firsts)))
+        except BrokenProcessPool:
+            raise PluginError("evaluator", f"a worker process ended before it returned its fitness{unguarded_hint()}; "
+                                           f"or a worker ran out of memory or was killed; --evaluator serial plays "
+                                           f"in this process") from None
 
     def close(self) -> None:
         self.pool.shutdown(wait=True, cancel_futures=True)

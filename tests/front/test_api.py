@@ -5,6 +5,8 @@ from __future__ import annotations
 import json
 import os
 import signal
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -192,3 +194,26 @@ def test_a_policy_gives_codes_for_a_discrete_action_space_and_actions_for_the_ga
         observation, _, terminated, truncated, _ = env.step(Steering().decode(code))
         if terminated or truncated:
             break
+
+
+UNGUARDED = '''import gaframe
+result = gaframe.evolve("maze", seed=1, generations=2, population=20, evaluator="processes")
+print("done", result)
+'''
+
+
+def test_a_script_without_the_main_guard_is_told_so_in_one_line(tmp_path):
+    # each spawned worker imports the script again and would start the run again: the workers end
+    # quietly, and the script's own run says what to write, instead of a traceback from every worker
+    script = tmp_path / "unguarded.py"
+    script.write_text(UNGUARDED)
+    done = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, cwd=tmp_path, timeout=300)
+    assert done.returncode == 1 and "done" not in done.stdout
+    last = done.stderr.strip().splitlines()[-1]
+    assert "evaluator 'processes' (gaframe" in last and 'put the run under if __name__ == "__main__":' in last
+    assert "RuntimeError" not in done.stderr and "BrokenProcessPool" not in done.stderr
+    assert len(done.stderr.splitlines()) < 20
+    guarded = tmp_path / "guarded.py"
+    guarded.write_text("if __name__ == '__main__':\n" + "".join(f"    {line}\n" for line in UNGUARDED.splitlines()))
+    done = subprocess.run([sys.executable, str(guarded)], capture_output=True, text=True, cwd=tmp_path, timeout=300)
+    assert done.returncode == 0 and done.stdout.startswith("done Result(maze"), done.stderr
