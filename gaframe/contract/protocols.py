@@ -35,6 +35,10 @@ class Environment(Protocol):
       ``tables`` is an (N, 2**n, m) int64 array of action codes; the ``Episodes``
       must have N rows and the same columns (``info`` keys) as the reference
       path's final info dicts, ``visited`` an (N, 2**n) bool array.
+    - ``batch_refusal(perception, codec) -> str``: why ``supports_batch`` says no (what is
+      missing), added to ``--rollout batch``'s one-line error.
+    - ``cap_option`` (str): the game's own option that ends its episodes sooner (a step cap),
+      named beside ``--max-steps`` when an episode outlasts the run's step limit.
     - ``draw(episodes, path, envs=None)``: draw the elitist's episodes (a list of
       ``Episode`` with ``trace``, one per scenario; ``envs[i]`` played
       ``episodes[i]``) to a PNG.

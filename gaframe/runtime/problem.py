@@ -216,8 +216,11 @@ class Problem:
             fast = (bare(self.perception) == spec.perception and bare(self.codec) == spec.codec
                     and not self.component_options("perception") and not self.component_options("codec"))
         if self.rollout == "batch" and not fast:
+            why = getattr(env, "batch_refusal", None)  # the game may say why (what is missing)
+            reason = why(perception, codec) if why is not None else ""
+            reason = f": {reason}" if isinstance(reason, str) and reason else ""
             raise GaframeError(f"{labels['environment']}: its batch path does not play {labels['perception']} "
-                               f"with {labels['codec']}; use --rollout auto or reference")
+                               f"with {labels['codec']}{reason}; use --rollout auto or reference")
         return fast
 
 

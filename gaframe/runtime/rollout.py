@@ -99,9 +99,11 @@ def rollout(
             if terminated or truncated or info.get("interrupt"):
                 break
     if step_limit and steps >= step_limit and not (terminated or truncated):
+        own = getattr(env, "cap_option", None)  # the game's own option that ends its episodes sooner
+        also = f", or end the game's episodes sooner with --set {own}=N" if isinstance(own, str) and own else ""
         raise PluginError("environment", f"an episode did not end within {step_limit} steps; a game must end "
                                          f"its episodes (terminated or truncated); raise the limit with "
-                                         f"--max-steps N")
+                                         f"--max-steps N{also}")
     return Episode(steps, float(total), bool(terminated), bool(truncated or not terminated),
                    dict(info), visited, decisions, trace)
 

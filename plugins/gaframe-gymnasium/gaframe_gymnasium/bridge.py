@@ -36,6 +36,8 @@ from gaframe_gymnasium.known import DETERMINISTIC_IDS, DETERMINISTIC_UNLESS_SLIP
 #: Steps an episode may last when the environment has no TimeLimit and max_steps is 0.
 DEFAULT_CAP = 200
 BRIDGE_OPTIONS = ("id", "max_steps", "vector")
+#: The bridge's own option that caps an episode: named in the kernel's --max-steps hint.
+CAP_OPTION = "max_steps"
 MAKE_OPTIONS = ("max_episode_steps", "disable_env_checker")
 
 
@@ -79,6 +81,8 @@ def _one_line(exc: BaseException) -> str:
 
 class GymEnv:
     """A Gymnasium environment played by gaframe (see the module's docstring)."""
+
+    cap_option = CAP_OPTION  # the kernel's --max-steps hint names it
 
     def __init__(self, id: str = "CartPole-v1", max_steps: int = 0, vector: str = "auto", **kwargs: Any) -> None:
         import gymnasium
@@ -292,6 +296,24 @@ class GymEnv:
             self._perception, self._codec = perception, codec  # the run's: rollout_batch plays them
             return True
         return False
+
+    def batch_refusal(self, perception: Any, codec: Any) -> str:
+        """Why :meth:`supports_batch` says no, for ``--rollout batch``'s error: what is missing."""
+        from gaframe_gymnasium.spaces import GymActions, GymAuto
+
+        if self.vector == "off":
+            return "vector=off"
+        if self._vector_kwargs is None:
+            return (f"{self.id} has no vector form the bridge can start in the single environment's state (it "
+                    f"has for: {', '.join(sorted(VECTOR_SYNC))})")
+        if self.vector == "auto" and self.family not in VECTOR_FASTER:
+            return (f"vector=auto plays {self.id} one environment at a time, which measured faster; --set "
+                    f"vector=on plays its lockstep path")
+        if not (type(perception) is GymAuto and perception.vectorizable):
+            return "the lockstep path computes gym-auto's codes only (Box bins of fixed bounds, Discrete)"
+        if not (type(codec) is GymActions and codec.kind == "discrete"):
+            return "the lockstep path plays gym-actions on a Discrete action space only"
+        return ""
 
     def _vector(self, count: int) -> Any:
         if self._vector_env is None or self._vector_count != count:
