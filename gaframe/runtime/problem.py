@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import dataclasses
 import inspect
+import os
 import re
 from dataclasses import dataclass, field
 from typing import Any, Mapping
@@ -361,6 +362,12 @@ class Task:
             raise
         except Exception as exc:  # noqa: BLE001
             raise raised("environment", exc, " in draw").named(self.who("environment")) from exc
+        if not os.path.exists(path) or not os.path.getsize(path):
+            from gaframe.contract.errors import say_once
+
+            say_once(f"{self.who('environment')}: draw(episodes, path) wrote nothing, so the run has no "
+                     f"trajectory.png; it must write a PNG at path (gaframe.testing.check_environment checks it)")
+            return False
         return True
 
     def score(self, episodes: Episodes) -> np.ndarray:

@@ -91,7 +91,7 @@ class DicePlugin:
 
     @gaframe.hookimpl
     def gaframe_perceptions(self):
-        yield PerceptionSpec(name="face", factory="test_kernel:Face", environments=("dice", "track", "no-draw"))
+        yield PerceptionSpec(name="face", factory="test_kernel:Face", environments=("dice", "track", "no-draw", "blank-draw"))
 
     @gaframe.hookimpl
     def gaframe_action_codecs(self):
@@ -258,6 +258,11 @@ class NoDraw(Track):
         raise RuntimeError("the picture broke")
 
 
+class BlankDraw(Track):
+    def draw(self, episodes, path, envs=None):
+        pass  # forgets to write the picture
+
+
 class Stuck:
     """An engine whose tell() forgets to count the generation."""
 
@@ -292,6 +297,8 @@ class Edges:
         yield EnvironmentSpec(name="track", factory="test_kernel:Track", perception="face", codec="parity",
                               fitness="share", scenario_option="course", deterministic=True)
         yield EnvironmentSpec(name="no-draw", factory="test_kernel:NoDraw", perception="face", codec="parity",
+                              fitness="share", scenario_option="course")
+        yield EnvironmentSpec(name="blank-draw", factory="test_kernel:BlankDraw", perception="face", codec="parity",
                               fitness="share", scenario_option="course")
 
     @gaframe.hookimpl
@@ -342,6 +349,14 @@ def test_a_component_failing_at_the_edges_of_a_run_is_named_in_one_line(edges, t
     with pytest.raises(gaframe.PluginError) as info:
         Run(config(**settings), tmp_path / "r", registry=edges).execute()
     assert message in str(info.value) and "\n" not in str(info.value)
+
+
+def test_a_draw_that_writes_nothing_is_said_not_silent(edges, tmp_path):
+    with pytest.warns(UserWarning, match=r"environment 'blank-draw' \(edges 2.0\): draw\(episodes, path\) wrote "
+                                         r"nothing, so the run has no trajectory.png"):
+        result = Run(config(env="blank-draw"), tmp_path / "r", registry=edges).execute()
+    assert (tmp_path / "r" / "result.json").exists() and not (tmp_path / "r" / "trajectory.png").exists()
+    assert result.generations >= 1
 
 
 def test_an_observer_that_raises_is_named_and_a_first_generation_failure_leaves_nothing(edges, tmp_path):
