@@ -32,6 +32,7 @@ import numpy as np
 from gaframe import Episodes, GaframeError, PluginError
 
 from gaframe_gymnasium.known import DETERMINISTIC_IDS, DETERMINISTIC_UNLESS_SLIPPERY, family as family_of
+from gaframe_gymnasium.picture import GRIDS
 
 #: Steps an episode may last when the environment has no TimeLimit and max_steps is 0.
 DEFAULT_CAP = 200
@@ -39,6 +40,12 @@ BRIDGE_OPTIONS = ("id", "max_steps", "vector")
 #: The bridge's own option that caps an episode: named in the kernel's --max-steps hint.
 CAP_OPTION = "max_steps"
 MAKE_OPTIONS = ("max_episode_steps", "disable_env_checker")
+
+
+def observation_space_n(space: Any) -> int | None:
+    """A Discrete observation space's size (a toy-text grid's states), else None."""
+    n = getattr(space, "n", None)
+    return int(n) if type(space).__name__ == "Discrete" and n is not None else None
 
 
 def _sync_cartpole(vector: Any, single: Any, count: int) -> None:
@@ -123,6 +130,15 @@ class GymEnv:
             raise GaframeError(f"environment 'gym': vector=on, but {id} has no vector form the bridge plays in "
                                f"lockstep (it does for: {', '.join(sorted(VECTOR_SYNC))}); use vector=auto or off")
         self.t = 0
+        self._grid = self.family in GRIDS and isinstance(observation_space_n(self.observation_space), int)
+        if self._grid:  # a toy-text grid: each step's info holds the state, and the run draws the path
+            self.draw = self._draw_paths
+
+    def _draw_paths(self, episodes: list[Any], path: Any, envs: list[Any] | None = None) -> None:
+        """The elitist's path on the grid, one panel per scenario (``picture.py``)."""
+        from gaframe_gymnasium.picture import draw_paths
+
+        draw_paths(self, episodes, path, envs)
 
     # -- building ----------------------------------------------------------------------------
     @staticmethod
@@ -238,6 +254,8 @@ class GymEnv:
                                              f"observation alone)")
         observation = out[0]
         self.t = 0
+        if self._grid:
+            return observation, {"last_reward": 0.0, "state": int(observation)}
         return observation, {"last_reward": 0.0}
 
     def step(self, action: Any) -> tuple[Any, float, bool, bool, dict[str, Any]]:
@@ -256,7 +274,8 @@ class GymEnv:
         observation, reward, terminated, truncated, _ = out
         self.t += 1
         reward = float(reward)
-        return observation, reward, bool(terminated), bool(truncated) or self.t >= self.cap, {"last_reward": reward}
+        info = {"last_reward": reward, "state": int(observation)} if self._grid else {"last_reward": reward}
+        return observation, reward, bool(terminated), bool(truncated) or self.t >= self.cap, info
 
     def render(self) -> np.ndarray:
         """The environment's own frame, for ``gaframe replay``: Gymnasium draws one only when made with

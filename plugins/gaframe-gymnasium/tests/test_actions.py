@@ -1,6 +1,8 @@
 """The codec `gym-actions` on every action space it encodes: Discrete (any start), MultiBinary,
 MultiDiscrete and a bounded Box (bins= per dimension), with real Gymnasium spaces and environments."""
 
+import json
+
 import numpy as np
 import pytest
 from gymnasium import spaces
@@ -122,3 +124,27 @@ def test_an_episode_over_the_step_limit_names_the_bridges_own_cap(tmp_path):
                     "--generations", "1", "--evaluator", "serial", "--out", tmp_path / "x")
     assert result.code == 2
     assert "raise the limit with --max-steps N, or end the game's episodes sooner with --set max_steps=N" in result.err
+
+
+@pytest.mark.parametrize("options, said", [
+    (["--set", "id=FrozenLake-v1", "--set", "is_slippery=false", "--generations", "60", "--seed", "2"],
+     "gym FrozenLake-v1: 6 steps, return 1, reached the goal"),
+    (["--set", "id=CliffWalking-v1", "--generations", "1", "--population", "10", "--seed", "2"],
+     "gym CliffWalking-v1: 200 steps, return -200, cut at the step cap"),
+])
+def test_a_toy_text_run_draws_the_elitists_path_on_its_grid(tmp_path, options, said):
+    from PIL import Image
+
+    result = invoke("run", "--env", "gym", *options, "--evaluator", "serial", "--quiet", "--out", tmp_path / "r")
+    assert result.code == 0, result.err
+    picture = Image.open(tmp_path / "r" / "trajectory.png")
+    assert json.loads(picture.text["panels"]) == [said]
+    # the path is drawn: the path's red is on the picture
+    assert (np.asarray(picture.convert("RGB")) == np.array([220, 40, 40], np.uint8)).all(axis=2).sum() > 20
+
+
+def test_a_game_with_no_grid_has_no_picture_and_says_nothing(tmp_path):
+    result = invoke("run", "--env", "gym", "--set", "id=CartPole-v1", "--generations", "1", "--population", "10",
+                    "--evaluator", "serial", "--quiet", "--out", tmp_path / "r")
+    assert result.code == 0 and "wrote nothing" not in result.err
+    assert not (tmp_path / "r" / "trajectory.png").exists() and not hasattr(GymEnv(id="CartPole-v1"), "draw")
