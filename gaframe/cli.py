@@ -537,7 +537,9 @@ def sparkline(values: list[float]) -> str:
 
 
 def _summary(result: Any, target: float) -> None:
-    status = (f"solved (fitness >= {target}) at generation {result.generation_solved}"
+    held = (f" on {result.confirmation_evaluations} held-out evaluations spent on candidates"
+            if getattr(result, "solved_on", "training") == "held-out" and result.solved else "")
+    status = (f"solved (fitness >= {target}{held}) at generation {result.generation_solved}"
               if result.solved else f"not solved in {result.generations} generations")
     held_out = ("" if result.validation_fitness is None else
                 f"; validation fitness {result.validation_fitness:.4f} on {result.validation_evaluations} "

@@ -29,7 +29,13 @@ from gaframe.contract.observed import GenerationStats
 from gaframe.runtime.cache import FitnessCache
 from gaframe.runtime.compose import Composition, trusted_engine
 from gaframe.runtime.evaluation import Evaluation
-from gaframe.runtime.seeds import generation_seed
+from gaframe.runtime.seeds import generation_seed, validation_seed
+
+
+#: On a game that is not deterministic, a table whose training episode reaches the target is solved only if
+#: its mean fitness over at least this many held-out evaluations (``--validation``, if more) reaches it too:
+#: one lucky episode is not a solution.
+CONFIRM_EVALUATIONS = 100
 
 
 class Snapshot(NamedTuple):
@@ -50,6 +56,8 @@ class Snapshot(NamedTuple):
     improved_at: int
     round_starts: tuple[int, ...]
     rows: int
+    confirmations: int = 0
+    rejected: tuple[bytes, ...] = ()
 
 
 class Search:
@@ -77,6 +85,10 @@ class Search:
         self.improved_at = 0
         self.round_starts: list[int] = [0]
         self.elapsed = 0.0
+        # a game that is not deterministic: held-out evaluations spent on candidates, and the candidates
+        # (packed bits) that reached the target in training but not on held-out seeds
+        self.confirmations = 0
+        self.rejected: set[bytes] = set()
 
     @property
     def fresh_populations(self) -> bool:
@@ -148,17 +160,42 @@ class Search:
             self.best_fitness = top
             self.best_genome = population[best].copy()
             self.best_seed = generation_seed(cfg.seed, self.generation)  # type: ignore[arg-type]
+        deterministic = self.composition.deterministic
+        candidate = None
+        if not deterministic and top >= cfg.target:  # kept before tell(), which may breed in place
+            candidate = (population[best].copy(), generation_seed(cfg.seed, self.generation))  # type: ignore[arg-type]
         self.tell(fitness)
         generation = self.generation
         if improved:
             self.improved_at = generation
+        if deterministic:
+            if self.best_fitness >= cfg.target:
+                self.generation_solved = generation
+        elif candidate is not None and self.confirmed(candidate[0]):
+            self.generation_solved = generation  # the elitist is the table that held
+            self.best_genome, self.best_fitness, self.best_seed = candidate[0], top, candidate[1]
         self.elapsed = time.perf_counter() - start
-        if self.best_fitness >= cfg.target:
-            self.generation_solved = generation
         row = {"generation": generation, "best": top, "mean": mean, "std": std,
                "evaluations": self.evaluation.evaluations, "seconds": round(self.elapsed, 4), "round": self.round}
         self.history.append(row)
         return GenerationStats.of(row, total, checked=True)
+
+    def confirmed(self, genome: np.ndarray) -> bool:
+        """Does ``genome``'s mean fitness over the held-out evaluations (``CONFIRM_EVALUATIONS``, or
+        ``--validation`` if more; the seeds the final validation uses) reach the target? A genome that
+        does not is not asked again."""
+        key = np.packbits(genome).tobytes()
+        if key in self.rejected:
+            return False
+        cfg, task = self.config, self.composition.task
+        count = max(CONFIRM_EVALUATIONS, cfg.validation)
+        one = genome[None, :]
+        values = [float(task.evaluate(one, validation_seed(cfg.seed, i))[0]) for i in range(count)]  # type: ignore[arg-type]
+        self.confirmations += count
+        if float(np.mean(values)) >= cfg.target:
+            return True
+        self.rejected.add(key)
+        return False
 
     def ask(self) -> np.ndarray:
         try:
@@ -205,7 +242,8 @@ class Search:
             state = {k: self._kept(k, v) if isinstance(v, np.ndarray) else v for k, v in state.items()}
         return Snapshot(state, self.best_genome, self.evaluation.cache, self.best_fitness, self.best_seed,
                         self.generation_solved, self.evaluation.evaluations, self.elapsed, self.round,
-                        self.round_start, self.improved_at, tuple(self.round_starts), len(self.history))
+                        self.round_start, self.improved_at, tuple(self.round_starts), len(self.history),
+                        self.confirmations, tuple(sorted(self.rejected)))
 
     def _kept(self, key: str, array: np.ndarray) -> np.ndarray:
         """An engine's state array as the checkpoint keeps it until written: a copy where the engine
@@ -233,6 +271,9 @@ class Search:
         self.round_starts = [int(g) for g in rounds.get("starts", [0])]
         self.history = list(meta["history"])
         self.evaluation.cache = cache
+        confirm = meta.get("confirm") or {}  # a checkpoint from before confirmations: none made
+        self.confirmations = int(confirm.get("evaluations", 0))
+        self.rejected = {bytes.fromhex(h) for h in confirm.get("rejected", [])}
 
 
 def mean_std(values: np.ndarray) -> tuple[float, float]:

@@ -96,6 +96,8 @@ class Recorder:
             "format": CHECKPOINT_FORMAT,
             "config": self._played_config(),
         }
+        if snapshot.confirmations:  # a game that is not deterministic, once a candidate was held to the target
+            meta["confirm"] = {"evaluations": snapshot.confirmations, "rejected": [k.hex() for k in snapshot.rejected]}
         return arrays, meta
 
     def _played_config(self) -> dict[str, Any]:

@@ -272,6 +272,8 @@ class Run:
             evaluation_path=self.task.path,
             round=self.round,
             round_starts=list(self.round_starts),
+            solved_on="training" if self.deterministic else "held-out",
+            confirmation_evaluations=self.search.confirmations,
             **self._held_out(),
         )
         self.elitist = describe_elitist(self.task, self.best_genome, self.best_fitness, episodes)
@@ -304,6 +306,7 @@ class Run:
         generations: int | None = None,
         *,
         progress: Callable[[GenerationStats], None] | None = None,
+        registry: Registry | None = None,
     ) -> Run:
         directory = RunDirectory.open(path)
         if not (directory.path / "checkpoint.npz").exists() and not (directory.path / "history.csv").exists():
@@ -311,8 +314,8 @@ class Run:
             config = RunConfig.from_mapping(RunConfig.load(directory.config_path), where=str(directory.config_path))
             if generations is not None:
                 config = config.replace(generations=generations)
-            return cls(config, progress=progress, _directory=directory)
-        run = cls.load(path, generations, progress=progress)
+            return cls(config, progress=progress, registry=registry, _directory=directory)
+        run = cls.load(path, generations, progress=progress, registry=registry)
         config, directory = run.config, run.directory
         if run.exhausted and run.generation_solved is None and run.finished:
             if config.rounds > 1 or config.stagnation is not None:
@@ -345,6 +348,7 @@ class Run:
         *,
         progress: Callable[[GenerationStats], None] | None = None,
         on_generation: Callable[[GenerationStats], Any] | None = None,
+        registry: Registry | None = None,
     ) -> Run:
         """A run directory's run, in the state of its checkpoint (finished or not); nothing is written."""
         directory = RunDirectory.open(path)
@@ -352,7 +356,7 @@ class Run:
         arrays, meta = directory.read_checkpoint()
         if generations is not None:
             config = config.replace(generations=generations)
-        run = cls(config, progress=progress, on_generation=on_generation, _directory=directory)
+        run = cls(config, progress=progress, on_generation=on_generation, registry=registry, _directory=directory)
         engine_state: dict[str, Any] = dict(meta["engine"])
         engine_state.update({k.removeprefix("engine."): v for k, v in arrays.items() if k.startswith("engine.")})
         if "history" not in meta:

@@ -6,6 +6,7 @@ how the test shows that a registry the caller passes is used everywhere.
 
 from __future__ import annotations
 
+import json
 import sys
 import warnings
 
@@ -17,6 +18,7 @@ from gaframe import ActionCodecSpec, EnvironmentSpec, Episodes, FitnessSpec, Per
 from gaframe.runtime.config import RunConfig
 from gaframe.runtime.problem import Problem
 from gaframe.runtime.registry import Provider, Registry
+from gaframe.runtime.loop import Search
 from gaframe.runtime.run import Run
 
 SEEDS_SEEN: list[tuple[int, int]] = []
@@ -415,3 +417,41 @@ def test_a_serial_run_builds_its_game_once_and_a_worker_builds_its_own(registry,
     assert "_task" not in again.__dict__ and again == problem and again.registry is None
     object.__setattr__(again, "registry", registry)  # a worker's own registry: here, the test's
     assert again.task() is not run.task and sum(BUILT) == 2
+
+
+def perfect(bits: np.ndarray) -> bool:
+    """The dice table that guesses every face's parity right (32 faces, one bit each)."""
+    return bool(np.array_equal(np.asarray(bits, dtype=np.uint8), np.arange(32) % 2))
+
+
+def test_on_a_noisy_game_one_lucky_episode_is_not_a_solution(registry, tmp_path, monkeypatch):
+    # 20 rolls of 32 faces: a table wrong on a face or two often scores 1.0 on one seed's rolls
+    settings = dict(population=40, generations=300, seed=3, options={"env": {"rolls": 20}})
+    run = Run(config(**settings), tmp_path / "r", registry=registry)
+    result = run.execute()
+    assert result.solved and result.solved_on == "held-out" and perfect(run.best_genome)
+    assert result.validation_fitness == 1.0  # the seeds it was held to
+    assert result.confirmation_evaluations >= 100 and result.confirmation_evaluations % 100 == 0
+    saved = json.loads((tmp_path / "r" / "result.json").read_text())
+    assert saved["solved_on"] == "held-out" and saved["confirmation_evaluations"] == result.confirmation_evaluations
+    # the rule before: the first table with one lucky episode was taken for a solution
+    monkeypatch.setattr(Search, "confirmed", lambda self, genome: True)
+    lucky = Run(config(**settings), tmp_path / "old", registry=registry)
+    old = lucky.execute()
+    assert old.solved and old.generation_solved < result.generation_solved and not perfect(lucky.best_genome)
+    assert old.validation_fitness < 1.0
+
+
+def test_a_candidate_that_failed_is_not_held_again_and_a_resume_knows_it(registry, tmp_path):
+    settings = dict(population=40, generations=40, seed=3, options={"env": {"rolls": 20}})
+    whole = Run(config(**settings), tmp_path / "whole", registry=registry).execute()
+    assert whole.confirmation_evaluations >= 200  # several candidates: each held once, a failure never again
+    assert whole.generation_solved is None or whole.generation_solved > 20  # the resume below plays on
+    cut = Run(config(**{**settings, "generations": 20}), tmp_path / "cut", registry=registry)
+    cut.execute()
+    resumed = Run.resume(tmp_path / "cut", generations=40, registry=registry)
+    again = resumed.execute()
+    strip = lambda rows: [{k: v for k, v in r.items() if k != "seconds"} for r in rows]  # noqa: E731
+    assert strip(resumed.history) == strip(Run.load(tmp_path / "whole", registry=registry).history)
+    assert again.confirmation_evaluations == whole.confirmation_evaluations
+    assert again.generation_solved == whole.generation_solved
