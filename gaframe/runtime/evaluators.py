@@ -8,8 +8,8 @@ from __future__ import annotations
 
 import os
 import signal
-import warnings
 import sys
+import warnings
 from concurrent.futures import ProcessPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
 from multiprocessing import get_context

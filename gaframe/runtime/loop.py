@@ -31,7 +31,6 @@ from gaframe.runtime.compose import Composition, trusted_engine
 from gaframe.runtime.evaluation import Evaluation
 from gaframe.runtime.seeds import generation_seed, validation_seed
 
-
 #: On a game that is not deterministic, a table whose training episode reaches the target is solved only if
 #: its mean fitness over at least this many held-out evaluations (``--validation``, if more) reaches it too:
 #: one lucky episode is not a solution.
