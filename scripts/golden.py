@@ -109,6 +109,16 @@ def compared_files(case: Path) -> list[Path]:
     return sorted(p.relative_to(case) for p in case.rglob("*") if p.name in COMPARED)
 
 
+def keys_apart(left: Path, right: Path, files: list[str]) -> str:
+    """For JSON files that differ: the top-level keys whose values differ, or that only one side has."""
+    keys: set[str] = set()
+    for name in files:
+        if name.endswith(".json"):
+            x, y = (json.loads(normalized(side / name)) for side in (left, right))
+            keys |= {k for k in set(x) | set(y) if x.get(k, "<absent>") != y.get(k, "<absent>")}
+    return f" (keys: {', '.join(sorted(keys))})" if keys else ""
+
+
 def compare(a: Path, b: Path) -> int:
     cases = sorted({p.name for p in a.iterdir() if p.is_dir()} | {p.name for p in b.iterdir() if p.is_dir()})
     bad = 0
@@ -127,7 +137,7 @@ def compare(a: Path, b: Path) -> int:
         differ = [str(f) for f in files if normalized(left / f) != normalized(right / f)]
         if differ:
             bad += 1
-            print(f"{case}: DIFFERENT {', '.join(differ)}")
+            print(f"{case}: DIFFERENT {', '.join(differ)}{keys_apart(left, right, differ)}")
         else:
             print(f"{case}: identical ({len(files)} files: {', '.join(sorted({f.name for f in files}))})")
     print(f"{len(cases) - bad} of {len(cases)} cases identical")

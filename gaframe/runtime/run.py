@@ -11,7 +11,8 @@ parts is one idea with a module of its own:
   history, the final files), which knows nothing of the engine.
 
 ``Run`` adds what joins them: the observer hooks, the replay of the elitist and its validation at
-the end, what is left behind when something fails, and resuming from a checkpoint.
+the end, and what is left behind when something fails. Resuming from a checkpoint is
+:mod:`gaframe.runtime.resume`'s.
 """
 
 from __future__ import annotations
@@ -26,13 +27,13 @@ import numpy as np
 from gaframe.contract.checks import raised
 from gaframe.contract.errors import GaframeError, PluginError, extended
 from gaframe.contract.observed import GenerationStats, RunResult, RunView
-from gaframe.runtime.cache import FitnessCache
+from gaframe.runtime import resume as resuming
 from gaframe.runtime.compose import Composition, compose
 from gaframe.runtime.config import RunConfig
 from gaframe.runtime.directory import RunDirectory, default_run_path, file_error
 from gaframe.runtime.elitist import describe_elitist
 from gaframe.runtime.loop import Search
-from gaframe.runtime.recorder import CHECKPOINT_SECONDS, Recorder, played_config
+from gaframe.runtime.recorder import CHECKPOINT_SECONDS, Recorder
 from gaframe.runtime.registry import Registry
 from gaframe.runtime.seeds import validation_seed
 
@@ -298,85 +299,22 @@ class Run:
             self._write_final()
         return self.directory
 
-    # -- resume -------------------------------------------------------------------------------
+    # -- resume (runtime/resume.py) -----------------------------------------------------------
     @classmethod
-    def resume(
-        cls,
-        path: str | Path,
-        generations: int | None = None,
-        *,
-        progress: Callable[[GenerationStats], None] | None = None,
-        registry: Registry | None = None,
-    ) -> Run:
-        directory = RunDirectory.open(path)
-        if not (directory.path / "checkpoint.npz").exists() and not (directory.path / "history.csv").exists():
-            # stopped before its first checkpoint: start afresh from the recorded configuration
-            config = RunConfig.from_mapping(RunConfig.load(directory.config_path), where=str(directory.config_path))
-            if generations is not None:
-                config = config.replace(generations=generations)
-            return cls(config, progress=progress, registry=registry, _directory=directory)
-        run = cls.load(path, generations, progress=progress, registry=registry)
-        config, directory = run.config, run.directory
-        if run.exhausted and run.generation_solved is None and run.finished:
-            if config.rounds > 1 or config.stagnation is not None:
-                last = run.engine.generation
-                how = (f"pass --generations N with N > {last} to lengthen the last round" if last >= config.generations
-                       else f"its last round stopped after {last} generations without improvement (stagnation "
-                            f"{config.stagnation}); start a new run with --from {path} to go on")
-                raise GaframeError(f"{path}: the run already played its {run.round} round(s), {run.generation} "
-                                   f"generations; {how}")
-            raise GaframeError(
-                f"{path}: the run already did {run.engine.generation} generations; "
-                f"pass --generations N with N > {run.engine.generation} to go on"
-            )
-        if generations is not None and run.generation_solved is None:
-            directory.lock()  # one writer per run directory, from here on
-            run.recorder.config_pending = True  # config.toml takes the new limit at the first new checkpoint
-        return run
+    def resume(cls, path: str | Path, generations: int | None = None, *,
+               progress: Callable[[GenerationStats], None] | None = None, registry: Registry | None = None) -> Run:
+        """The run of a run directory, ready to go on: see :func:`gaframe.runtime.resume.resume`."""
+        return resuming.resume(cls, path, generations, progress=progress, registry=registry)
+
+    @classmethod
+    def load(cls, path: str | Path, generations: int | None = None, *,
+             progress: Callable[[GenerationStats], None] | None = None,
+             on_generation: Callable[[GenerationStats], Any] | None = None, registry: Registry | None = None) -> Run:
+        """A run directory's run, in the state of its checkpoint: see :func:`gaframe.runtime.resume.load`."""
+        return resuming.load(cls, path, generations, progress=progress, on_generation=on_generation, registry=registry)
 
     @property
     def finished(self) -> bool:
         """Whether the run's files are all written (a kill after the last checkpoint leaves them to write)."""
         return self.directory is not None and (self.directory.path / "result.json").exists() and \
             (self.directory.path / "elitist.json").exists()
-
-    @classmethod
-    def load(
-        cls,
-        path: str | Path,
-        generations: int | None = None,
-        *,
-        progress: Callable[[GenerationStats], None] | None = None,
-        on_generation: Callable[[GenerationStats], Any] | None = None,
-        registry: Registry | None = None,
-    ) -> Run:
-        """A run directory's run, in the state of its checkpoint (finished or not); nothing is written."""
-        directory = RunDirectory.open(path)
-        config = RunConfig.from_mapping(RunConfig.load(directory.config_path), where=str(directory.config_path))
-        arrays, meta = directory.read_checkpoint()
-        if generations is not None:
-            config = config.replace(generations=generations)
-        run = cls(config, progress=progress, on_generation=on_generation, registry=registry, _directory=directory)
-        engine_state: dict[str, Any] = dict(meta["engine"])
-        engine_state.update({k.removeprefix("engine."): v for k, v in arrays.items() if k.startswith("engine.")})
-        if "history" not in meta:
-            raise GaframeError(f"{path}: the checkpoint was written by an older gaframe and cannot be resumed")
-        recorded = meta.get("config")
-        if recorded is not None:  # format 2: the checkpoint knows the configuration that made it
-            now = played_config(run.config)
-            default = played_config(RunConfig(env=run.config.env))  # a key an older gaframe did not record
-            for key, value in run.registry.get("environment", run.config.env).spec.former_options.items():
-                default.setdefault(f"options.env.{key}", value)  # recorded before the game recorded it
-            changed = sorted(k for k in set(now) | set(recorded)
-                             if now.get(k) != recorded.get(k, default.get(k)))
-            if changed:
-                raise GaframeError(f"{directory.config_path}: {', '.join(changed)} changed since the checkpoint was "
-                                   f"written; a resume must play what the run played (only generations may "
-                                   f"change, with --generations). Start a new run with --config instead")
-        cache = FitnessCache.from_packed(arrays["cache_keys"], arrays["cache_values"], run.layout.genome_length)
-        run.search.restore(engine_state, arrays["best_genome"], meta, cache)
-        run.seed_from = run.recorder.seed_from = meta.get("seed_from")
-        run.recorder.checkpointed = run.generation
-        return run
-
-

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from gaframe.runtime.registry import get_registry
+from gaframe import get_registry
 
 ARGS = ("run", "--env", "vehicle", "--set", "course=pillars", "--seed", "5", "--generations", "3",
         "--target", "1.0", "--quiet")
