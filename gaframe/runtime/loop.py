@@ -57,6 +57,7 @@ class Snapshot(NamedTuple):
     rows: int
     confirmations: int = 0
     rejected: tuple[bytes, ...] = ()
+    held: tuple[float, float, int] | None = None
 
 
 class Search:
@@ -88,6 +89,10 @@ class Search:
         # (packed bits) that reached the target in training but not on held-out seeds
         self.confirmations = 0
         self.rejected: set[bytes] = set()
+        # the candidate with the best held-out mean so far, the elitist once there is one: (held-out mean,
+        # its training fitness, its episode seed), its genome in best_genome
+        self.held: tuple[float, float, int] | None = None
+        self.held_genome: np.ndarray | None = None
 
     @property
     def fresh_populations(self) -> bool:
@@ -170,31 +175,38 @@ class Search:
         if deterministic:
             if self.best_fitness >= cfg.target:
                 self.generation_solved = generation
-        elif candidate is not None and self.confirmed(candidate[0]):
-            self.generation_solved = generation  # the elitist is the table that held
-            self.best_genome, self.best_fitness, self.best_seed = candidate[0], top, candidate[1]
+        elif candidate is not None:
+            self.hold(candidate[0], top, candidate[1], generation)
+        if self.held is not None and improved and self.generation_solved is None:
+            self.best_genome = self.held_genome  # a new training best that held worse: the elitist stays the held one
+            self.best_fitness, self.best_seed = self.held[1], self.held[2]
         self.elapsed = time.perf_counter() - start
         row = {"generation": generation, "best": top, "mean": mean, "std": std,
                "evaluations": self.evaluation.evaluations, "seconds": round(self.elapsed, 4), "round": self.round}
         self.history.append(row)
         return GenerationStats.of(row, total, checked=True)
 
-    def confirmed(self, genome: np.ndarray) -> bool:
-        """Does ``genome``'s mean fitness over the held-out evaluations (``CONFIRM_EVALUATIONS``, or
-        ``--validation`` if more; the seeds the final validation uses) reach the target? A genome that
-        does not is not asked again."""
+    def hold(self, genome: np.ndarray, fitness: float, seed: int, generation: int) -> None:
+        """Hold a table whose training evaluation reached the target to the held-out seeds: solved if its mean
+        there (over ``CONFIRM_EVALUATIONS``, or ``--validation`` if more; the seeds the final validation uses)
+        reaches the target too. The candidate with the best mean so far is the elitist; a table that fell
+        short is not held again."""
         key = np.packbits(genome).tobytes()
         if key in self.rejected:
-            return False
+            return
         cfg, task = self.config, self.composition.task
         count = max(CONFIRM_EVALUATIONS, cfg.validation)
         one = genome[None, :]
-        values = [float(task.evaluate(one, validation_seed(cfg.seed, i))[0]) for i in range(count)]  # type: ignore[arg-type]
+        mean = float(np.mean([task.evaluate(one, validation_seed(cfg.seed, i))[0]  # type: ignore[arg-type]
+                              for i in range(count)]))
         self.confirmations += count
-        if float(np.mean(values)) >= cfg.target:
-            return True
-        self.rejected.add(key)
-        return False
+        if self.held is None or mean > self.held[0]:
+            self.held, self.held_genome = (mean, fitness, seed), genome
+            self.best_genome, self.best_fitness, self.best_seed = genome, fitness, seed
+        if mean >= cfg.target:
+            self.generation_solved = generation
+        else:
+            self.rejected.add(key)
 
     def ask(self) -> np.ndarray:
         try:
@@ -242,7 +254,7 @@ class Search:
         return Snapshot(state, self.best_genome, self.evaluation.cache, self.best_fitness, self.best_seed,
                         self.generation_solved, self.evaluation.evaluations, self.elapsed, self.round,
                         self.round_start, self.improved_at, tuple(self.round_starts), len(self.history),
-                        self.confirmations, tuple(sorted(self.rejected)))
+                        self.confirmations, tuple(sorted(self.rejected)), self.held)
 
     def _kept(self, key: str, array: np.ndarray) -> np.ndarray:
         """An engine's state array as the checkpoint keeps it until written: a copy where the engine
@@ -273,6 +285,9 @@ class Search:
         confirm = meta.get("confirm") or {}  # a checkpoint from before confirmations: none made
         self.confirmations = int(confirm.get("evaluations", 0))
         self.rejected = {bytes.fromhex(h) for h in confirm.get("rejected", [])}
+        held = confirm.get("held")
+        self.held = (float(held[0]), float(held[1]), int(held[2])) if held else None
+        self.held_genome = best_genome
 
 
 def mean_std(values: np.ndarray) -> tuple[float, float]:

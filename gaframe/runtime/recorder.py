@@ -97,7 +97,8 @@ class Recorder:
             "config": self._played_config(),
         }
         if snapshot.confirmations:  # a game that is not deterministic, once a candidate was held to the target
-            meta["confirm"] = {"evaluations": snapshot.confirmations, "rejected": [k.hex() for k in snapshot.rejected]}
+            meta["confirm"] = {"evaluations": snapshot.confirmations, "rejected": [k.hex() for k in snapshot.rejected],
+                               "held": list(snapshot.held) if snapshot.held is not None else None}
         return arrays, meta
 
     def _played_config(self) -> dict[str, Any]:

@@ -18,6 +18,7 @@ from gaframe import ActionCodecSpec, EnvironmentSpec, Episodes, FitnessSpec, Per
 from gaframe.runtime.config import RunConfig
 from gaframe.runtime.problem import Problem
 from gaframe.runtime.registry import Provider, Registry
+from gaframe.runtime.directory import RunDirectory
 from gaframe.runtime.loop import Search
 from gaframe.runtime.run import Run
 
@@ -435,17 +436,25 @@ def test_on_a_noisy_game_one_lucky_episode_is_not_a_solution(registry, tmp_path,
     saved = json.loads((tmp_path / "r" / "result.json").read_text())
     assert saved["solved_on"] == "held-out" and saved["confirmation_evaluations"] == result.confirmation_evaluations
     # the rule before: the first table with one lucky episode was taken for a solution
-    monkeypatch.setattr(Search, "confirmed", lambda self, genome: True)
+    monkeypatch.setattr(Search, "hold", lambda self, genome, fitness, seed, generation:
+                        setattr(self, "generation_solved", generation))
     lucky = Run(config(**settings), tmp_path / "old", registry=registry)
     old = lucky.execute()
     assert old.solved and old.generation_solved < result.generation_solved and not perfect(lucky.best_genome)
     assert old.validation_fitness < 1.0
 
 
+def max_held(run_dir) -> float:
+    """The best held-out mean of a run's candidates, from its checkpoint."""
+    meta = RunDirectory.open(run_dir).read_checkpoint()[1]
+    return meta["confirm"]["held"][0]
+
+
 def test_a_candidate_that_failed_is_not_held_again_and_a_resume_knows_it(registry, tmp_path):
     settings = dict(population=40, generations=40, seed=3, options={"env": {"rolls": 20}})
     whole = Run(config(**settings), tmp_path / "whole", registry=registry).execute()
     assert whole.confirmation_evaluations >= 200  # several candidates: each held once, a failure never again
+    assert whole.validation_fitness == max_held(tmp_path / "whole")
     assert whole.generation_solved is None or whole.generation_solved > 20  # the resume below plays on
     cut = Run(config(**{**settings, "generations": 20}), tmp_path / "cut", registry=registry)
     cut.execute()
