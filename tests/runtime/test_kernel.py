@@ -16,10 +16,10 @@ import pytest
 import gaframe
 from gaframe import ActionCodecSpec, EnvironmentSpec, Episodes, FitnessSpec, PerceptionSpec
 from gaframe.runtime.config import RunConfig
-from gaframe.runtime.problem import Problem
-from gaframe.runtime.registry import Provider, Registry
 from gaframe.runtime.directory import RunDirectory
 from gaframe.runtime.loop import Search
+from gaframe.runtime.problem import Problem
+from gaframe.runtime.registry import Provider, Registry
 from gaframe.runtime.run import Run
 
 SEEDS_SEEN: list[tuple[int, int]] = []
