@@ -7,7 +7,8 @@
 # played through this checkout's .venv with PYTHONPATH pointing at it (its kernel and its plugins;
 # the installed distributions' entry points name modules, which PYTHONPATH finds first), from a folder
 # outside both checkouts. Each benchmark runs twice a side, BASE first, each side's own copy of the
-# benchmark script. Prints each run's last lines; nothing is written in either checkout.
+# benchmark script. Prints each run's medians, table rows and RESULT line; nothing is written in
+# either checkout.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 here=$(pwd)
@@ -23,14 +24,15 @@ git worktree add --detach "$scratch/base" "$base" >/dev/null 2>&1 ||
   { echo "error: cannot check out $base" >&2; exit 2; }
 base_path="$scratch/base"
 for plugin in "$scratch"/base/plugins/*/; do base_path="$base_path:${plugin%/}"; done
+keep="median of|RESULT|^game|^vehicle|^maze|^platformer|its loop|of which"
 declare -A args=([cold_start]="--rounds 5" [time_to_solve]="--seeds 5" [bookkeeping]="--rounds 5")
 mkdir -p "$scratch/work"
 cd "$scratch/work"
 for bench in "${benchmarks[@]}"; do
   for round in 1 2; do
     echo "=== $bench, $base, round $round"
-    PYTHONPATH="$base_path" "$py" "$scratch/base/benchmarks/$bench.py" ${args[$bench]:-} 2>&1 | tail -n 8
+    PYTHONPATH="$base_path" "$py" "$scratch/base/benchmarks/$bench.py" ${args[$bench]:-} 2>&1 | grep -E "$keep"
     echo "=== $bench, this checkout, round $round"
-    PYTHONPATH="" "$py" "$here/benchmarks/$bench.py" ${args[$bench]:-} 2>&1 | tail -n 8
+    PYTHONPATH="" "$py" "$here/benchmarks/$bench.py" ${args[$bench]:-} 2>&1 | grep -E "$keep"
   done
 done
