@@ -66,6 +66,7 @@ class Search:
     def __init__(self, composition: Composition) -> None:
         self.composition = composition
         self.config = cfg = composition.config
+        self.deterministic = composition.deterministic
         self.engine_label = composition.engine_label
         self.engine = composition.engine()
         self.evaluation = Evaluation(cfg.seed, composition.deterministic,  # type: ignore[arg-type]
@@ -164,7 +165,7 @@ class Search:
             self.best_fitness = top
             self.best_genome = population[best].copy()
             self.best_seed = generation_seed(cfg.seed, self.generation)  # type: ignore[arg-type]
-        deterministic = self.composition.deterministic
+        deterministic = self.deterministic
         candidate = None
         if not deterministic and top >= cfg.target:  # kept before tell(), which may breed in place
             candidate = (population[best].copy(), generation_seed(cfg.seed, self.generation))  # type: ignore[arg-type]
@@ -254,7 +255,7 @@ class Search:
         return Snapshot(state, self.best_genome, self.evaluation.cache, self.best_fitness, self.best_seed,
                         self.generation_solved, self.evaluation.evaluations, self.elapsed, self.round,
                         self.round_start, self.improved_at, tuple(self.round_starts), len(self.history),
-                        self.confirmations, tuple(sorted(self.rejected)), self.held)
+                        self.confirmations, tuple(sorted(self.rejected)) if self.rejected else (), self.held)
 
     def _kept(self, key: str, array: np.ndarray) -> np.ndarray:
         """An engine's state array as the checkpoint keeps it until written: a copy where the engine
