@@ -112,7 +112,7 @@ class Package(ModuleType):
 
     def __setattr__(self, name: str, value: Any) -> None:
         if (isinstance(value, ModuleType) and f"{self.__name__}.{name}" in MOVED
-                and isinstance(getattr(value, "__spec__", None) and value.__spec__.loader, MovedModules)
+                and isinstance(getattr(getattr(value, "__spec__", None), "loader", None), MovedModules)
                 and name in self.__dict__):
             return
         super().__setattr__(name, value)

@@ -13,6 +13,7 @@ import warnings
 from concurrent.futures import ProcessPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
 from multiprocessing import get_context
+from pathlib import Path
 
 import numpy as np
 
@@ -86,7 +87,7 @@ def unguarded_hint() -> str:
     main = sys.modules.get("__main__")
     path = getattr(main, "__file__", None)
     try:
-        source = open(path, encoding="utf-8").read() if path else ""
+        source = Path(path).read_text(encoding="utf-8") if path else ""
     except OSError:
         source = ""
     if source and "__main__" not in source:
