@@ -21,6 +21,7 @@ from gaframe.contract.episodes import Episode, Episodes
 from gaframe.contract.errors import GaframeDeprecationWarning, GaframeError, PluginError
 from gaframe.contract.gamedata import check_count, numbered_lines, one_scenario, read_data_file, scenario_names
 from gaframe.contract.hookspecs import hookimpl
+from gaframe.contract.outcome import WANTS, Outcome
 from gaframe.contract.protocols import EngineSetup
 from gaframe.contract.specs import (
     ActionCodecSpec,
@@ -71,6 +72,7 @@ __all__ = [
     "GaframeError",
     "MutationSpec",
     "OperatorSpec",
+    "Outcome",
     "PerceptionSpec",
     "PluginError",
     "Problem",
@@ -78,6 +80,7 @@ __all__ = [
     "SelectionSpec",
     "TableLayout",
     "Task",
+    "WANTS",
     "check_count",
     "evolve",
     "free_cores",

@@ -78,7 +78,8 @@ class RunResult:
     test_fitness: float | None = None  # the elitist on the held-out scenarios (env option test=)
     test_scenario_fitness: list[float] = field(default_factory=list)
     test_scenarios: list[str] = field(default_factory=list)
-    #: what decided ``solved``: ``"training"`` (a deterministic game: its episodes are its value) or
+    #: what decided ``solved``: ``"training"`` (a deterministic game: its episodes are its value),
+    #: ``"exact"`` (the game's batch path computed each table's expected episode, ``batch_exact``) or
     #: ``"held-out"`` (the mean over at least 100 held-out evaluations, spent as ``confirmation_evaluations``)
     solved_on: str = "training"
     confirmation_evaluations: int = 0

@@ -37,6 +37,12 @@ class Environment(Protocol):
       path's final info dicts, ``visited`` an (N, 2**n) bool array.
     - ``batch_refusal(perception, codec) -> str``: why ``supports_batch`` says no (what is
       missing), added to ``--rollout batch``'s one-line error.
+    - ``batch_exact`` (bool): the batch path computes each table's expected episode (from a
+      known transition table) instead of sampling one: the kernel treats its fitness as
+      exact (cached, never held to held-out seeds, ``solved_on = "exact"``).
+    - ``behaviour(episodes) -> (E, d) array`` and ``behaviour_names``: a behaviour descriptor
+      per episode for engines that want one (:mod:`gaframe.contract.outcome`); without it an
+      engine gets the entries each episode read.
     - ``cap_option`` (str): the game's own option that ends its episodes sooner (a step cap),
       named beside ``--max-steps`` when an episode outlasts the run's step limit.
     - ``draw(episodes, path, envs=None)``: draw the elitist's episodes (a list of
@@ -157,6 +163,12 @@ class Engine(Protocol):
     ``EngineSetup`` (checked by the kernel). The kernel then checks the first population
     bit for bit and later ones by shape and dtype, and keeps the arrays without copying
     them; ``gaframe.testing.check_engine`` fails an engine whose declaration does not hold.
+
+    Optional: ``wants`` (a tuple of ``"behaviour"``, ``"usage"``, ``"info"``) with
+    ``observe(outcome)``: each generation the kernel calls ``observe`` with a
+    :class:`gaframe.Outcome` of the population ``ask()`` returned (behaviour descriptors,
+    the share of episodes that read each entry, the episodes' info columns), just before
+    ``tell(fitness)``. An engine without ``wants`` is never asked and costs nothing extra.
     """
 
     generation: int

@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 
 from gaframe.contract.checks import check_fitness
-from gaframe.contract.errors import PluginError
+from gaframe.contract.errors import GaframeError, PluginError
 from gaframe.runtime.cache import FitnessCache
 from gaframe.runtime.seeds import generation_seed
 
@@ -86,6 +86,29 @@ class Evaluation:
         else:
             self.cache = FitnessCache(genomes[found.distinct], fitness[found.distinct])
         return fitness
+
+    def outcome(self, evaluator: Any, genomes: np.ndarray, generation: int,
+                wants: tuple[str, ...]) -> tuple[np.ndarray, Any]:
+        """Fitness and :class:`~gaframe.contract.outcome.Outcome` of generation ``generation``'s genomes, for
+        an engine that ``wants`` more than the fitness: every genome is played (the cache keeps fitness only)."""
+        seed = generation_seed(self.seed, generation)  # type: ignore[arg-type]
+        give = getattr(evaluator, "outcome", None)
+        if give is None:
+            raise GaframeError(f"evaluator {self.who} cannot give the engine what it wants ({', '.join(wants)}): "
+                               f"it has no outcome(genomes, seed, wants) method; use --evaluator serial or "
+                               f"processes")
+        try:
+            fitness, outcome = give(genomes, seed, wants)
+        except PluginError as exc:
+            where: dict[str, Any] = {"generation": generation + 1}
+            genome = exc.where.pop("genome", None)
+            if genome is not None:
+                where["genome"] = genome
+            located = exc.at(**where)
+            raise (located.named(self.who) if exc.kind == "evaluator" else located) from exc.__cause__
+        fitness = self._checked_fitness(fitness, len(genomes))
+        self.evaluations += len(genomes)
+        return fitness, outcome
 
     def _evaluate_by_bytes(self, evaluator: Any, genomes: np.ndarray, seed: int, generation: int) -> np.ndarray:
         """The fitness cache with exact bytes keys: where two genomes' hashes collide."""

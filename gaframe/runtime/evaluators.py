@@ -14,6 +14,7 @@ from concurrent.futures import ProcessPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
 from multiprocessing import get_context
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -29,6 +30,10 @@ class SerialEvaluator:
 
     def evaluate(self, genomes: np.ndarray, seed: int) -> np.ndarray:
         return self.task.evaluate(genomes, seed)
+
+    def outcome(self, genomes: np.ndarray, seed: int, wants: tuple[str, ...]) -> tuple[np.ndarray, Any]:
+        """Fitness and what an engine that ``wants`` more saw (:meth:`Task.outcome`)."""
+        return self.task.outcome(genomes, seed, wants)
 
     def close(self) -> None:
         pass
@@ -68,6 +73,11 @@ def _init_worker(problem: Problem, parent: int = 0) -> None:
 def _evaluate_chunk(genomes: np.ndarray, seed: int, first: int = 0) -> np.ndarray:
     assert _worker_task is not None
     return _worker_task.evaluate(genomes, seed, first)
+
+
+def _outcome_chunk(genomes: np.ndarray, seed: int, wants: tuple[str, ...], first: int = 0) -> Any:
+    assert _worker_task is not None
+    return _worker_task.outcome(genomes, seed, wants, first)
 
 
 def importing_main_again() -> bool:
@@ -124,10 +134,21 @@ class ProcessEvaluator:
         )
 
     def evaluate(self, genomes: np.ndarray, seed: int) -> np.ndarray:
+        return np.concatenate(self._mapped(_evaluate_chunk, genomes, seed))
+
+    def outcome(self, genomes: np.ndarray, seed: int, wants: tuple[str, ...]) -> tuple[np.ndarray, Any]:
+        """Fitness and what an engine that ``wants`` more saw, chunk by chunk in the workers."""
+        from gaframe.contract.outcome import Outcome
+
+        parts = self._mapped(_outcome_chunk, genomes, seed, wants)
+        return np.concatenate([p[0] for p in parts]), Outcome.concatenate([p[1] for p in parts])
+
+    def _mapped(self, work: Any, genomes: np.ndarray, seed: int, *more: Any) -> list[Any]:
         parts = [p for p in np.array_split(genomes, min(self.chunks, len(genomes))) if len(p)]
         firsts = np.cumsum([0] + [len(p) for p in parts[:-1]]).tolist()
+        extra = [[m] * len(parts) for m in more]
         try:
-            return np.concatenate(list(self.pool.map(_evaluate_chunk, parts, [seed] * len(parts), firsts)))
+            return list(self.pool.map(work, parts, [seed] * len(parts), *extra, firsts))
         except BrokenProcessPool:
             raise PluginError("evaluator", f"a worker process ended before it returned its fitness{unguarded_hint()}; "
                                            f"or a worker ran out of memory or was killed; --evaluator serial plays "

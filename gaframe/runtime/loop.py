@@ -5,6 +5,7 @@ the rounds) and plays one generation at a time::
 
     population = engine.ask()                        # checked: shape, dtype, bits
     fitness = evaluation.evaluate(evaluator, population, generation)
+    engine.observe(outcome)                          # only an engine that wants more (Engine.wants)
     engine.tell(fitness)                             # checked: generation + 1
     row -> history, then after(stats): the caller's checkpoint, progress, observers, stop
 
@@ -26,6 +27,7 @@ import numpy as np
 from gaframe.contract.checks import check_genomes, raised
 from gaframe.contract.errors import GaframeError, PluginError
 from gaframe.contract.observed import GenerationStats
+from gaframe.contract.outcome import engine_wants
 from gaframe.runtime.cache import FitnessCache
 from gaframe.runtime.compose import Composition, trusted_engine
 from gaframe.runtime.evaluation import Evaluation
@@ -69,6 +71,7 @@ class Search:
         self.deterministic = composition.deterministic
         self.engine_label = composition.engine_label
         self.engine = composition.engine()
+        self.wants = engine_wants(self.engine, self.engine_label)
         self.evaluation = Evaluation(cfg.seed, composition.deterministic,  # type: ignore[arg-type]
                                      composition.registry.label("evaluator", cfg.evaluator))
         self.evaluation.fresh_populations = trusted_engine(self.engine)  # (decided where the run makes its engine)
@@ -132,6 +135,7 @@ class Search:
         self.round_start = self.improved_at = self.generation
         self.round_starts.append(self.round_start)
         self.engine = self.composition.engine(self.round, self.best_genome)
+        self.wants = engine_wants(self.engine, self.engine_label)
         self.evaluation.fresh_populations = trusted_engine(self.engine)
 
     # -- the loop ---------------------------------------------------------------------------
@@ -154,7 +158,11 @@ class Search:
         ``time.perf_counter()`` origin, ``total`` the run's generation limit over all rounds."""
         cfg = self.config
         population = self.ask()
-        fitness = self.evaluation.evaluate(evaluator, population, self.generation)
+        if self.wants:  # an engine that sees more than the fitness: observe(outcome) before tell(fitness)
+            fitness, outcome = self.evaluation.outcome(evaluator, population, self.generation, self.wants)
+            self.observe(outcome)
+        else:
+            fitness = self.evaluation.evaluate(evaluator, population, self.generation)
         # the generation's statistics before the engine is told (it may change the values in place),
         # and while they are in the cache
         best = int(fitness.argmax())  # the method: numpy's function adds two Python calls
@@ -225,6 +233,14 @@ class Search:
             raise exc.named(self.engine_label) from None
         self._scanned = self.engine
         return checked
+
+    def observe(self, outcome: Any) -> None:
+        try:
+            self.engine.observe(outcome)
+        except GaframeError:
+            raise
+        except Exception as exc:  # noqa: BLE001
+            raise raised("engine", exc, " in observe()").named(self.engine_label) from exc
 
     def tell(self, fitness: np.ndarray) -> None:
         before = self.engine.generation

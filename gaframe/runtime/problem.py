@@ -116,11 +116,13 @@ class Problem:
         hints = {kind: (f" ({labels[kind]} comes from {dist}, the environment from "
                         f"{env_item.provider.distribution}: is it made for this game?)")
                  for kind, dist in foreign.items() if dist != env_item.provider.distribution}
-        # deterministic, and played by the batch path, only if every scenario's game says so
-        deterministic = all(bool(getattr(e, "deterministic", env_item.spec.deterministic)) for e in envs)
+        # deterministic, and played by the batch path, only if every scenario's game says so; a batch path
+        # that computes each table's expected episode (batch_exact) gives a fitness as exact as a deterministic one
         fast = all([self._batch(e, perception, codec, env_item.spec, labels) for e in envs])
+        exact = fast and all(getattr(e, "batch_exact", False) is True for e in envs)
+        deterministic = exact or all(bool(getattr(e, "deterministic", env_item.spec.deterministic)) for e in envs)
         return Task(self, env, perception, codec, fitness, labels=labels, hints=hints,
-                    deterministic=deterministic, fast=fast,
+                    deterministic=deterministic, fast=fast, exact=exact,
                     envs=envs, scenario_names=scenario_names, kernel_aggregate=aggregate)
 
     def _component(self, registry: Any, kind: str, env: Any) -> Any:
@@ -232,7 +234,8 @@ class Task:
     Every value a component hands back is checked as it arrives (see
     :mod:`gaframe.contract`) and a violation names the component: its name,
     distribution and version. ``fast`` says the game's batch path plays the
-    population; ``path`` names the path for ``result.json``.
+    population; ``exact`` that it computes each table's expected episode (the game's
+    ``batch_exact``); ``path`` names the path for ``result.json``.
     """
 
     problem: Problem
@@ -244,6 +247,7 @@ class Task:
     labels: dict[str, str] = field(default_factory=dict)
     hints: dict[str, str] = field(default_factory=dict)
     deterministic: bool = True
+    exact: bool = False
     envs: list[Any] = field(default_factory=list)
     scenario_names: list[str] = field(default_factory=list)
     kernel_aggregate: str = ""
@@ -391,6 +395,42 @@ class Task:
         tables = self.layout.decode(genomes)
         scores = np.stack([self.score(self.episodes(tables, s_seed, s, first)) for s, s_seed in self.seeds(seed)])
         return self.combine(scores)
+
+    def outcome(self, genomes: np.ndarray, seed: int, wants: tuple[str, ...], first: int = 0) -> tuple[np.ndarray, Any]:
+        """:meth:`evaluate`'s fitness and what the episodes showed besides it: an
+        :class:`~gaframe.contract.outcome.Outcome` of what ``wants`` names, each the mean over the episodes."""
+        from gaframe.contract.outcome import Outcome, check_behaviour
+
+        tables = self.layout.decode(genomes)
+        scores, behaviours, usage, infos = [], [], [], []
+        names: tuple[str, ...] = ()
+        for s, s_seed in self.seeds(seed):
+            episodes = self.episodes(tables, s_seed, s, first)
+            scores.append(self.score(episodes))
+            if "behaviour" in wants:
+                env = self._on(s)[0]
+                describe = getattr(env, "behaviour", None)
+                if describe is None:  # the kernel's default: the entries each episode read
+                    behaviours.append(np.asarray(episodes.visited, dtype=np.float64))
+                else:
+                    try:
+                        values = describe(episodes)
+                    except GaframeError:
+                        raise
+                    except Exception as exc:  # noqa: BLE001
+                        raise raised("environment", exc, " in behaviour").named(self.who("environment")) from exc
+                    behaviours.append(check_behaviour(values, len(tables), self.who("environment")))
+                    names = tuple(getattr(env, "behaviour_names", ()))
+            if "usage" in wants:
+                usage.append(np.asarray(episodes.visited, dtype=np.float64))
+            if "info" in wants:
+                infos.append({k: np.asarray(v, dtype=np.float64) for k, v in episodes.info.items()
+                              if np.asarray(v).dtype.kind in "biuf" and np.asarray(v).shape == (len(tables),)})
+        mean = lambda parts: np.mean(np.stack(parts), axis=0) if parts else None  # noqa: E731
+        keys = [k for k in (infos[0] if infos else {}) if all(k in part for part in infos)]
+        return self.combine(np.stack(scores)), Outcome(
+            behaviour=mean(behaviours), usage=mean(usage),
+            info={k: np.mean([part[k] for part in infos], axis=0) for k in keys}, behaviour_names=names)
 
     def scenario_scores(self, genomes: np.ndarray, seed: int) -> np.ndarray:
         """(scenarios, N): each genome's fitness on each scenario, the mean over its episodes, played as

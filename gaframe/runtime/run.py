@@ -266,14 +266,15 @@ class Run:
             versions=self.versions(),
             directory=str(self.directory.path) if self.directory is not None else "",
             elitist_seed=self.best_seed,
-            scenario_fitness=self.task.scenario_fitness(episodes),
+            scenario_fitness=(self.task.scenario_scores(self.best_genome[None, :], self.best_seed)[:, 0].tolist()
+                              if self.task.exact else self.task.scenario_fitness(episodes)),
             validation_fitness=validation,
             validation_evaluations=count,
             deterministic=self.deterministic,
             evaluation_path=self.task.path,
             round=self.round,
             round_starts=list(self.round_starts),
-            solved_on="training" if self.deterministic else "held-out",
+            solved_on="exact" if self.task.exact else "training" if self.deterministic else "held-out",
             confirmation_evaluations=self.search.confirmations,
             **self._held_out(),
         )

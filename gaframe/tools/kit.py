@@ -195,9 +195,17 @@ def check_pictures(env: Any, episode: Any, *, seed: int = 0) -> None:
 
 def check_batch(env: Any, perception: Any, codec: Any, *, layout: TableLayout, seeds: Sequence[int] = (0,),
                 deterministic: bool = True, tables: int = 8, steps: int = 1_000_000) -> None:
-    """The batch path returns the reference path's columns (and, deterministic, its values)."""
+    """The batch path returns the reference path's columns (and, deterministic, its values).
+
+    A batch path that computes each table's expected episode (``batch_exact``) is held to the
+    reference path's values where the game is deterministic, and otherwise to the mean of many
+    sampled reference episodes (:func:`check_exact_batch`)."""
     name = type(env).__name__
     population = layout.decode(layout.random(tables, np.random.default_rng(1)))
+    if getattr(env, "batch_exact", False) is True:
+        check_exact_batch(env, perception, codec, population, layout=layout, deterministic=deterministic,
+                          steps=steps)
+        return
     for scenario in range(int(getattr(env, "scenarios", 1))):
         keywords = {"scenario": scenario} if _takes(env.rollout_batch, "scenario") else {}
         batches, references = [], []
@@ -217,6 +225,31 @@ def check_batch(env: Any, perception: Any, codec: Any, *, layout: TableLayout, s
             references.append(reference)
         if not deterministic:
             check_same_distribution(batches, references, name=name, scenario=scenario)
+
+
+def check_exact_batch(env: Any, perception: Any, codec: Any, population: np.ndarray, *, layout: TableLayout,
+                      deterministic: bool, steps: int = 1_000_000, episodes: int = 200, z: float = 6.0) -> None:
+    """An exact batch path's expectations: on a deterministic game the reference path's episode (``steps``,
+    ``reward``, ``terminated``, ``truncated``, ``visited``); on any other, each table's expected return within
+    ``z`` standard errors of the mean over ``episodes`` sampled reference episodes."""
+    name = type(env).__name__
+    with _contract(name, " in rollout_batch", names=_names(env, perception, codec)):
+        batch = env.rollout_batch(population, seed=0)
+        contract.check_episodes(batch, len(population), layout.entries)
+    for t, table in enumerate(population):
+        with _contract(name, "", names=_names(env, perception, codec)):
+            played = [rollout(env, perception, table, codec, seed=seed, max_steps=steps)
+                      for seed in range(1 if deterministic else episodes)]
+        if deterministic:
+            for column in ("steps", "reward", "terminated", "truncated", "visited"):
+                _same(name, column, getattr(batch, column)[t:t + 1], getattr(Episodes.stack(played), column), 0)
+            continue
+        returns = np.array([e.reward for e in played], dtype=float)
+        gap = abs(float(batch.reward[t]) - returns.mean())
+        error = float(returns.std(ddof=1) / np.sqrt(len(returns)))
+        if gap > 1e-9 and gap > z * error:
+            _fail(name, f"rollout_batch (exact) gives table {t} an expected return of {float(batch.reward[t]):.4g}, "
+                        f"but {len(returns)} episodes of the reference path average {returns.mean():.4g}")
 
 
 def check_same_distribution(batches: Sequence[Episodes], references: Sequence[Episodes], *,
@@ -393,7 +426,8 @@ def check_engine(build: Any, *, layout: TableLayout | None = None, population: i
             with _contract(name):
                 genomes = contract.check_genomes(engine.ask(), population, layout.genome_length)
             seen.append(genomes.copy())
-            engine.tell(np.linspace(0, 1, population)[::-1] if g % 2 else np.linspace(0, 1, population))
+            _told(engine, genomes, np.linspace(0, 1, population)[::-1] if g % 2 else np.linspace(0, 1, population),
+                  layout, name)
         return seen
 
     first = build(setup(seed))
@@ -422,6 +456,25 @@ def check_engine(build: Any, *, layout: TableLayout | None = None, population: i
         _fail(name, "an engine restored from state() must breed the same populations as the original")
 
 
+def _told(engine: Any, genomes: np.ndarray, fitness: np.ndarray, layout: Any, name: str) -> None:
+    """tell() as the kernel calls it: an engine that ``wants`` more first observes an Outcome of these genomes
+    (behaviour: the genome's bits; usage: which entries' first bit is set; info: a column of the fitness)."""
+    from gaframe.contract.outcome import Outcome, engine_wants
+
+    try:
+        wants = engine_wants(engine, name)
+    except PluginError as exc:
+        _fail(name, exc.message)
+    if wants:
+        bits = np.asarray(genomes, dtype=np.float64)
+        entries = getattr(layout, "entries", None)
+        usage = bits[:, :entries] if entries and bits.shape[1] >= entries else bits
+        engine.observe(Outcome(behaviour=bits if "behaviour" in wants else None,
+                               usage=usage if "usage" in wants else None,
+                               info={"score": np.asarray(fitness, dtype=np.float64)} if "info" in wants else {}))
+    engine.tell(fitness)
+
+
 def _check_fresh_arrays(engine: Any, name: str, population: int) -> None:
     """An engine declaring ``fresh_arrays``: no array ask() or state() hands out changes afterwards."""
     handed: list[tuple[str, np.ndarray, np.ndarray]] = []
@@ -430,7 +483,8 @@ def _check_fresh_arrays(engine: Any, name: str, population: int) -> None:
         arrays += [(f"state()[{k!r}] of generation {g}", v) for k, v in engine.state().items()
                    if isinstance(v, np.ndarray)]
         handed += [(what, array, array.copy()) for what, array in arrays]
-        engine.tell(np.linspace(0, 1, population)[::-1] if g % 2 else np.linspace(0, 1, population))
+        _told(engine, arrays[0][1], np.linspace(0, 1, population)[::-1] if g % 2 else np.linspace(0, 1, population),
+              engine.layout if hasattr(engine, "layout") else None, name)
     for what, array, copy in handed:
         if not np.array_equal(array, copy):
             _fail(name, f"declares fresh_arrays, but {what} was changed after it was handed out")
@@ -521,7 +575,9 @@ def _check_plugin(registry: Any, kind: str, name: str, env: str | None, options:
         task = Problem.of(config, registry).build()
         _labelled(task, labels)
         for i, scenario_env in enumerate(task.envs):  # the pictures once: they cost more than the episodes
-            check_environment(scenario_env, task.perception, task.codec, deterministic=task.deterministic,
+            # an exact batch path makes the task deterministic; its reset/step keep the game's own randomness
+            played = bool(getattr(scenario_env, "deterministic", False)) if task.exact else task.deterministic
+            check_environment(scenario_env, task.perception, task.codec, deterministic=played,
                               series_length=task.layout.m, pictures=i == 0)
         return
     if kind in ("perception", "codec", "fitness", "evaluator"):

@@ -18,6 +18,16 @@ reaches with the same seed, so it gives the reference path's episodes exactly.
 ``vector=auto`` uses it where ``benchmarks/gymnasium.py`` measured it faster
 (``VECTOR_FASTER``, for at least ``VECTOR_MIN_TABLES`` tables at once; fewer are played
 one at a time inside ``rollout_batch``), ``on`` wherever it exists, ``off`` never.
+
+The exact path (``exact="auto"``, the default): where the environment publishes its
+transition table (the toy-text grids: FrozenLake, CliffWalking, Taxi; ``mdp.py``) the batch
+path computes every table's episode distribution instead of sampling one episode: each
+``Episodes`` row then holds the expectation (the mean return, the rounded mean length,
+``terminated`` where the probability of ending is at least one half, and the columns ``goal``
+and ``ended``: the probabilities of ending at the goal and of ending at all). The bridge says
+so with ``batch_exact``, and the kernel treats the fitness as exact: cached, never held to
+held-out seeds, ``solved_on = "exact"`` in ``result.json``. ``exact=off`` samples episodes
+as before; ``--rollout reference`` plays them one at a time.
 """
 
 from __future__ import annotations
@@ -31,12 +41,13 @@ import numpy as np
 
 from gaframe import Episodes, GaframeError, PluginError
 
+from gaframe_gymnasium.mdp import KnownMDP, has_transition_table
 from gaframe_gymnasium.known import DETERMINISTIC_IDS, DETERMINISTIC_UNLESS_SLIPPERY, family as family_of
 from gaframe_gymnasium.picture import GRIDS
 
 #: Steps an episode may last when the environment has no TimeLimit and max_steps is 0.
 DEFAULT_CAP = 200
-BRIDGE_OPTIONS = ("id", "max_steps", "vector")
+BRIDGE_OPTIONS = ("id", "max_steps", "vector", "exact")
 #: The bridge's own option that caps an episode: named in the kernel's --max-steps hint.
 CAP_OPTION = "max_steps"
 MAKE_OPTIONS = ("max_episode_steps", "disable_env_checker")
@@ -91,7 +102,8 @@ class GymEnv:
 
     cap_option = CAP_OPTION  # the kernel's --max-steps hint names it
 
-    def __init__(self, id: str = "CartPole-v1", max_steps: int = 0, vector: str = "auto", **kwargs: Any) -> None:
+    def __init__(self, id: str = "CartPole-v1", max_steps: int = 0, vector: str = "auto", exact: str = "auto",
+                 **kwargs: Any) -> None:
         import gymnasium
 
         if not isinstance(id, str) or not id:
@@ -101,7 +113,10 @@ class GymEnv:
                                f"limit), got {max_steps!r}")
         if vector not in ("auto", "on", "off"):
             raise GaframeError(f"environment 'gym': vector must be 'auto', 'on' or 'off', got {vector!r}")
+        if exact not in ("auto", "on", "off"):
+            raise GaframeError(f"environment 'gym': exact must be 'auto', 'on' or 'off', got {exact!r}")
         self.id, self.max_steps, self.vector, self.kwargs = id, max_steps, vector, dict(kwargs)
+        self.exact = exact
         self.family = family_of(id)
         spec = self._spec(gymnasium, id)
         self._check_kwargs(spec, kwargs)
@@ -129,6 +144,12 @@ class GymEnv:
         if vector == "on" and self._vector_kwargs is None:
             raise GaframeError(f"environment 'gym': vector=on, but {id} has no vector form the bridge plays in "
                                f"lockstep (it does for: {', '.join(sorted(VECTOR_SYNC))}); use vector=auto or off")
+        self._mdp = KnownMDP(self.unwrapped, self.cap) if exact != "off" and has_transition_table(
+            self.unwrapped) else None
+        if exact == "on" and self._mdp is None:
+            raise GaframeError(f"environment 'gym': exact=on, but {id} publishes no transition table (unwrapped.P "
+                               f"and initial_state_distrib, as the toy-text environments do); use exact=auto or off")
+        self._exact_codes: np.ndarray | None = None  # the perception's code of every state, once the exact path plays
         self.t = 0
         self._grid = self.family in GRIDS and isinstance(observation_space_n(self.observation_space), int)
         if self._grid:  # a toy-text grid: each step's info holds the state, and the run draws the path
@@ -306,6 +327,11 @@ class GymEnv:
     def supports_batch(self, perception: Any, codec: Any) -> bool:
         from gaframe_gymnasium.spaces import GymActions, GymAuto
 
+        self._exact_codes = None
+        if self._mdp is not None and self._exact_plays(perception, codec):
+            self._exact_codes = np.array([perception(s) for s in range(self._mdp.states)], dtype=np.int64)
+            self._perception, self._codec = perception, codec
+            return True
         if self.vector == "off" or self._vector_kwargs is None:
             return False
         if self.vector == "auto" and self.family not in VECTOR_FASTER:
@@ -316,10 +342,26 @@ class GymEnv:
             return True
         return False
 
+    def _exact_plays(self, perception: Any, codec: Any) -> bool:
+        """The exact path plays gym-auto's index codes of the Discrete observation with gym-actions' Discrete
+        actions (the table's action is the policy's action in each state)."""
+        from gaframe_gymnasium.spaces import GymActions, GymAuto
+
+        return (type(perception) is GymAuto and perception._discrete is not None and type(codec) is GymActions
+                and codec.kind == "discrete")
+
+    @property
+    def batch_exact(self) -> bool:
+        """The batch path computes each table's expected episode from the transition table (see the module)."""
+        return self._exact_codes is not None
+
     def batch_refusal(self, perception: Any, codec: Any) -> str:
         """Why :meth:`supports_batch` says no, for ``--rollout batch``'s error: what is missing."""
         from gaframe_gymnasium.spaces import GymActions, GymAuto
 
+        if self._mdp is not None:
+            return ("the exact path plays gym-auto's codes of the Discrete observation with gym-actions' Discrete "
+                    "actions only")
         if self.vector == "off":
             return "vector=off"
         if self._vector_kwargs is None:
@@ -357,6 +399,8 @@ class GymEnv:
         codec = self._codec or GymActions(self)
         tables = np.asarray(tables, dtype=np.int64)
         count, entries, m = tables.shape
+        if self._exact_codes is not None:
+            return self._exact_episodes(tables, codec)
         if count < VECTOR_MIN_TABLES and self.vector == "auto":
             from gaframe import rollout
 
@@ -397,6 +441,32 @@ class GymEnv:
                 position = np.where(ended | cut, 0, (position + 1) % m)
         return Episodes(steps=steps, reward=total, terminated=terminated, truncated=truncated,
                         info={"last_reward": last}, visited=visited)
+
+    def _exact_episodes(self, tables: np.ndarray, codec: Any) -> Episodes:
+        """Every table's expected episode, from the transition table (see the module's docstring)."""
+        mdp, codes = self._mdp, self._exact_codes
+        assert mdp is not None and codes is not None
+        count, entries, m = tables.shape
+        if m > 1 and not mdp.deterministic:
+            raise GaframeError(f"environment 'gym': the exact path plays one action per table entry; with an "
+                               f"action series (series_length {m}) on {self.id}, use --set exact=off")
+        if m > 1:  # one start, deterministic moves: the one episode, played
+            from gaframe import rollout
+
+            return Episodes.stack([rollout(self, self._perception, t, codec) for t in tables])
+        start = int(getattr(self.action_space, "start", 0))
+        policies = codec.lookup[tables[:, codes, 0]] - start  # (N, states): the action in each state
+        played = mdp.play(policies)
+        visited = np.zeros((count, entries), dtype=bool)
+        seen = played["visits"] > 0
+        rows, states = np.nonzero(seen)
+        visited[rows, codes[states]] = True
+        ended = played["terminated"]
+        terminated = ended >= 0.5
+        return Episodes(steps=np.rint(played["steps"]).astype(np.int64), reward=played["reward"],
+                        terminated=terminated, truncated=~terminated,
+                        info={"last_reward": played["goal"], "goal": played["goal"], "ended": ended},
+                        visited=visited)
 
     def close(self) -> None:
         self.env.close()

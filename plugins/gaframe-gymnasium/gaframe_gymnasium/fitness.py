@@ -53,7 +53,8 @@ class Success:
 
     ``last_reward="any"`` counts every terminated episode: for environments whose goal
     gives no positive reward (MountainCar, CliffWalking: -1 a step up to the goal) but
-    end only there.
+    end only there. On the exact path (``Episodes.info`` holds the probabilities ``goal`` and
+    ``ended``) it is the probability itself: the expected success.
     """
 
     def __init__(self, last_reward: str = "positive") -> None:
@@ -62,6 +63,9 @@ class Success:
         self.any = last_reward == "any"
 
     def __call__(self, episodes: Episodes) -> np.ndarray:
+        exact = episodes.info.get("ended" if self.any else "goal")
+        if exact is not None and "goal" in episodes.info and "ended" in episodes.info:
+            return np.clip(np.asarray(exact, dtype=np.float64), 0.0, 1.0)
         done = np.asarray(episodes.terminated, dtype=bool) & ~np.asarray(episodes.truncated, dtype=bool)
         if not self.any:
             done &= np.asarray(episodes.info["last_reward"], dtype=np.float64) > 0

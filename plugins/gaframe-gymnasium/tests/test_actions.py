@@ -111,7 +111,8 @@ def test_an_action_space_the_codec_cannot_encode_is_one_line(tmp_path, monkeypat
 
 
 def test_rollout_batch_where_the_bridge_has_none_says_what_is_missing(tmp_path):
-    result = invoke("run", "--env", "gym", "--set", "id=FrozenLake-v1", "--rollout", "batch", "--out", tmp_path / "x")
+    result = invoke("run", "--env", "gym", "--set", "id=FrozenLake-v1", "--set", "exact=off", "--rollout", "batch",
+                    "--out", tmp_path / "x")
     assert result.code == 2 and len(result.err.strip().splitlines()) == 1
     assert "FrozenLake-v1 has no vector form the bridge can start in the single environment's state" in result.err
     result = invoke("run", "--env", "gym", "--set", "id=CartPole-v1", "--set", "vector=off", "--rollout", "batch",
@@ -120,8 +121,8 @@ def test_rollout_batch_where_the_bridge_has_none_says_what_is_missing(tmp_path):
 
 
 def test_an_episode_over_the_step_limit_names_the_bridges_own_cap(tmp_path):
-    result = invoke("run", "--env", "gym", "--set", "id=CliffWalking-v1", "--max-steps", "50", "--population", "10",
-                    "--generations", "1", "--evaluator", "serial", "--out", tmp_path / "x")
+    result = invoke("run", "--env", "gym", "--set", "id=CliffWalking-v1", "--set", "exact=off", "--max-steps", "50",
+                    "--population", "10", "--generations", "1", "--evaluator", "serial", "--out", tmp_path / "x")
     assert result.code == 2
     assert "raise the limit with --max-steps N, or end the game's episodes sooner with --set max_steps=N" in result.err
 

@@ -40,8 +40,8 @@ def test_gaframe_run_solves_the_non_slippery_frozen_lake(tmp_path):
 
 def test_a_slippery_frozen_lake_reports_validation_on_held_out_seeds(tmp_path):
     out = tmp_path / "run"
-    code, _, err = invoke("run", "--env", "gym", "--set", "id=FrozenLake-v1", "--generations", "3",
-                          "--population", "20", "--episodes", "2", "--validation", "10", "--seed", "2",
+    code, _, err = invoke("run", "--env", "gym", "--set", "id=FrozenLake-v1", "--set", "exact=off",
+                          "--generations", "3", "--population", "20", "--episodes", "2", "--validation", "10", "--seed", "2",
                           "--out", out, *RUN)
     assert code == 0, err
     result = json.loads((out / "result.json").read_text())

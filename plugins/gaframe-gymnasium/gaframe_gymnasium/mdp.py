@@ -1,0 +1,96 @@
+"""Exact evaluation of a whole population on an environment whose transition table is known.
+
+Gymnasium's toy-text environments (FrozenLake, CliffWalking, Taxi) publish their dynamics:
+``env.unwrapped.P[state][action]`` is a list of ``(probability, next state, reward,
+terminated)`` and ``initial_state_distrib`` the start distribution. A table is a
+deterministic policy, so its episode's distribution is known exactly: :meth:`KnownMDP.play`
+pushes the start distribution through the policy's transitions for the step cap's number of
+steps, for every table of the population at once (one ``numpy.bincount`` a step), and gives
+each table's
+
+- expected return, expected steps, probability of ending at the goal (terminated with a
+  positive last reward) and of terminating at all;
+- expected visits of each state, from which the entries the episodes may use follow.
+
+On a deterministic environment with one start (FrozenLake with ``is_slippery=False``,
+CliffWalking) that is the one episode the reference path plays; on a slippery one, or on
+Taxi's 300 starts, it is the mean over infinitely many episodes, computed: no sampling noise,
+and nothing to confirm on held-out seeds.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+#: Families whose ``unwrapped.P`` and ``initial_state_distrib`` the exact path reads.
+KNOWN_MDP_FAMILIES = ("FrozenLake", "FrozenLake8x8", "CliffWalking", "CliffWalkingSlippery", "Taxi")
+#: Mass below this is treated as gone (every path ended): the loop stops early.
+NEGLIGIBLE = 1e-12
+
+
+def has_transition_table(unwrapped: Any) -> bool:
+    """Does the environment publish its dynamics as toy-text's ``P`` and ``initial_state_distrib``?"""
+    P = getattr(unwrapped, "P", None)
+    start = getattr(unwrapped, "initial_state_distrib", None)
+    return isinstance(P, dict) and len(P) > 0 and start is not None and len(start) == len(P)
+
+
+class KnownMDP:
+    """The transition table as arrays: (states, actions, outcomes) of next state, probability, reward and
+    terminated, padded with probability 0; ``horizon`` is the bridge's step cap."""
+
+    def __init__(self, unwrapped: Any, horizon: int) -> None:
+        P = unwrapped.P
+        states = len(P)
+        actions = len(P[0])
+        outcomes = max(len(P[s][a]) for s in range(states) for a in range(actions))
+        self.states, self.actions, self.outcomes, self.horizon = states, actions, outcomes, int(horizon)
+        shape = (states, actions, outcomes)
+        self.next = np.zeros(shape, np.int64)
+        self.probability = np.zeros(shape, np.float64)
+        self.reward = np.zeros(shape, np.float64)
+        self.terminal = np.zeros(shape, bool)
+        for s in range(states):
+            for a in range(actions):
+                for k, (p, s2, r, done) in enumerate(P[s][a]):
+                    self.next[s, a, k], self.probability[s, a, k] = s2, p
+                    self.reward[s, a, k], self.terminal[s, a, k] = r, done
+        self.start = np.asarray(unwrapped.initial_state_distrib, dtype=np.float64)
+        self.deterministic = bool(np.all((self.probability == 1.0) | (self.probability == 0.0))
+                                  and np.count_nonzero(self.start) == 1)
+
+    def play(self, policies: np.ndarray) -> dict[str, np.ndarray]:
+        """Each policy's episode distribution (policies: (N, states) action indices): ``reward`` (expected
+        return), ``steps`` (expected length), ``goal`` (probability of terminating with a positive
+        reward), ``terminated`` (of terminating at all) and ``visits`` ((N, states) expected visits)."""
+        count, states = policies.shape
+        rows = np.arange(states)[None, :]
+        nxt = self.next[rows, policies]                     # (N, S, K)
+        probability = self.probability[rows, policies]
+        reward = self.reward[rows, policies]
+        terminal = self.terminal[rows, policies]
+        step_reward = np.einsum("nsk,nsk->ns", probability, reward)
+        step_goal = (probability * (terminal & (reward > 0))).sum(axis=2)
+        step_end = (probability * terminal).sum(axis=2)
+        going = probability * ~terminal                      # the mass that steps on
+        index = (nxt + (np.arange(count) * states)[:, None, None]).ravel()
+        mass = np.repeat(self.start[None, :], count, axis=0)
+        visits = np.zeros((count, states))
+        total = np.zeros(count)
+        goal = np.zeros(count)
+        ended = np.zeros(count)
+        steps = np.zeros(count)
+        size = count * states
+        for _ in range(self.horizon):
+            visits += mass
+            steps += mass.sum(axis=1)
+            total += np.einsum("ns,ns->n", mass, step_reward)
+            goal += np.einsum("ns,ns->n", mass, step_goal)
+            ended += np.einsum("ns,ns->n", mass, step_end)
+            weights = (mass[:, :, None] * going).ravel()
+            mass = np.bincount(index, weights=weights, minlength=size).reshape(count, states)
+            if not mass.max() > NEGLIGIBLE:
+                break
+        return {"reward": total, "steps": steps, "goal": goal, "terminated": ended, "visits": visits}

@@ -1,0 +1,1 @@
+"""gaframe-novelty: engines that see more than the fitness (behaviour descriptors), for sparse rewards."""

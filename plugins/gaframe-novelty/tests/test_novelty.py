@@ -1,0 +1,109 @@
+"""The novelty engine: it sees each table's behaviour, keeps the contract, and learns where the GA drifts."""
+
+import csv
+import json
+
+import numpy as np
+import pytest
+
+from gaframe import EngineSetup, GaframeError, Outcome, Problem, TableLayout
+from gaframe.testing import check_engine, check_plugin, invoke
+from gaframe_novelty.engine import NoveltyGA, novelty
+
+
+def test_the_engine_keeps_the_contract():
+    check_plugin("engine", "novelty")
+    check_engine(NoveltyGA)
+    check_engine(lambda setup: NoveltyGA(setup, archive=3, add=2))  # a full archive overwrites its oldest
+
+
+def test_novelty_is_the_mean_distance_to_the_nearest_others():
+    behaviour = np.array([[0.0, 0.0], [0.0, 1.0], [1.0, 1.0], [1.0, 1.0]])
+    # squared distances per dimension: row 0 -> 0.5, 1.0, 1.0; row 2 -> 0 (its twin), 0.5, 1.0
+    got = novelty(behaviour, np.zeros((0, 2)), neighbours=2)
+    np.testing.assert_allclose(got, [0.75, 0.5, 0.25, 0.25])
+    assert novelty(behaviour[:1], np.zeros((0, 2)), neighbours=5).tolist() == [0.0]  # no one to compare with
+    archived = novelty(behaviour[:1], np.array([[0.0, 0.0]]), neighbours=1)
+    assert archived.tolist() == [0.0]  # the archive counts as a neighbour
+
+
+def _setup(population=10, seed=0, crossover_rate=0.9, mutation_rate=0.05, size=2):
+    from gaframe_ga.operators import BitFlip, Uniform
+    from gaframe_selection.schemes import Tournament
+
+    return EngineSetup(layout=TableLayout(4, 2, 1), population=population, selection=Tournament(size=size),
+                       crossover=Uniform(), mutation=BitFlip(), crossover_rate=crossover_rate,
+                       mutation_rate=mutation_rate, elitism=1, rng=np.random.default_rng(seed))
+
+
+@pytest.mark.parametrize("weight", [0.0, 1.0])
+def test_on_a_plateau_the_new_behaviour_breeds(weight):
+    # no crossover, no mutation: each child is a copy of the parent its tournament of 20 picked by score
+    engine = NoveltyGA(_setup(population=40, crossover_rate=0.0, mutation_rate=0.0, size=20), weight=weight)
+    population = engine.ask()
+    behaviour = np.zeros((40, 3))
+    behaviour[33] = 1.0  # one table does something no other does; all score the same
+    engine.observe(Outcome(behaviour=behaviour))
+    engine.tell(np.zeros(40))
+    copies = int(np.sum(np.all(engine.ask()[1:] == population[33], axis=1)))
+    assert engine.novelty[33] > 0.9 and np.all(engine.novelty[np.arange(40) != 33] < 0.1)
+    if weight:  # table 33 wins every tournament it is drawn into: about 1 - (39/40)**20, 40% of 39 children
+        assert copies >= 10
+    else:  # the fitness alone: a tie, and ties go to the lower index: table 33 seldom wins one
+        assert copies <= 2
+
+
+def test_options_and_order_are_checked():
+    with pytest.raises(GaframeError, match="weight must be a number >= 0"):
+        NoveltyGA(_setup(), weight=-1)
+    with pytest.raises(GaframeError, match="neighbours must be an integer >= 1"):
+        NoveltyGA(_setup(), neighbours=0)
+    engine = NoveltyGA(_setup())
+    with pytest.raises(GaframeError, match="tell\\(\\) before observe\\(\\)"):
+        engine.tell(np.zeros(10))
+    with pytest.raises(GaframeError, match="a behaviour row per table"):
+        engine.observe(Outcome(behaviour=np.zeros((3, 2))))
+
+
+def test_the_kernel_gives_the_behaviour_usage_and_info_of_each_table():
+    problem = Problem(env="gym", perception="gym-auto", codec="gym-actions", fitness="normalized-return",
+                      series_length=1, options={"env": {"id": "FrozenLake-v1", "is_slippery": False}})
+    task = problem.build()
+    genomes = task.layout.random(12, np.random.default_rng(4))
+    fitness, outcome = task.outcome(genomes, seed=3, wants=("behaviour", "usage", "info"))
+    np.testing.assert_array_equal(fitness, task.evaluate(genomes, 3))
+    episodes = task.episodes(task.layout.decode(genomes), 3, 0)
+    visited = np.asarray(episodes.visited, dtype=float)
+    np.testing.assert_array_equal(outcome.behaviour, visited)  # the default descriptor: the entries read
+    np.testing.assert_array_equal(outcome.usage, visited)
+    assert set(outcome.info) >= {"last_reward"} and outcome.info["last_reward"].shape == (12,)
+    nothing = task.outcome(genomes, seed=3, wants=())[1]
+    assert nothing.behaviour is None and nothing.usage is None and not nothing.info
+
+
+RUN = ["--env", "gym", "--set", "id=CliffWalking-v1", "--selection", "tournament", "--seed", "1"]
+
+
+def test_it_learns_the_cliff_walk_where_the_ga_sees_nothing(tmp_path):
+    code, _, err = invoke("run", *RUN, "--engine", "novelty", "--generations", "400", "--out", tmp_path / "nov")
+    assert code == 0, err
+    result = json.loads((tmp_path / "nov" / "result.json").read_text())
+    assert result["solved"] and result["solved_on"] == "exact" and result["best_fitness"] == 1.0
+    code, _, err = invoke("run", *RUN, "--generations", "400", "--out", tmp_path / "ga")
+    assert code == 0, err
+    ga = json.loads((tmp_path / "ga" / "result.json").read_text())
+    assert not ga["solved"] and ga["best_fitness"] == 0.0  # every table of every generation scored 0
+
+
+def test_a_resumed_run_continues_exactly_and_workers_change_nothing(tmp_path):
+    whole, cut = tmp_path / "whole", tmp_path / "cut"
+    args = [*RUN, "--engine", "novelty", "--set", "engine.archive=20"]
+    assert invoke("run", *args, "--generations", "30", "--out", whole).code == 0
+    assert invoke("run", *args, "--generations", "12", "--out", cut).code == 0
+    assert invoke("resume", cut, "--generations", "30").code == 0
+    rows = lambda d: [{k: v for k, v in r.items() if k != "seconds"}  # noqa: E731
+                      for r in csv.DictReader(open(d / "history.csv"))]
+    assert rows(cut) == rows(whole)
+    pool = tmp_path / "pool"
+    assert invoke("run", *args, "--generations", "30", "--evaluator", "processes", "--out", pool).code == 0
+    assert rows(pool) == rows(whole)
