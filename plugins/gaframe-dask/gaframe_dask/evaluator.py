@@ -23,13 +23,21 @@ from gaframe import GaframeError, Problem, Task, free_cores
 _tasks: dict[str, Task] = {}
 
 
-def _evaluate(problem: Problem, genomes: np.ndarray, seed: int, first: int = 0) -> np.ndarray:
+def _task(problem: Problem) -> Task:
     key = repr(problem)
     if key not in _tasks:
         with warnings.catch_warnings():  # the run's own process has shown them already, in one line each
             warnings.simplefilter("ignore")
             _tasks[key] = problem.build()
-    return _tasks[key].evaluate(genomes, seed, first)
+    return _tasks[key]
+
+
+def _evaluate(problem: Problem, genomes: np.ndarray, seed: int, first: int = 0) -> np.ndarray:
+    return _task(problem).evaluate(genomes, seed, first)
+
+
+def _outcome(problem: Problem, genomes: np.ndarray, seed: int, wants: tuple[str, ...], first: int = 0) -> Any:
+    return _task(problem).outcome(genomes, seed, wants, first)
 
 
 def _cluster(workers: int) -> Any:
@@ -77,11 +85,21 @@ class DaskEvaluator:
         self.problem = self.client.scatter(problem, broadcast=True)
 
     def evaluate(self, genomes: np.ndarray, seed: int) -> np.ndarray:
+        return np.concatenate(self._gathered(_evaluate, genomes, seed))
+
+    def outcome(self, genomes: np.ndarray, seed: int, wants: tuple[str, ...]) -> tuple[np.ndarray, Any]:
+        """Fitness and what an engine that ``wants`` more saw (``Task.outcome``), chunk by chunk on the workers."""
+        from gaframe import Outcome
+
+        parts = self._gathered(_outcome, genomes, seed, wants)
+        return np.concatenate([p[0] for p in parts]), Outcome.concatenate([p[1] for p in parts])
+
+    def _gathered(self, work: Any, genomes: np.ndarray, seed: int, *more: Any) -> list[Any]:
         parts = [p for p in np.array_split(genomes, min(self.chunks, len(genomes))) if len(p)]
         firsts = np.cumsum([0] + [len(p) for p in parts[:-1]]).tolist()  # so an error names the genome
-        futures = [self.client.submit(_evaluate, self.problem, p, seed, f, pure=False) for p, f in zip(parts, firsts)]
+        futures = [self.client.submit(work, self.problem, p, seed, *more, f, pure=False) for p, f in zip(parts, firsts)]
         try:
-            return np.concatenate(self.client.gather(futures))
+            return self.client.gather(futures)
         except KeyboardInterrupt:  # Ctrl-C: the run says so in one line; Dask's own complaints would follow it
             for name in ("asyncio", "distributed", "tornado"):
                 logging.getLogger(name).setLevel(logging.CRITICAL + 1)

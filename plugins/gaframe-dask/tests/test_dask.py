@@ -82,3 +82,12 @@ def test_an_unreachable_scheduler_is_a_one_line_error(gaframe, tmp_path):
                            "--set", "evaluator.timeout=2", "--out", tmp_path / "never")
     assert code == 2 and "cannot reach a scheduler" in err and len(err.strip().splitlines()) == 1
     assert not (tmp_path / "never").exists()
+
+
+def test_an_engine_that_sees_behaviour_gets_it_from_the_cluster_as_from_serial(gaframe, tmp_path):
+    novelty = ("run", "--env", "gym", "--set", "id=CliffWalking-v1", "--engine", "novelty", "--seed", "3",
+               "--generations", "8", "--quiet")
+    assert gaframe(*novelty, "--evaluator", "serial", "--out", tmp_path / "serial").code == 0
+    code, _, err = gaframe(*novelty, "--evaluator", "dask", "--set", "evaluator.workers=2", "--out", tmp_path / "dask")
+    assert code == 0, err
+    assert history(tmp_path / "serial") == history(tmp_path / "dask")

@@ -58,39 +58,78 @@ class KnownMDP:
                     self.next[s, a, k], self.probability[s, a, k] = s2, p
                     self.reward[s, a, k], self.terminal[s, a, k] = r, done
         self.start = np.asarray(unwrapped.initial_state_distrib, dtype=np.float64)
+        #: every move certain (one outcome of probability 1): each start walks one path
+        self.moves_deterministic = bool(np.all(self.probability.max(axis=2) == 1.0))
+        first = np.argmax(self.probability, axis=2)[:, :, None]  # the one outcome of each (state, action)
+        self._certain = (np.take_along_axis(self.next, first, axis=2)[:, :, 0],
+                         np.take_along_axis(self.terminal, first, axis=2)[:, :, 0])
         self.deterministic = bool(np.all((self.probability == 1.0) | (self.probability == 0.0))
                                   and np.count_nonzero(self.start) == 1)
 
     def play(self, policies: np.ndarray) -> dict[str, np.ndarray]:
         """Each policy's episode distribution (policies: (N, states) action indices): ``reward`` (expected
         return), ``steps`` (expected length), ``goal`` (probability of terminating with a positive
-        reward), ``terminated`` (of terminating at all) and ``visits`` ((N, states) expected visits)."""
-        count, states = policies.shape
-        rows = np.arange(states)[None, :]
-        nxt = self.next[rows, policies]                     # (N, S, K)
+        reward), ``terminated`` (of terminating at all) and ``visits`` ((N, states) expected visits).
+
+        Deterministic moves from one start (CliffWalking, a lake that is not slippery) follow one walker
+        per table; otherwise (Taxi's 300 starts, a slippery lake) the state distribution is pushed a step
+        at a time, which costs the same for any number of starts."""
+        if self.moves_deterministic and np.count_nonzero(self.start) == 1:
+            visits = self._walk(policies)
+        else:
+            visits = self._spread(policies)
+        rows = np.arange(self.states)[None, :]
         probability = self.probability[rows, policies]
         reward = self.reward[rows, policies]
         terminal = self.terminal[rows, policies]
-        step_reward = np.einsum("nsk,nsk->ns", probability, reward)
-        step_goal = (probability * (terminal & (reward > 0))).sum(axis=2)
-        step_end = (probability * terminal).sum(axis=2)
-        going = probability * ~terminal                      # the mass that steps on
-        index = (nxt + (np.arange(count) * states)[:, None, None]).ravel()
+        # every expectation is the visits times what one step from that state gives
+        return {"reward": np.einsum("ns,ns->n", visits, np.einsum("nsk,nsk->ns", probability, reward)),
+                "steps": visits.sum(axis=1),
+                "goal": np.einsum("ns,ns->n", visits, (probability * (terminal & (reward > 0))).sum(axis=2)),
+                "terminated": np.einsum("ns,ns->n", visits, (probability * terminal).sum(axis=2)),
+                "visits": visits}
+
+    def _walk(self, policies: np.ndarray) -> np.ndarray:
+        """Expected visits where every move is certain: one walker per start state, weighted by its
+        probability, all policies at once."""
+        count, states = policies.shape
+        starts = np.flatnonzero(self.start)
+        weights = self.start[starts]
+        nxt, ends = self._certain
+        position = np.repeat(starts[None, :], count, axis=0)  # (N, P)
+        alive = np.ones(position.shape, dtype=bool)
+        table = np.arange(count)[:, None]
+        counts = np.zeros((count, states))
+        offsets = (np.arange(count) * states)[:, None]
+        flat_weights = np.broadcast_to(weights, position.shape)
+        for _ in range(self.horizon):
+            counts += np.bincount((position + offsets)[alive], weights=flat_weights[alive],
+                                  minlength=count * states).reshape(count, states)
+            action = policies[table, position]
+            alive &= ~ends[position, action]
+            position = nxt[position, action]
+            if not alive.any():
+                break
+        return counts
+
+    def _spread(self, policies: np.ndarray) -> np.ndarray:
+        """Expected visits where moves are random: the state distribution pushed a step at a time."""
+        count, states = policies.shape
+        rows = np.arange(states)[None, :]
+        if self.moves_deterministic:  # one outcome each: (N, S) arrays, a third of the work
+            nxt, ends = self._certain
+            going = (~ends[rows, policies]).astype(np.float64)
+            index = (nxt[rows, policies] + (np.arange(count) * states)[:, None]).ravel()
+        else:
+            going = (self.probability * ~self.terminal)[rows, policies]  # (N, S, K): the mass that steps on
+            index = (self.next[rows, policies] + (np.arange(count) * states)[:, None, None]).ravel()
         mass = np.repeat(self.start[None, :], count, axis=0)
         visits = np.zeros((count, states))
-        total = np.zeros(count)
-        goal = np.zeros(count)
-        ended = np.zeros(count)
-        steps = np.zeros(count)
         size = count * states
-        for _ in range(self.horizon):
+        for step in range(self.horizon):
             visits += mass
-            steps += mass.sum(axis=1)
-            total += np.einsum("ns,ns->n", mass, step_reward)
-            goal += np.einsum("ns,ns->n", mass, step_goal)
-            ended += np.einsum("ns,ns->n", mass, step_end)
-            weights = (mass[:, :, None] * going).ravel()
-            mass = np.bincount(index, weights=weights, minlength=size).reshape(count, states)
-            if not mass.max() > NEGLIGIBLE:
+            moving = mass * going if going.ndim == 2 else mass[:, :, None] * going
+            mass = np.bincount(index, weights=moving.ravel(), minlength=size).reshape(count, states)
+            if step % 8 == 7 and not mass.max() > NEGLIGIBLE:
                 break
-        return {"reward": total, "steps": steps, "goal": goal, "terminated": ended, "visits": visits}
+        return visits
