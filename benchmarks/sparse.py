@@ -21,10 +21,12 @@ interpreter's start, imports and plugin discovery included), one after the other
   epsilon-greedy (0.1), step size ALPHA, discount GAMMA, Q = 0; after every CHECK training episodes its
   greedy table is scored exactly, as gaframe's are, and it stops at the same target.
 
-It reports, per task and method: solved seeds, median wall seconds of the command (over all seeds: a seed
-that never reaches the target counts its whole run), median evaluations to the target (gaframe: tables
-scored; Q-learning: training episodes), the median exact value reached, and the ratio of gaframe's
-median seconds to Q-learning's.
+It reports, per task and method: the seeds that reached the target, the median seconds to the target
+(the command's wall seconds from its start to the generation that reached it, read from history.csv: a
+run that goes on after it, as a slippery lake's does toward its unreachable fitness 1.0, is not charged
+for the rest; a seed that never reaches it counts its whole command), the median evaluations to the
+target (gaframe: tables scored; Q-learning: training episodes), the median exact value reached, and the
+ratio of gaframe's median seconds to Q-learning's.
 
     .venv/bin/python benchmarks/sparse.py [--seeds 10] [--tasks cliff,lake8,lake4,taxi] [--methods ...]
 
@@ -34,6 +36,7 @@ The last line is ``RESULT sparse_ratio_<task>=<gaframe seconds / q-learning seco
 from __future__ import annotations
 
 import argparse
+import csv
 import json
 import os
 import statistics
@@ -46,12 +49,12 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 GAFRAME = str(Path(sys.executable).with_name("gaframe"))
 
-#: task -> (id, make options, target exact value, what the value is)
+#: task -> (id, make options, target exact value, what the value is, the target as the run's fitness)
 TASKS = {
-    "cliff": ("CliffWalking-v1", {}, -13.0, "return"),
-    "lake8": ("FrozenLake8x8-v1", {"is_slippery": False}, 1.0, "success"),
-    "lake4": ("FrozenLake-v1", {}, 0.73, "success"),
-    "taxi": ("Taxi-v4", {}, 7.0, "mean return"),
+    "cliff": ("CliffWalking-v1", {}, -13.0, "return", 1.0),
+    "lake8": ("FrozenLake8x8-v1", {"is_slippery": False}, 1.0, "success", 1.0),
+    "lake4": ("FrozenLake-v1", {}, 0.73, "success", 0.73),
+    "taxi": ("Taxi-v4", {}, 7.0, "mean return", 1.0),
 }
 #: the documented recipe of each task (docs/sparse.md): what the command line adds to --set id=ID
 RECIPES: dict[str, list[str]] = {
@@ -79,7 +82,7 @@ def qlearn(task: str, seed: int) -> dict:
     from gaframe_gymnasium.bridge import GymEnv
     from gaframe_gymnasium.mdp import KnownMDP
 
-    env_id, options, target, _ = TASKS[task]
+    env_id, options, target, _, _ = TASKS[task]
     bridge = GymEnv(id=env_id, exact="off", **options)  # the bridge's step cap, as gaframe plays it
     env = gymnasium.make(env_id, **options)
     mdp = KnownMDP(env.unwrapped, bridge.cap)
@@ -130,7 +133,7 @@ def gaframe_value(task: str, out: Path) -> float:
     from gaframe_gymnasium.bridge import GymEnv
     from gaframe_gymnasium.mdp import KnownMDP
 
-    env_id, options, _, kind = TASKS[task]
+    env_id, options, _, kind, _ = TASKS[task]
     policy = gaframe.load_policy(out)
     env = GymEnv(id=env_id, **options)
     mdp = KnownMDP(env.unwrapped, env.cap)
@@ -155,8 +158,14 @@ def one(task: str, method: str, seed: int, folder: Path) -> dict:
     if done.returncode:
         raise SystemExit(f"{' '.join(gaframe_command(task, method, seed, out))} failed: {done.stderr.strip()[-500:]}")
     result = json.loads((out / "result.json").read_text())
-    return {"solved": bool(result["solved"]), "evaluations": int(result["evaluations"]),
-            "value": gaframe_value(task, out), "seconds": seconds, "solved_on": result.get("solved_on")}
+    # the first generation whose best reached the target (on the exact path the fitness is the exact value):
+    # the command's seconds up to then are its whole seconds less the run's seconds after that generation
+    rows = list(csv.DictReader(open(out / "history.csv")))
+    reached = next((r for r in rows if float(r["best"]) >= TASKS[task][4] - 1e-9), None)
+    to_target = seconds - (float(rows[-1]["seconds"]) - float(reached["seconds"])) if reached else seconds
+    return {"solved": reached is not None, "evaluations": int(reached["evaluations"]) if reached else
+            int(result["evaluations"]), "value": gaframe_value(task, out), "seconds": to_target,
+            "command_seconds": seconds, "solved_on": result.get("solved_on"), "run_solved": bool(result["solved"])}
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -186,7 +195,7 @@ def main(argv: list[str] | None = None) -> None:
           f"median exact value | gaframe s / Q-learning s |")
     print("| --- | --- | --- | --- | --- | --- | --- | --- |")
     for task, method, solved, count, seconds, evaluations, value in rows:
-        env_id, options, target, kind = TASKS[task]
+        env_id, options, target, kind, _ = TASKS[task]
         shown = f"{env_id}" + "".join(f" {k}={v}" for k, v in options.items())
         ratio = f"{ratios[task]:.2f}" if method == "gaframe" and task in ratios else ""
         print(f"| {shown} | {kind} >= {target:g} | {method} | {solved}/{count} | {seconds:.2f} | "

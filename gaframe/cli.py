@@ -46,7 +46,8 @@ def cli() -> None:
 @cli.command()
 @_opt("--env", "env", help="Environment (game) to learn, e.g. vehicle.")
 @_opt("--config", "config_file", type=click.Path(dir_okay=False), help="TOML file with run settings.")
-@_opt("--engine", help="Search engine.")
+@_opt("--engine", help="Search engine.",
+      default_text="generational (the paper's GA); the game may suggest another: novelty on a Gymnasium toy-text grid")
 @_opt("--selection", help="Selection scheme.")
 @_opt("--crossover", help="Crossover operator.")
 @_opt("--mutation", help="Mutation operator.")
@@ -56,13 +57,15 @@ def cli() -> None:
 @_opt("--codec", help="Action codec.", default_text="the environment's")
 @_opt("--fitness", help="Fitness function.", default_text="the environment's")
 @_opt("--population", type=int, help="Population size.")
-@_opt("--generations", type=int, help="Generation limit (of each round).")
+@_opt("--generations", type=int, help="Generation limit (of each round).",
+      default_text="100, or the game's suggestion (1000 on a Gymnasium toy-text grid)")
 @_opt("--rounds", type=int, help="Learning rounds (iterated learning): a round that ends unsolved starts the next "
                                  "from the elitist.")
 @_opt("--stagnation", type=int, help="End a round when the best has not improved for this many generations.",
       default_text="off: a round ends at its generation limit")
 @_opt("--crossover-rate", type=float, help="Probability a pair is crossed over.")
-@_opt("--mutation-rate", type=float, help="Mutation rate (see the operator).")
+@_opt("--mutation-rate", type=float, help="Mutation rate (see the operator).",
+      default_text="0.05, or the game's suggestion with its suggested engine (about 2 bits a table on a toy-text grid)")
 @_opt("--elitism", type=int, help="Genomes copied unchanged each generation.")
 @_opt("--series-length", "-m", "series_length", type=int, help="Action series length m.",
       default_text="the environment's")

@@ -125,6 +125,7 @@ def compose(config: RunConfig, registry: Registry | None = None, seed_from: Any 
         extra = {k: v for k, v in (record() if record else {}).items() if k not in cfg.options.get(kind, {})}
         if extra:
             cfg = cfg.with_options({kind: extra})
+    cfg = with_suggestions(cfg, task, reg)  # engine, mutation rate: the user's, else the built game's suggestion
     if cfg.evaluator is None:  # the fastest here for this task: serial where the batch path plays
         cfg = cfg.replace(evaluator=default_evaluator(task, cfg.population))
     layout = task.layout
@@ -145,6 +146,39 @@ def compose(config: RunConfig, registry: Registry | None = None, seed_from: Any 
                        selection=checked["selection"], crossover=checked["crossover"], mutation=checked["mutation"],
                        engine_label=reg.label("engine", cfg.engine),
                        seed_from=str(seed_from) if seed_from is not None else None, seed_elitist=seed_elitist)
+
+
+def with_suggestions(cfg: RunConfig, task: Task, registry: Registry) -> RunConfig:
+    """The settings a run left unset (``engine``, ``mutation_rate``, ``generations``: None) from the built
+    game's ``suggested_settings`` (the Gymnasium bridge suggests novelty, a rate of about two bits a table
+    and 1000 generations on the toy-text grids it scores exactly), else the paper's: the generational GA at
+    0.05 for 100 generations. A suggested engine that is not installed is said once and the default played;
+    a suggested rate goes with the suggested engine only."""
+    from gaframe.runtime.config import DEFAULT_ENGINE, DEFAULT_GENERATIONS, DEFAULT_MUTATION_RATE, SUGGESTIBLE
+
+    suggested = getattr(task.env, "suggested_settings", None) or {}
+    if not isinstance(suggested, dict) or any(k not in SUGGESTIBLE for k in suggested):
+        raise PluginError("environment", f"suggested_settings must be a dict with keys among "
+                                         f"{', '.join(SUGGESTIBLE)}, got {suggested!r}", task.who("environment"))
+    changes: dict[str, Any] = {}
+    if cfg.engine is None:
+        engine = suggested.get("engine")
+        changes["engine"] = DEFAULT_ENGINE
+        if isinstance(engine, str) and engine:
+            try:
+                changes["engine"] = registry.qualified(registry.get("engine", engine))
+            except GaframeError:
+                say_once(f"{task.who('environment')} suggests the engine {engine!r}, which is not installed; "
+                         f"playing {DEFAULT_ENGINE} (install the distribution that registers it, or pass --engine)")
+    if cfg.mutation_rate is None:
+        rate = suggested.get("mutation_rate") if cfg.engine is None or "engine" not in suggested else None
+        ok = isinstance(rate, (int, float)) and not isinstance(rate, bool) and 0 <= rate <= 1
+        changes["mutation_rate"] = float(rate) if ok else DEFAULT_MUTATION_RATE
+    if cfg.generations is None:
+        count = suggested.get("generations")
+        ok = isinstance(count, int) and not isinstance(count, bool) and count >= 1
+        changes["generations"] = count if ok else DEFAULT_GENERATIONS
+    return cfg.replace(**changes) if changes else cfg
 
 
 def _held_out_task(problem: Problem, registry: Registry, layout: TableLayout) -> Task | None:

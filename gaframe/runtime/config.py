@@ -39,12 +39,20 @@ OPTION_KINDS = ("env", "perception", "codec", "fitness", "engine", "selection", 
                 "mutation", "evaluator")
 
 
+#: The engine and mutation rate of a run that names none, on a game that suggests none: the paper's.
+DEFAULT_ENGINE = "gaframe-ga:generational"
+DEFAULT_MUTATION_RATE = 0.05
+DEFAULT_GENERATIONS = 100
+#: What a built game may suggest for a run that leaves it unset (its ``suggested_settings``).
+SUGGESTIBLE = ("engine", "mutation_rate", "generations")
+
+
 @dataclass(frozen=True)
 class RunConfig:
     """Everything that determines a run. ``None`` means "the environment's default"."""
 
     env: str
-    engine: str = "gaframe-ga:generational"
+    engine: str | None = None  # None: the game's suggestion (suggested_settings) where installed, else DEFAULT_ENGINE
     selection: str = "gaframe-selection:tournament"
     crossover: str = "gaframe-ga:one-point"
     mutation: str = "gaframe-ga:bitflip"
@@ -53,11 +61,11 @@ class RunConfig:
     codec: str | None = None
     fitness: str | None = None
     population: int = 100
-    generations: int = 100
+    generations: int | None = None  # None: the game's suggestion, else DEFAULT_GENERATIONS
     rounds: int = 1
     stagnation: int | None = None
     crossover_rate: float = 0.9
-    mutation_rate: float = 0.05
+    mutation_rate: float | None = None  # None: the game's suggestion where it makes one, else DEFAULT_MUTATION_RATE
     elitism: int = 1
     series_length: int | None = None
     target: float = 1.0
@@ -86,15 +94,16 @@ class RunConfig:
 
         if not isinstance(self.env, str) or not self.env:
             raise GaframeError("env must name an environment, e.g. env = \"vehicle\"")
-        for name in ("engine", "selection", "crossover", "mutation"):
+        for name in ("selection", "crossover", "mutation"):
             if not isinstance(getattr(self, name), str) or not getattr(self, name):
                 raise GaframeError(f"{name} must be a component name, got {getattr(self, name)!r}")
-        for name in ("evaluator", "perception", "codec", "fitness"):
+        for name in ("engine", "evaluator", "perception", "codec", "fitness"):
             value = getattr(self, name)
             if value is not None and (not isinstance(value, str) or not value):
                 raise GaframeError(f"{name} must be a component name, got {value!r}")
         need_int("population", 2)
-        need_int("generations", 1)
+        if self.generations is not None:
+            need_int("generations", 1)
         need_int("rounds", 1)
         if self.stagnation is not None:
             need_int("stagnation", 1)
@@ -116,7 +125,8 @@ class RunConfig:
         if self.seed is not None:
             need_int("seed", 0)
         need_rate("crossover_rate")
-        need_rate("mutation_rate")
+        if self.mutation_rate is not None:
+            need_rate("mutation_rate")
         need_rate("target")
         if not isinstance(self.options, Mapping):
             raise GaframeError("options must be a table of [options.<kind>] tables")

@@ -51,6 +51,10 @@ BRIDGE_OPTIONS = ("id", "max_steps", "vector", "exact")
 #: The bridge's own option that caps an episode: named in the kernel's --max-steps hint.
 CAP_OPTION = "max_steps"
 MAKE_OPTIONS = ("max_episode_steps", "disable_env_checker")
+#: The engine a run on the exact path plays when it names none (``suggested_settings``).
+SPARSE_ENGINE = "gaframe-novelty:novelty"
+#: ... and its generation limit: a sparse reward takes more than the paper's 100 (docs/sparse.md).
+SPARSE_GENERATIONS = 1000
 
 
 def observation_space_n(space: Any) -> int | None:
@@ -150,6 +154,7 @@ class GymEnv:
             raise GaframeError(f"environment 'gym': exact=on, but {id} publishes no transition table (unwrapped.P "
                                f"and initial_state_distrib, as the toy-text environments do); use exact=auto or off")
         self._exact_codes: np.ndarray | None = None  # the perception's code of every state, once the exact path plays
+        self._table_bits = 0
         self.t = 0
         self._grid = self.family in GRIDS and isinstance(observation_space_n(self.observation_space), int)
         if self._grid:  # a toy-text grid: each step's info holds the state, and the run draws the path
@@ -330,6 +335,7 @@ class GymEnv:
         self._exact_codes = None
         if self._mdp is not None and self._exact_plays(perception, codec):
             self._exact_codes = np.array([perception(s) for s in range(self._mdp.states)], dtype=np.int64)
+            self._table_bits = (1 << int(perception.n)) * int(codec.k)  # a table's bits at one action an entry
             self._perception, self._codec = perception, codec
             return True
         if self.vector == "off" or self._vector_kwargs is None:
@@ -349,6 +355,18 @@ class GymEnv:
 
         return (type(perception) is GymAuto and perception._discrete is not None and type(codec) is GymActions
                 and codec.kind == "discrete")
+
+    @property
+    def suggested_settings(self) -> dict[str, Any]:
+        """What a run that names no engine or mutation rate plays (the kernel asks once the batch path is
+        chosen): where the exact path plays a toy-text grid, a sparse reward (every table scores the same
+        until one reaches the goal), novelty at about two flipped bits a table, for up to 1000 generations;
+        elsewhere the kernel's defaults. docs/sparse.md measures both choices."""
+        if not self.batch_exact:
+            return {}
+        bits = int(self._table_bits) if self._table_bits else 0
+        return {"engine": SPARSE_ENGINE, "mutation_rate": round(min(0.05, 2.0 / bits), 6) if bits else 0.05,
+                "generations": SPARSE_GENERATIONS}
 
     @property
     def batch_exact(self) -> bool:

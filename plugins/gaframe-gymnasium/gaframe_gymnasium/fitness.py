@@ -33,8 +33,8 @@ class NormalizedReturn:
         if high is None:
             raise GaframeError(f"fitness 'normalized-return': {name} has no reward_threshold in its spec; give the "
                                f"return that counts as solved: --set fitness.high=VALUE (and fitness.low=VALUE)")
-        if known_low == "-cap":
-            known_low = -float(getattr(env, "cap"))
+        if known_low in ("-cap", "-10cap"):
+            known_low = -float(getattr(env, "cap")) * (10 if known_low == "-10cap" else 1)
         low = low if low is not None else known_low if known_low is not None else 0.0
         for what, value in (("low", low), ("high", high)):
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not np.isfinite(value):

@@ -44,7 +44,8 @@ MINIGRID_ACTIONS = ("turn left", "turn right", "forward", "pick up", "drop", "to
 
 #: The return of the worst and of a solving episode, for ``normalized-return``, where the
 #: spec's reward_threshold is missing or the worst return is not 0. ``None``: the spec's
-#: threshold; ``"-cap"``: -1 a step for the whole episode, minus the bridge's step cap.
+#: threshold; ``"-cap"``: -1 a step for the whole episode, minus the bridge's step cap;
+#: ``"-10cap"``: -10 a step (Taxi's illegal pickup or dropoff at every step).
 RETURNS: dict[str, tuple[float | str, float | None]] = {
     "CartPole": (0.0, None),                 # +1 a step; threshold 475 of 500
     "MountainCar": ("-cap", None),           # -1 a step (200 steps); threshold -110
@@ -53,7 +54,10 @@ RETURNS: dict[str, tuple[float | str, float | None]] = {
     "FrozenLake8x8": (0.0, 1.0),
     "CliffWalking": ("-cap", -13.0),         # -1 a step (the bridge's cap, 200), -13 the shortest path
     "CliffWalkingSlippery": ("-cap", -13.0),
-    "Taxi": ("-cap", None),                  # -1 a step (200 steps), -10 a wrong pickup; threshold 8
+    # -1 a step, -10 a wrong pickup or dropoff: at worst -10 a step (200 steps). The spec's threshold 8 is above
+    # what any table can reach as a mean over the 300 starts (the optimum's exact mean is 7.93, value
+    # iteration: benchmarks/sparse.py); 7.0 is the sparse suite's target (docs/sparse.md)
+    "Taxi": ("-10cap", 7.0),
     "Blackjack": (-1.0, 1.0),
     "Pendulum": (-3300.0, -200.0),           # at worst -16.27 a step (200 steps); -200 the usual threshold
 }
