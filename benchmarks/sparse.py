@@ -142,8 +142,11 @@ def gaframe_value(task: str, out: Path) -> float:
 
 
 def timed(command: list[str]) -> tuple[float, subprocess.CompletedProcess]:
+    """The command's wall seconds, run as a user runs it: with Python's bytecode cache (a shell that sets
+    PYTHONDONTWRITEBYTECODE would charge both sides the compiling of every module, every time)."""
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
     began = time.perf_counter()
-    done = subprocess.run(command, capture_output=True, text=True, cwd=ROOT)
+    done = subprocess.run(command, capture_output=True, text=True, cwd=ROOT, env=env)
     return time.perf_counter() - began, done
 
 

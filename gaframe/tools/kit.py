@@ -26,6 +26,7 @@ import numpy as np
 from gaframe.contract import checks as contract
 from gaframe.contract.episodes import Episodes
 from gaframe.contract.errors import GaframeError, PluginError
+from gaframe.contract.outcome import check_behaviour
 from gaframe.contract.table import TableLayout
 from gaframe.runtime.rollout import rollout
 
@@ -115,7 +116,8 @@ def check_environment(env: Any, perception: Any, codec: Any, *, seeds: Sequence[
     equal values for a deterministic game. With ``pictures``, the game's optional ``render``,
     ``replay_moments`` and ``draw`` (what ``gaframe replay`` and a run's last picture call) are
     called on a recorded episode too: a frame of the right kind, frame indices within the episode,
-    a PNG written where it was asked for.
+    a PNG written where it was asked for. A game's ``behaviour(episodes)`` must give one finite row
+    per episode, as wide as its ``behaviour_names``.
     """
     name = type(env).__name__
     check_codec(codec)
@@ -150,6 +152,15 @@ def check_environment(env: Any, perception: Any, codec: Any, *, seeds: Sequence[
                                 f"`deterministic` attribute depend on the options")
                 first = first or a
                 last = a
+    if hasattr(env, "behaviour"):  # a behaviour descriptor: one finite row per episode, the same width each time
+        played = Episodes.stack([rollout(env, perception, t, codec, seed=seeds[0], options={"scenario": 0},
+                                         max_steps=steps) for t in random_tables])
+        with _contract(name, " in behaviour"):
+            rows = check_behaviour(env.behaviour(played), len(random_tables), name)
+        names_of = getattr(env, "behaviour_names", None)
+        if names_of is not None and len(tuple(names_of)) != rows.shape[1]:
+            _fail(name, f"behaviour_names names {len(tuple(names_of))} columns, behaviour(episodes) gives "
+                        f"{rows.shape[1]}")
     if pictures and last is not None:
         check_pictures(env, last, seed=seeds[0])
     with _contract(name, " in supports_batch"):
@@ -458,7 +469,8 @@ def check_engine(build: Any, *, layout: TableLayout | None = None, population: i
 
 def _told(engine: Any, genomes: np.ndarray, fitness: np.ndarray, layout: Any, name: str) -> None:
     """tell() as the kernel calls it: an engine that ``wants`` more first observes an Outcome of these genomes
-    (behaviour: the genome's bits; usage: which entries' first bit is set; info: a column of the fitness)."""
+    (behaviour: the share of set bits in each half of the genome, two numbers in [0, 1]; usage: the genome's
+    bits as far as there are entries; info: a column of the fitness)."""
     from gaframe.contract.outcome import Outcome, engine_wants
 
     try:
@@ -469,7 +481,10 @@ def _told(engine: Any, genomes: np.ndarray, fitness: np.ndarray, layout: Any, na
         bits = np.asarray(genomes, dtype=np.float64)
         entries = getattr(layout, "entries", None)
         usage = bits[:, :entries] if entries and bits.shape[1] >= entries else bits
-        engine.observe(Outcome(behaviour=bits if "behaviour" in wants else None,
+        half = max(1, bits.shape[1] // 2)
+        behaviour = np.column_stack([bits[:, :half].mean(axis=1), bits[:, half:].mean(axis=1)
+                                     if bits.shape[1] > half else bits[:, :half].mean(axis=1)])
+        engine.observe(Outcome(behaviour=behaviour if "behaviour" in wants else None,
                                usage=usage if "usage" in wants else None,
                                info={"score": np.asarray(fitness, dtype=np.float64)} if "info" in wants else {}))
     engine.tell(fitness)

@@ -90,27 +90,26 @@ class KnownMDP:
                 "visits": visits}
 
     def _walk(self, policies: np.ndarray) -> np.ndarray:
-        """Expected visits where every move is certain: one walker per start state, weighted by its
-        probability, all policies at once."""
+        """Expected visits where every move is certain and the start is one state: one walker per table, its
+        positions recorded step by step (a few numpy calls a step) and counted once at the end."""
         count, states = policies.shape
-        starts = np.flatnonzero(self.start)
-        weights = self.start[starts]
         nxt, ends = self._certain
-        position = np.repeat(starts[None, :], count, axis=0)  # (N, P)
-        alive = np.ones(position.shape, dtype=bool)
-        table = np.arange(count)[:, None]
-        counts = np.zeros((count, states))
-        offsets = (np.arange(count) * states)[:, None]
-        flat_weights = np.broadcast_to(weights, position.shape)
-        for _ in range(self.horizon):
-            counts += np.bincount((position + offsets)[alive], weights=flat_weights[alive],
-                                  minlength=count * states).reshape(count, states)
+        position = np.full(count, int(np.flatnonzero(self.start)[0]))
+        table = np.arange(count)
+        sink = count * states  # where a walker that has ended is counted: a slot past the tables'
+        trail = np.empty((self.horizon, count), dtype=np.int64)
+        flat = table * states
+        steps = 0
+        alive = np.ones(count, dtype=bool)
+        for steps in range(1, self.horizon + 1):
+            np.add(flat, position, out=trail[steps - 1])
+            trail[steps - 1][~alive] = sink
             action = policies[table, position]
             alive &= ~ends[position, action]
             position = nxt[position, action]
-            if not alive.any():
+            if steps % 8 == 0 and not alive.any():
                 break
-        return counts
+        return np.bincount(trail[:steps].ravel(), minlength=sink + 1)[:sink].reshape(count, states).astype(np.float64)
 
     def _spread(self, policies: np.ndarray) -> np.ndarray:
         """Expected visits where moves are random: the state distribution pushed a step at a time."""

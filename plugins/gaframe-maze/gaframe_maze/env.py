@@ -126,6 +126,18 @@ class MazeEnv:
         return (type(perception) in (ItemDirection, ItemDirectionWalls) and type(codec) is Moves
                 and [codec.decode(c) for c in range(len(MOVES))] == list(range(len(MOVES))))
 
+    behaviour_names = ("row", "column", "share of the items collected")
+
+    def behaviour(self, episodes: Episodes) -> np.ndarray:
+        """Where each episode ended and how far it got: the final cell (row and column scaled to [0, 1])
+        and the share of the items collected, for engines that rank by behaviour (novelty, MAP-Elites)."""
+        height, width = np.asarray(self.map.road).shape
+        info = episodes.info
+        return np.column_stack([np.asarray(info["row"], dtype=np.float64) / max(1, height - 1),
+                                np.asarray(info["col"], dtype=np.float64) / max(1, width - 1),
+                                np.asarray(info["collected"], dtype=np.float64)
+                                / np.maximum(1, np.asarray(info["items"], dtype=np.float64))])
+
     def rollout_batch(self, tables: np.ndarray, *, seed: int | None = None) -> Episodes:
         mp, cap = self.map, self.cap
         tables = np.asarray(tables, dtype=np.int64)

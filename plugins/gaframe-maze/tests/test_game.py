@@ -198,3 +198,38 @@ def test_each_episode_is_drawn_on_its_own_map(tmp_path):
     assert two.size == (one.size[0], 2 * one.size[1])
     colours = {c for _, c in one.convert("RGB").getcolors(1 << 16)}
     assert (150, 150, 150) in colours and (44, 160, 44) in colours  # walls and the start are drawn
+
+def test_the_behaviour_is_the_final_cell_and_the_share_collected():
+    from gaframe import Episodes, TableLayout, rollout
+
+    env, perception, codec = MazeEnv(), ItemDirection(), Moves()
+    layout = TableLayout(perception.n, codec.k, 1)
+    tables = layout.decode(layout.random(6, np.random.default_rng(2)))
+    played = [rollout(env, perception, t, codec, seed=0) for t in tables]
+    rows = env.behaviour(Episodes.stack(played))
+    height, width = np.asarray(env.map.road).shape
+    assert rows.shape == (6, 3) and len(env.behaviour_names) == 3
+    for row, episode in zip(rows, played):
+        info = episode.info
+        assert row[0] * (height - 1) == pytest.approx(info["row"]) and row[1] * (width - 1) == pytest.approx(info["col"])
+        assert row[2] == pytest.approx(info["collected"] / info["items"])
+    batch = env.rollout_batch(tables, seed=0)  # the batch path's episodes describe the same behaviour
+    np.testing.assert_allclose(env.behaviour(batch), rows)
+
+
+def test_the_kit_fails_a_behaviour_of_the_wrong_shape():
+    class Broken(MazeEnv):
+        behaviour_names = ("row", "column")
+
+        def behaviour(self, episodes):
+            return np.zeros((len(episodes.steps), 3))
+
+    with pytest.raises(AssertionError, match="behaviour_names names 2 columns, behaviour\\(episodes\\) gives 3"):
+        check_environment(Broken(), ItemDirection(), Moves())
+
+    class Ragged(MazeEnv):
+        def behaviour(self, episodes):
+            return np.full((2, 1), np.nan)
+
+    with pytest.raises(AssertionError, match="must return shape"):
+        check_environment(Ragged(), ItemDirection(), Moves())

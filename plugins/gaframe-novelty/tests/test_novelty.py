@@ -125,3 +125,53 @@ def test_a_resumed_run_continues_exactly_and_workers_change_nothing(tmp_path):
     pool = tmp_path / "pool"
     assert invoke("run", *args, "--generations", "30", "--evaluator", "processes", "--out", pool).code == 0
     assert rows(pool) == rows(whole)
+
+
+# -- MAP-Elites ------------------------------------------------------------------------------------------
+def test_map_elites_keeps_the_contract():
+    from gaframe_novelty.mapelites import MapElites
+
+    check_plugin("engine", "map-elites")
+    check_engine(MapElites)
+    check_engine(lambda setup: MapElites(setup, bins=3))
+
+
+def test_each_cell_keeps_its_fittest_table():
+    from gaframe_novelty.mapelites import MapElites
+
+    engine = MapElites(_setup(population=6), bins=2)
+    tables = engine.ask().copy()
+    behaviour = np.array([[0.1, 0.1], [0.2, 0.3], [0.9, 0.1], [0.9, 0.9], [0.6, 0.7], [0.1, 0.2]])
+    engine.observe(Outcome(behaviour=behaviour))
+    engine.tell(np.array([0.2, 0.5, 0.1, 0.0, 0.3, 0.5]))
+    # cells (row-major, 2 bins): 0 <- tables 0, 1, 5 (fittest 1 and 5 tie at 0.5: the first), 2 <- 2, 3 <- 3, 4
+    assert engine.cells.tolist() == [0, 2, 3]
+    np.testing.assert_array_equal(engine.elites, tables[[1, 2, 4]])
+    assert engine.elite_fitness.tolist() == [0.5, 0.1, 0.3]
+    children = engine.ask()
+    engine.observe(Outcome(behaviour=np.array([[0.1, 0.1]] * 6)))
+    engine.tell(np.array([0.9, 0.1, 0.1, 0.1, 0.1, 0.1]))  # a fitter child takes cell 0; the others are not fitter
+    assert engine.cells.tolist() == [0, 2, 3] and engine.elite_fitness.tolist() == [0.9, 0.1, 0.3]
+    np.testing.assert_array_equal(engine.elites[0], children[0])
+
+
+def test_a_map_elites_run_draws_its_archive_and_resumes_exactly(tmp_path):
+    args = ["--env", "maze", "--engine", "map-elites", "--seed", "4", "--population", "10", "--target", "1"]
+    assert invoke("run", *args, "--generations", "30", "--out", tmp_path / "whole").code == 0
+    assert invoke("run", *args, "--generations", "12", "--out", tmp_path / "cut").code == 0
+    assert invoke("resume", tmp_path / "cut", "--generations", "30").code == 0
+    rows = lambda d: [{k: v for k, v in r.items() if k != "seconds"}  # noqa: E731
+                      for r in csv.DictReader(open(d / "history.csv"))]
+    assert rows(tmp_path / "cut") == rows(tmp_path / "whole")
+    for run in ("whole", "cut"):
+        picture = tmp_path / run / "archive.png"
+        assert picture.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    meta = np.load(tmp_path / "whole" / "checkpoint.npz")
+    assert len(meta["engine.cells"]) > 10  # a map of different solutions, not one
+
+
+def test_map_elites_refuses_a_descriptor_a_grid_cannot_hold(tmp_path):
+    code, _, err = invoke("run", "--env", "gym", "--set", "id=CliffWalking-v1", "--engine", "map-elites",
+                          "--generations", "2", "--out", tmp_path / "x")
+    assert code == 2 and len(err.strip().splitlines()) == 1
+    assert "the behaviour has 64 numbers a table" in err and "use --engine novelty" in err

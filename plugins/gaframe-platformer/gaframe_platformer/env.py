@@ -169,6 +169,16 @@ class PlatformerEnv:
         return (type(perception) in (GridSensors, GridAhead) and type(codec) is Controls and codec.k <= 3
                 and [codec.decode(c) for c in codes] == list(codes))
 
+    behaviour_names = ("progress to the flag", "fell into a hole", "met an enemy")
+
+    def behaviour(self, episodes: Episodes) -> np.ndarray:
+        """How far each episode got toward the flag and how it ended (a hole, an enemy, or neither), for
+        engines that rank by behaviour (novelty, MAP-Elites)."""
+        info = episodes.info
+        died = np.asarray(info["died"]).astype(str)
+        return np.column_stack([np.clip(np.asarray(info["progress"], dtype=np.float64), 0.0, 1.0),
+                                (died == "hole").astype(np.float64), (died == "enemy").astype(np.float64)])
+
     def rollout_batch(self, tables: np.ndarray, *, seed: int | None = None,
                       record_codes: bool = False) -> Episodes:
         from gaframe_platformer.fast import simulate

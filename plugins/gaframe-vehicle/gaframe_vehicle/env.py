@@ -210,6 +210,18 @@ class VehicleEnv:
         return (type(perception) in (RangeSensors, TwoRangeSensors) and type(codec) is Steering
                 and tuple(codec.decode(c) for c in range(len(TURNS))) == TURNS)
 
+    behaviour_names = ("x", "y", "share of the laps driven", "crashed")
+
+    def behaviour(self, episodes: Episodes) -> np.ndarray:
+        """Where each episode ended (x and y scaled to [0, 1] across the course's bounds), how much of the
+        laps it drove and whether it crashed, for engines that rank by behaviour (novelty, MAP-Elites)."""
+        x0, y0, x1, y1 = self.course.bounds()
+        info = episodes.info
+        progress = np.asarray(info["progress"], dtype=np.float64) / np.asarray(info["required"], dtype=np.float64)
+        return np.column_stack([np.clip((np.asarray(info["x"], dtype=np.float64) - x0) / max(x1 - x0, 1e-9), 0, 1),
+                                np.clip((np.asarray(info["y"], dtype=np.float64) - y0) / max(y1 - y0, 1e-9), 0, 1),
+                                np.clip(progress, 0.0, 1.0), np.asarray(info["crashed"], dtype=np.float64)])
+
     def rollout_batch(self, tables: np.ndarray, *, seed: int | None = None,
                       record_codes: bool = False) -> Episodes:
         from gaframe_vehicle.fast import announce_compile, simulate, wall_grid, wall_normals
