@@ -218,12 +218,7 @@ class Search:
             self.rejected.add(key)
 
     def ask(self) -> np.ndarray:
-        try:
-            genomes = self.engine.ask()
-        except GaframeError:
-            raise
-        except Exception as exc:  # noqa: BLE001
-            raise raised("engine", exc, " in ask()").named(self.engine_label) from exc
+        genomes = self._engine("ask")
         # every bit of the first population an engine hands out (new, seeded, restored); later ones of an
         # engine that breeds only from checked operators' outputs: their shape and dtype
         bits = not self.evaluation.fresh_populations or self._scanned is not self.engine
@@ -234,22 +229,21 @@ class Search:
         self._scanned = self.engine
         return checked
 
-    def observe(self, outcome: Any) -> None:
+    def _engine(self, method: str, *args: Any) -> Any:
+        """The engine's ``method(*args)``; what it raises (other than a GaframeError) names the engine."""
         try:
-            self.engine.observe(outcome)
+            return getattr(self.engine, method)(*args)
         except GaframeError:
             raise
         except Exception as exc:  # noqa: BLE001
-            raise raised("engine", exc, " in observe()").named(self.engine_label) from exc
+            raise raised("engine", exc, f" in {method}()").named(self.engine_label) from exc
+
+    def observe(self, outcome: Any) -> None:
+        self._engine("observe", outcome)
 
     def tell(self, fitness: np.ndarray) -> None:
         before = self.engine.generation
-        try:
-            self.engine.tell(fitness)
-        except GaframeError:
-            raise
-        except Exception as exc:  # noqa: BLE001
-            raise raised("engine", exc, " in tell()").named(self.engine_label) from exc
+        self._engine("tell", fitness)
         if self.engine.generation != before + 1:
             raise PluginError("engine", f"tell() must advance generation by one: it was {before}, it is "
                                         f"{self.engine.generation!r}", self.engine_label)
