@@ -31,6 +31,10 @@ from gaframe.runtime.rollout import alarm, rollout
 from gaframe.runtime.seeds import episode_seed
 
 
+#: The decoded tables a Task holds at once while it plays a population (see :meth:`Task.blocks`).
+DECODE_BYTES = 64 * 2**20
+
+
 def expand_ranges(names: list[str]) -> list[str]:
     """``["generated:0-2", "oval"]`` -> ``["generated:0", "generated:1", "generated:2", "oval"]``."""
     out: list[str] = []
@@ -392,15 +396,30 @@ class Task:
 
         ``first`` is the index of ``genomes[0]`` in the caller's batch (an evaluator's chunk), for errors.
         """
+        spans = self.blocks(len(genomes))
+        if len(spans) > 1:  # a large population: decoded and played a block at a time, the same values
+            return np.concatenate([self.evaluate(genomes[a:b], seed, first + a) for a, b in spans])
         tables = self.layout.decode(genomes)
         scores = np.stack([self.score(self.episodes(tables, s_seed, s, first)) for s, s_seed in self.seeds(seed)])
         return self.combine(scores)
+
+    def blocks(self, count: int) -> list[tuple[int, int]]:
+        """(start, stop) of the blocks a population of ``count`` is decoded in: each block's decoded tables
+        (int64 codes, ``entries x m`` per table) take at most ``DECODE_BYTES``, so memory follows the block,
+        not the population (100,000 tables of 8192 entries would be 6.5 GB decoded at once). Every table's
+        episodes depend on its own table and the seed only, so the values do not depend on the blocks."""
+        per = max(1, DECODE_BYTES // (self.layout.entries * self.layout.m * 8))
+        return [(start, min(count, start + per)) for start in range(0, count, per)] or [(0, 0)]
 
     def outcome(self, genomes: np.ndarray, seed: int, wants: tuple[str, ...], first: int = 0) -> tuple[np.ndarray, Any]:
         """:meth:`evaluate`'s fitness and what the episodes showed besides it: an
         :class:`~gaframe.contract.outcome.Outcome` of what ``wants`` names, each the mean over the episodes."""
         from gaframe.contract.outcome import Outcome, check_behaviour
 
+        spans = self.blocks(len(genomes))
+        if len(spans) > 1:
+            parts = [self.outcome(genomes[a:b], seed, wants, first + a) for a, b in spans]
+            return np.concatenate([p[0] for p in parts]), Outcome.concatenate([p[1] for p in parts])
         tables = self.layout.decode(genomes)
         scores, behaviours, usage, infos = [], [], [], []
         names: tuple[str, ...] = ()

@@ -171,3 +171,26 @@ def test_the_parts_together_are_a_run(tmp_path):
     result = run.execute()
     assert result.generations == run.search.generation == len(run.history)
     assert run.recorder is not None and run.recorder.checkpointed == result.generations
+
+
+@pytest.mark.parametrize("env", ["platformer", "maze"])
+def test_a_population_played_in_blocks_scores_as_played_at_once(monkeypatch, env):
+    """Large populations are decoded and played a block at a time (memory follows the block): the same
+    values, bit for bit, as one block, for the fitness and for what an engine that wants more sees."""
+    from gaframe.runtime import problem as problem_module
+    from gaframe.runtime.config import RunConfig
+    from gaframe.runtime.problem import Problem
+
+    config = RunConfig(env=env, seed=1).resolved()
+    task = Problem.of(config).build()
+    genomes = task.layout.random(37, np.random.default_rng(5))
+    whole = task.evaluate(genomes, seed=11)
+    seen_whole = task.outcome(genomes, 11, ("behaviour", "usage", "info"))
+    monkeypatch.setattr(problem_module, "DECODE_BYTES", task.layout.entries * task.layout.m * 8 * 5)
+    assert len(task.blocks(37)) == 8  # 7 blocks of 5 and one of 2
+    np.testing.assert_array_equal(task.evaluate(genomes, seed=11), whole)
+    fitness, seen = task.outcome(genomes, 11, ("behaviour", "usage", "info"))
+    np.testing.assert_array_equal(fitness, seen_whole[0])
+    np.testing.assert_array_equal(seen.behaviour, seen_whole[1].behaviour)
+    np.testing.assert_array_equal(seen.usage, seen_whole[1].usage)
+    assert seen.info.keys() == seen_whole[1].info.keys()
