@@ -161,6 +161,7 @@ def with_suggestions(cfg: RunConfig, task: Task, registry: Registry) -> RunConfi
         raise PluginError("environment", f"suggested_settings must be a dict with keys among "
                                          f"{', '.join(SUGGESTIBLE)}, got {suggested!r}", task.who("environment"))
     changes: dict[str, Any] = {}
+    suggested_plays = cfg.engine is None  # the suggested engine (if any) is what the run plays
     if cfg.engine is None:
         engine = suggested.get("engine")
         changes["engine"] = DEFAULT_ENGINE
@@ -168,10 +169,11 @@ def with_suggestions(cfg: RunConfig, task: Task, registry: Registry) -> RunConfi
             try:
                 changes["engine"] = registry.qualified(registry.get("engine", engine))
             except GaframeError:
+                suggested_plays = False
                 say_once(f"{task.who('environment')} suggests the engine {engine!r}, which is not installed; "
                          f"playing {DEFAULT_ENGINE} (install the distribution that registers it, or pass --engine)")
-    if cfg.mutation_rate is None:
-        rate = suggested.get("mutation_rate") if cfg.engine is None or "engine" not in suggested else None
+    if cfg.mutation_rate is None:  # a suggested rate goes with the suggested engine, where that is what plays
+        rate = suggested.get("mutation_rate") if suggested_plays or "engine" not in suggested else None
         ok = isinstance(rate, (int, float)) and not isinstance(rate, bool) and 0 <= rate <= 1
         changes["mutation_rate"] = float(rate) if ok else DEFAULT_MUTATION_RATE
     if cfg.generations is None:

@@ -194,3 +194,29 @@ def test_a_population_played_in_blocks_scores_as_played_at_once(monkeypatch, env
     np.testing.assert_array_equal(seen.behaviour, seen_whole[1].behaviour)
     np.testing.assert_array_equal(seen.usage, seen_whole[1].usage)
     assert seen.info.keys() == seen_whole[1].info.keys()
+
+
+def test_a_game_suggests_what_a_run_leaves_unset_and_the_users_settings_win():
+    from types import SimpleNamespace
+
+    from gaframe.runtime.compose import with_suggestions
+    from gaframe.runtime.registry import get_registry
+
+    registry = get_registry()
+
+    def task(**suggested):
+        return SimpleNamespace(env=SimpleNamespace(suggested_settings=suggested), who=lambda kind: "game 'g'")
+
+    bare = RunConfig(env="maze")
+    cfg = with_suggestions(bare, task(engine="plus-selection", mutation_rate=0.01, generations=300), registry)
+    assert (cfg.engine, cfg.mutation_rate, cfg.generations) == ("gaframe-ga:plus-selection", 0.01, 300)
+    cfg = with_suggestions(bare.replace(engine="generational"), task(engine="plus-selection", mutation_rate=0.01),
+                           registry)
+    assert (cfg.engine, cfg.mutation_rate, cfg.generations) == ("generational", 0.05, 100)  # the rate goes with it
+    with pytest.warns(UserWarning, match="suggests the engine 'no-such-engine', which is not installed"):
+        cfg = with_suggestions(bare, task(engine="no-such-engine", mutation_rate=0.01), registry)
+    assert (cfg.engine, cfg.mutation_rate) == ("gaframe-ga:generational", 0.05)
+    assert with_suggestions(bare, task(), registry).replace(seed=None) == bare.replace(
+        engine="gaframe-ga:generational", mutation_rate=0.05, generations=100)
+    with pytest.raises(GaframeError, match="suggested_settings must be a dict with keys among"):
+        with_suggestions(bare, task(population=5), registry)
