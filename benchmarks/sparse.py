@@ -194,8 +194,8 @@ def main(argv: list[str] | None = None) -> None:
                       flush=True)
             if "gaframe" in medians and "q-learning" in medians:
                 ratios[task] = medians["gaframe"] / medians["q-learning"]
-    print(f"| task | target | method | solved | median s (command) | median evaluations to target | "
-          f"median exact value | gaframe s / Q-learning s |")
+    print("| task | target | method | solved | median s (command) | median evaluations to target | "
+          "median exact value | gaframe s / Q-learning s |")
     print("| --- | --- | --- | --- | --- | --- | --- | --- |")
     for task, method, solved, count, seconds, evaluations, value in rows:
         env_id, options, target, kind, _ = TASKS[task]
