@@ -91,17 +91,22 @@ class KnownMDP:
 
     def _walk(self, policies: np.ndarray) -> np.ndarray:
         """Expected visits where every move is certain and the start is one state: one walker per table, its
-        positions recorded step by step (a few numpy calls a step) and counted once at the end."""
+        positions recorded step by step (a few numpy calls a step) and counted once at the end.
+
+        A walker still going after ``states`` steps has met a state twice, so it goes round a cycle until
+        the step cap and never ends: its remaining visits are counted from one lap of the cycle instead of
+        being walked (the cliff's 200-step cap is then 96 steps of walking)."""
         count, states = policies.shape
         nxt, ends = self._certain
         position = np.full(count, int(np.flatnonzero(self.start)[0]))
         table = np.arange(count)
         sink = count * states  # where a walker that has ended is counted: a slot past the tables'
-        trail = np.empty((self.horizon, count), dtype=np.int64)
         flat = table * states
+        walked = min(self.horizon, states) if 2 * states < self.horizon else self.horizon
+        trail = np.empty((walked, count), dtype=np.int64)
         steps = 0
         alive = np.ones(count, dtype=bool)
-        for steps in range(1, self.horizon + 1):
+        for steps in range(1, walked + 1):
             np.add(flat, position, out=trail[steps - 1])
             trail[steps - 1][~alive] = sink
             action = policies[table, position]
@@ -109,7 +114,24 @@ class KnownMDP:
             position = nxt[position, action]
             if steps % 8 == 0 and not alive.any():
                 break
-        return np.bincount(trail[:steps].ravel(), minlength=sink + 1)[:sink].reshape(count, states).astype(np.float64)
+        counts = np.bincount(trail[:steps].ravel(), minlength=sink + 1)[:sink].astype(np.float64)
+        left = self.horizon - steps
+        if left > 0 and alive.any():  # on their cycles: one more lap of up to `states` steps, counted to the cap
+            going = np.flatnonzero(alive)
+            lap = np.empty((states, len(going)), dtype=np.int64)
+            here = position[going]
+            for j in range(states):
+                lap[j] = here
+                here = nxt[here, policies[going, here]]
+            first = lap[0]
+            returns = lap[1:] == first  # (states - 1, walkers): back at the lap's first state
+            length = np.where(returns.any(axis=0), np.argmax(returns, axis=0) + 1, states)
+            j = np.arange(states)[:, None]
+            # step `steps + i` (i < left) is at lap[i % length]: lap position j < length is visited this often
+            often = np.where(j < np.minimum(length, left)[None, :], (left - 1 - j) // length[None, :] + 1, 0)
+            counts += np.bincount((lap + (going * states)[None, :]).ravel(), weights=often.ravel(),
+                                  minlength=sink)
+        return counts.reshape(count, states)
 
     def _spread(self, policies: np.ndarray) -> np.ndarray:
         """Expected visits where moves are random: the state distribution pushed a step at a time."""
