@@ -364,8 +364,7 @@ class GymEnv:
         elsewhere the kernel's defaults. docs/sparse.md measures both choices."""
         if not self.batch_exact:
             return {}
-        bits = int(self._table_bits) if self._table_bits else 0
-        return {"engine": SPARSE_ENGINE, "mutation_rate": round(min(0.05, 2.0 / bits), 6) if bits else 0.05,
+        return {"engine": SPARSE_ENGINE, "mutation_rate": round(min(0.05, 2.0 / self._table_bits), 6),
                 "generations": SPARSE_GENERATIONS}
 
     @property

@@ -23,13 +23,14 @@ from typing import Any, Mapping
 import numpy as np
 
 from gaframe import EngineSetup, GaframeError, Outcome
+from gaframe_ga.engine import PopulationEngine
 
 #: Behaviour dimensions a grid archive takes (bins ** dims cells).
 MAX_DIMENSIONS = 4
 MAX_CELLS = 1_000_000
 
 
-class MapElites:
+class MapElites(PopulationEngine):
     """Built from one ``gaframe.EngineSetup``; option ``bins`` (10 per dimension). See the module."""
 
     wants = ("behaviour",)
@@ -41,17 +42,9 @@ class MapElites:
             raise GaframeError(f"map-elites engine: bins must be an integer in [2, 1000], got {bins!r}")
         if setup.population < 1:
             raise GaframeError(f"map-elites engine: population must be >= 1, got {setup.population}")
-        self.layout, self.size, self.rng, self.bins = setup.layout, setup.population, setup.rng, bins
-        self.crossover, self.mutation = setup.crossover, setup.mutation
-        self.crossover_rate, self.mutation_rate = setup.crossover_rate, setup.mutation_rate
-        if setup.initial is not None:
-            self.population = np.asarray(setup.initial, dtype=np.uint8).copy()
-            if self.population.shape != (self.size, self.layout.genome_length):
-                raise GaframeError(f"map-elites engine: initial population must have shape ({self.size}, "
-                                   f"{self.layout.genome_length}), got {self.population.shape}")
-        else:
-            self.population = self.layout.random(self.size, self.rng)
-        self.generation = 0
+        self.bins = bins
+        self._operators(setup)  # the run's crossover and mutation at their rates (its selection is not used)
+        self._start(setup)  # layout, size, generator, the first population (setup.initial, checked, or random)
         self.dims = 0  # fixed by the first behaviour seen
         self.cells = np.zeros(0, dtype=np.int64)                      # the filled cells' indices, ascending
         self.elites = np.zeros((0, self.layout.genome_length), np.uint8)
@@ -79,13 +72,8 @@ class MapElites:
         index = np.clip((behaviour * self.bins).astype(np.int64), 0, self.bins - 1)
         return np.ravel_multi_index(tuple(index.T), (self.bins,) * behaviour.shape[1])
 
-    def ask(self) -> np.ndarray:
-        return self.population
-
     def tell(self, fitness: np.ndarray) -> None:
-        fitness = np.asarray(fitness, dtype=np.float64)
-        if fitness.shape != (self.size,):
-            raise GaframeError(f"map-elites engine: tell() needs {self.size} fitness values, got {fitness.shape}")
+        fitness = self._fitness(fitness)
         if self.behaviour is None:
             raise GaframeError("map-elites engine: tell() before observe(): the kernel gives the behaviour first")
         behaviour, self.behaviour = self.behaviour, None
@@ -136,21 +124,15 @@ class MapElites:
         return np.asarray(self.mutation(children, self.mutation_rate, self.rng, self.layout), dtype=np.uint8)
 
     def state(self) -> dict[str, Any]:
-        return {"population": self.population, "generation": self.generation, "rng": self.rng.bit_generator.state,
-                "dims": self.dims, "cells": self.cells, "elites": self.elites, "elite_fitness": self.elite_fitness,
-                "elite_behaviour": self.elite_behaviour, "bins": self.bins, "names": list(self.names)}
+        return {**super().state(), "dims": self.dims, "cells": self.cells, "elites": self.elites,
+                "elite_fitness": self.elite_fitness, "elite_behaviour": self.elite_behaviour, "bins": self.bins,
+                "names": list(self.names)}
 
     def restore(self, state: Mapping[str, Any]) -> None:
-        population = np.asarray(state["population"], dtype=np.uint8)
-        if population.shape != (self.size, self.layout.genome_length):
-            raise GaframeError(f"map-elites engine: checkpoint population has shape {population.shape}, expected "
-                               f"({self.size}, {self.layout.genome_length})")
         if int(state.get("bins", self.bins)) != self.bins:
             raise GaframeError(f"map-elites engine: the checkpoint's archive has {state['bins']} bins a dimension, "
                                f"this run {self.bins}")
-        self.population = population.copy()
-        self.generation = int(state["generation"])
-        self.rng.bit_generator.state = state["rng"]
+        super().restore(state)  # population, generation, generator
         self.dims = int(state["dims"])
         self.cells = np.asarray(state["cells"], dtype=np.int64).copy()
         self.elites = np.asarray(state["elites"], dtype=np.uint8).reshape(len(self.cells), -1).copy()
