@@ -5,7 +5,8 @@ the hook marker and spec classes, the episode and table types, the engine's setu
 object, the errors, the data-file helpers and, for evaluators, ``Problem`` and
 ``free_cores`` (imported on first use, so ``import gaframe`` stays light); for an engine, ``Checked``
 (the kernel's wrapper around the operators it hands over); for a bridge that builds components
-as a run does, ``get_registry``.
+as a run does, ``get_registry``; for an experiment tracker, ``TrackerSpec`` and the ``Tracker``
+protocol with what it is handed (``RunView``, ``GenerationStats``, ``RunResult``).
 
 For scripts and notebooks: ``evolve``, ``open_run``, ``load_policy``, ``make_engine`` and
 ``use_plugin`` (a plugin module without a distribution; ``docs/python.md``), also imported on
@@ -22,7 +23,8 @@ from gaframe.contract.errors import GaframeDeprecationWarning, GaframeError, Plu
 from gaframe.contract.gamedata import check_count, numbered_lines, one_scenario, read_data_file, scenario_names
 from gaframe.contract.hookspecs import hookimpl
 from gaframe.contract.outcome import WANTS, Outcome
-from gaframe.contract.protocols import EngineSetup
+from gaframe.contract.observed import GenerationStats, RunResult, RunView
+from gaframe.contract.protocols import EngineSetup, Tracker
 from gaframe.contract.specs import (
     ActionCodecSpec,
     CrossoverSpec,
@@ -34,6 +36,7 @@ from gaframe.contract.specs import (
     OperatorSpec,
     PerceptionSpec,
     SelectionSpec,
+    TrackerSpec,
 )
 from gaframe.contract.table import TableLayout
 from gaframe.runtime.rollout import rollout
@@ -70,6 +73,7 @@ __all__ = [
     "FitnessSpec",
     "GaframeDeprecationWarning",
     "GaframeError",
+    "GenerationStats",
     "MutationSpec",
     "OperatorSpec",
     "Outcome",
@@ -77,9 +81,13 @@ __all__ = [
     "PluginError",
     "Problem",
     "Result",
+    "RunResult",
+    "RunView",
     "SelectionSpec",
     "TableLayout",
     "Task",
+    "Tracker",
+    "TrackerSpec",
     "WANTS",
     "check_count",
     "evolve",

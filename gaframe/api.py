@@ -285,18 +285,21 @@ def _split(settings: Mapping[str, Any], options: Mapping[str, Any] | None) -> tu
 
 def evolve(env: str, *, seed: int | None = None, out: str | Path | None = None,
            options: Mapping[str, Any] | None = None, on_generation: Callable[[Any], Any] | None = None,
-           seed_from: str | Path | None = None, registry: Any = None, **settings: Any) -> Result:
+           seed_from: str | Path | None = None, registry: Any = None, track: Any = None,
+           **settings: Any) -> Result:
     """Evolve a controller for ``env``, as ``gaframe run --env ENV`` does, and return the result.
 
     ``on_generation(stats)`` is called after each generation (``stats.generation``,
     ``.best``, ``.mean``, ...) and stops the run by returning True. Ctrl-C stops at the end
-    of the generation and returns the result so far.
+    of the generation and returns the result so far. ``track`` logs the run to experiment
+    trackers too, as ``--track`` does: a name (``"mlflow"``), a list of names, or a mapping of
+    names to their options (``{"mlflow": {"tracking_uri": "http://localhost:5000"}}``).
     """
     from gaframe.runtime.run import Run
 
     run_settings, opts = _split(settings, options)
-    config = RunConfig.from_mapping({"env": env, "seed": _plain(seed), **run_settings, "options": opts},
-                                    where="gaframe.evolve")
+    config = RunConfig.from_mapping({"env": env, "seed": _plain(seed), **run_settings, "options": opts,
+                                     "track": track or {}}, where="gaframe.evolve")
     run = Run(config, out, registry=registry, seed_from=seed_from, on_generation=on_generation,
               write=out is not None)
     _execute(run)

@@ -85,10 +85,13 @@ def cli() -> None:
 @_opt("--from", "seed_from", type=click.Path(file_okay=False),
       help="Seed the population with this run's elitist (iterated learning).")
 @click.option("--set", "sets", multiple=True, metavar="KEY=VALUE",
-              help="Component option: KEY for the environment, KIND.KEY for another (selection.size=5).")
+              help="Component option: KEY for the environment, KIND.KEY for another (selection.size=5), "
+                   "track.NAME.KEY for a tracker's.")
+@click.option("--track", "track", multiple=True, metavar="NAME",
+              help="Log the run to an experiment tracker too (mlflow, tensorboard; may be repeated).")
 @click.option("--quiet", "-q", is_flag=True, help="Print nothing but errors.")
 def run(config_file: str | None, out: str | None, seed_from: str | None, sets: tuple[str, ...],
-        quiet: bool, **flags: Any) -> None:
+        track: tuple[str, ...], quiet: bool, **flags: Any) -> None:
     """Evolve a controller for an environment and write a run directory."""
     from gaframe.runtime.run import Run
 
@@ -97,7 +100,7 @@ def run(config_file: str | None, out: str | None, seed_from: str | None, sets: t
     where = config_file or "command line"
     if "env" not in data:
         raise GaframeError("no environment given: pass --env NAME (see `gaframe plugins`)")
-    config = RunConfig.from_mapping(data, where=where).with_options(parse_sets(sets))
+    config = RunConfig.from_mapping(data, where=where).with_options(parse_sets(sets)).with_tracks(track)
     progress = None if quiet else Progress()
     run_ = Run(config, out, seed_from=seed_from, progress=progress)
     result = _execute(run_, progress)
@@ -326,6 +329,8 @@ def show(run_dir: str) -> None:
               help="A run setting or component option to vary, values split by |, e.g. series_length=1|2|3 "
                    "or course=oval|hairpin (a comma stays in a value: course=oval|oval,chicane).")
 @click.option("--set", "sets", multiple=True, metavar="KEY=VALUE", help="Component option for every run.")
+@click.option("--track", "track", multiple=True, metavar="NAME",
+              help="Log the sweep to an experiment tracker (one parent record, a child per run; may be repeated).")
 @click.option("--jobs", type=int, default=1, help="Whole runs at once: this process and J - 1 worker processes.")
 @click.option("--out", type=click.Path(file_okay=False), required=True,
               help="Sweep directory (must not exist, unless --resume).")
@@ -336,7 +341,7 @@ def show(run_dir: str) -> None:
 @click.option("--generations", type=int, default=None, help="Generation limit.  [default: 100]")
 @click.option("--population", type=int, default=None, help="Population size.  [default: 100]")
 def sweep_(env: str, config_file: str | None, seeds: str, vary: tuple[str, ...], sets: tuple[str, ...],
-           jobs: int, out: str, resume: bool, evaluator: str, generations: int | None,
+           track: tuple[str, ...], jobs: int, out: str, resume: bool, evaluator: str, generations: int | None,
            population: int | None) -> None:
     """Run every setting with several seeds and tabulate how often each solved (95% Wilson intervals),
     and how often generation 1, the random initial population, already did."""
@@ -346,7 +351,8 @@ def sweep_(env: str, config_file: str | None, seeds: str, vary: tuple[str, ...],
     data: dict[str, Any] = RunConfig.load(config_file) if config_file else {}
     data.update({"env": env, "evaluator": evaluator})
     data.update({k: v for k, v in (("generations", generations), ("population", population)) if v is not None})
-    base = RunConfig.from_mapping(data, where=config_file or "command line").with_options(parse_sets(sets))
+    base = RunConfig.from_mapping(data, where=config_file or "command line").with_options(parse_sets(sets)) \
+        .with_tracks(track)
     bar = SweepBar()
     try:
         rows = sweep(base, [Variation.parse(v) for v in vary], seed_list, Path(out), jobs,

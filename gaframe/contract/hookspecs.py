@@ -34,6 +34,7 @@ if TYPE_CHECKING:
         OperatorSpec,
         PerceptionSpec,
         SelectionSpec,
+        TrackerSpec,
     )
 
 PROJECT = "gaframe"
@@ -168,6 +169,21 @@ def gaframe_evaluators() -> Iterable[EvaluatorSpec]:
         @gaframe.hookimpl
         def gaframe_evaluators():
             yield EvaluatorSpec(name="serial", factory="gaframe.runtime.evaluators:SerialEvaluator")
+    """
+
+
+@hookspec
+def gaframe_trackers() -> Iterable[TrackerSpec]:
+    """Yield experiment trackers (``--track``): a run's parameters, metrics and files, logged elsewhere.
+
+    A tracker logs only for a run that names it. Its factory takes the run's ``[track.NAME]`` options
+    and builds an object with ``start``, ``log`` and ``finish`` (see ``gaframe.Tracker``).
+
+    Example::
+
+        @gaframe.hookimpl
+        def gaframe_trackers():
+            yield TrackerSpec(name="mlflow", factory="gaframe_mlflow.tracker:MlflowTracker")
     """
 
 

@@ -110,6 +110,12 @@ class RunView:
     evaluation_path = property(lambda self: self._run.task.path)
 
     @property
+    def params(self) -> dict[str, Any]:
+        """The resolved configuration, flat (``options.env.course``), each value a string, number or
+        bool (lists as their JSON): what a tracker logs as the run's parameters."""
+        return flat_params(self._run.config.to_dict())
+
+    @property
     def path(self) -> Path | None:
         return self._run.directory.path if self._run.directory is not None else None
 
@@ -124,6 +130,26 @@ class RunView:
         deprecated(f"{caller}: run.task in an observer hook is deprecated since gaframe 0.2; read run.config, "
                    f"run.layout, run.path and run.evaluation_path of the read-only view instead")
         return self._run.task
+
+
+def flat_params(config: dict[str, Any]) -> dict[str, Any]:
+    """``{"options": {"env": {"course": "oval"}}}`` -> ``{"options.env.course": "oval"}``; the tracking
+    options themselves are left out (they say where a run is logged, not what it plays)."""
+    import json
+
+    flat: dict[str, Any] = {}
+
+    def walk(prefix: str, value: Any) -> None:
+        if isinstance(value, dict) and value:
+            for key, inner in value.items():
+                walk(f"{prefix}.{key}" if prefix else str(key), inner)
+        elif isinstance(value, (str, int, float, bool)):
+            flat[prefix] = value
+        else:
+            flat[prefix] = json.dumps(value, default=str)
+
+    walk("", {k: v for k, v in config.items() if k != "track"})
+    return flat
 
 
 @dataclass(frozen=True)

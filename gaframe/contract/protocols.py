@@ -189,3 +189,35 @@ class Evaluator(Protocol):
     def evaluate(self, genomes: np.ndarray, seed: int) -> np.ndarray: ...
 
     def close(self) -> None: ...
+
+
+@runtime_checkable
+class Tracker(Protocol):
+    """An experiment tracker: what a run did, sent where its users compare runs (MLflow, TensorBoard).
+
+    Built once per run from the run's ``[track.NAME]`` options, and called by the kernel, never inside
+    an episode:
+
+    - ``start(run, resumed)`` before the first generation is played. ``run`` is the read-only
+      :class:`gaframe.RunView` (``run.params``: the resolved configuration, flat; ``run.path``: the run
+      directory, None for a run kept in memory). It may return a small JSON mapping (the tracker's run
+      id, say); the kernel keeps it in the run directory's ``tracking.json``, and a resumed run's
+      ``start`` gets it back as ``resumed`` (None for a new run), so it can continue the same record.
+    - ``log(stats, fitness)`` after each generation: its ``history.csv`` row (:class:`gaframe.GenerationStats`)
+      and a read-only copy of the generation's fitness array. It runs in the generation loop: keep it
+      quick (buffer, and send in batches).
+    - ``finish(run, result, files)`` once the run's files are written: the :class:`gaframe.RunResult`
+      and the files of the run directory worth keeping (``elitist.json``, ``result.json``, the pictures).
+
+    Optional: ``failed(run, status)`` when the run stops without finishing (``status`` is
+    ``"interrupted"`` or ``"failed"``); ``sweep_started(sweep)`` in ``gaframe sweep`` before the
+    first run, with ``sweep["directory"]``, ``sweep["params"]`` and ``sweep["runs"]``, returning options
+    added to each run's ``[track.NAME]`` (a parent run's id), and ``sweep_finished(summary, files)``
+    at its end with the rows of ``summary.csv``.
+    """
+
+    def start(self, run: Any, resumed: Mapping[str, Any] | None) -> Mapping[str, Any] | None: ...
+
+    def log(self, stats: Any, fitness: np.ndarray) -> None: ...
+
+    def finish(self, run: Any, result: Any, files: Any) -> None: ...

@@ -186,6 +186,17 @@ class EvaluatorSpec(ComponentSpec):
     kind = "evaluator"
 
 
+@dataclass(frozen=True)
+class TrackerSpec(ComponentSpec):
+    """An experiment tracker (``--track``): a run's parameters, metrics and files sent elsewhere.
+
+    Opt-in: an installed tracker logs only for a run that names it (``--track NAME``, ``[track.NAME]``
+    in the config, ``gaframe.evolve(..., track=NAME)``).
+    """
+
+    kind = "tracker"
+
+
 #: The kinds a user picks by name, in display order, with the hook that yields them.
 KINDS: dict[str, str] = {
     "environment": "gaframe_environments",
@@ -197,6 +208,7 @@ KINDS: dict[str, str] = {
     "crossover": "gaframe_crossovers",
     "mutation": "gaframe_mutations",
     "evaluator": "gaframe_evaluators",
+    "tracker": "gaframe_trackers",
 }
 
 SPEC_TYPES: dict[str, type[ComponentSpec]] = {
@@ -210,6 +222,7 @@ SPEC_TYPES: dict[str, type[ComponentSpec]] = {
     "gaframe_mutations": MutationSpec,
     "gaframe_variation_operators": OperatorSpec,  # 0.1: both kinds in one hook, deprecated
     "gaframe_evaluators": EvaluatorSpec,
+    "gaframe_trackers": TrackerSpec,
 }
 
 #: Hooks of 0.1 that still work, with what replaces them.

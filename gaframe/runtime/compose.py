@@ -25,6 +25,7 @@ from gaframe.runtime.evaluators import default_evaluator, importing_main_again
 from gaframe.runtime.problem import Problem, Task
 from gaframe.runtime.registry import Registry, check_options, get_registry
 from gaframe.runtime.seeds import engine_rng
+from gaframe.runtime.tracking import check_trackers
 
 #: The kinds whose component a run makes, in the order ``result.json``'s versions list them.
 COMPONENTS = ("environment", "perception", "codec", "fitness", "engine", "selection", "crossover", "mutation",
@@ -115,6 +116,7 @@ def compose(config: RunConfig, registry: Registry | None = None, seed_from: Any 
         if getattr(cfg, kind) is not None:
             reg.get(kind, getattr(cfg, kind))
     check_pairing(cfg, reg)
+    check_trackers(cfg, reg)
     problem = Problem.of(cfg, reg)
     task = problem.task()  # the serial evaluator plays this one too
     if cfg.episodes > 1 and task.deterministic:

@@ -76,8 +76,12 @@ class RunConfig:
     max_steps: int = 1_000_000
     episode_seconds: float = 60.0
     options: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)
+    #: experiment trackers, each with its options: ``{"mlflow": {"tracking_uri": ...}}`` (``[track.mlflow]``
+    #: in a config file, ``--track mlflow`` on the command line); a list of names is taken as names without options
+    track: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
+        object.__setattr__(self, "track", tracks(self.track))
         self.validate()
 
     # -- validation ---------------------------------------------------------------------------
@@ -210,14 +214,24 @@ class RunConfig:
             options={**self.options, "env": {**spec.options, **user_env}},
         )
 
+    def with_tracks(self, names: Any = (), options: Mapping[str, Mapping[str, Any]] | None = None) -> RunConfig:
+        """The configuration with these trackers added (``--track``), and their options (``--set track.NAME.KEY=V``)."""
+        merged = {k: dict(v) for k, v in self.track.items()}
+        for name, values in {**tracks(names), **dict(options or {})}.items():
+            merged.setdefault(name, {}).update(values)
+        return self.replace(track=merged)
+
     def replace(self, **changes: Any) -> RunConfig:
         return dataclasses.replace(self, **changes)
 
     def with_options(self, extra: Mapping[str, Mapping[str, Any]]) -> RunConfig:
+        """The configuration with ``parse_sets``'s options merged in (its ``"track"`` into ``track``)."""
         merged = {k: dict(v) for k, v in self.options.items()}
         for kind, values in extra.items():
-            merged.setdefault(kind, {}).update(values)
-        return self.replace(options=merged)
+            if kind != "track":
+                merged.setdefault(kind, {}).update(values)
+        config = self.replace(options=merged)
+        return config.with_tracks(options=extra["track"]) if "track" in extra else config
 
     def to_dict(self) -> dict[str, Any]:
         out: dict[str, Any] = {}
@@ -225,12 +239,36 @@ class RunConfig:
             value = getattr(self, name)
             if name == "options":
                 value = {k: dict(v) for k, v in value.items() if v}
+            elif name == "track":
+                value = {k: dict(v) for k, v in value.items()}
             if value is not None and value != {}:
                 out[name] = value
         return out
 
     def to_toml(self) -> str:
         return tomli_w.dumps(self.to_dict())
+
+
+def tracks(value: Any) -> dict[str, dict[str, Any]]:
+    """The ``track`` setting as ``{name: {options}}``: from a name, a list of names or such a mapping."""
+    if value is None or value == ():
+        return {}
+    if isinstance(value, str):
+        value = [value]
+    if isinstance(value, Mapping):
+        items = list(value.items())
+    elif isinstance(value, (list, tuple)):
+        items = [(name, {}) for name in value]
+    else:
+        raise GaframeError(f"track must name trackers (track = [\"mlflow\"], or [track.mlflow] tables), got {value!r}")
+    out: dict[str, dict[str, Any]] = {}
+    for name, options in items:
+        if not isinstance(name, str) or not name or "." in name:
+            raise GaframeError(f"track: a tracker's name must be a non-empty string without '.', got {name!r}")
+        if not isinstance(options, Mapping):
+            raise GaframeError(f"track.{name} must be a table of KEY = VALUE, got {options!r}")
+        out[name] = dict(options)
+    return out
 
 
 RECORDED = ("env", "seed", "perception", "codec", "fitness", "evaluator")  # what every run's config.toml names
@@ -271,6 +309,12 @@ def parse_sets(items: tuple[str, ...] | list[str]) -> dict[str, dict[str, Any]]:
         if not sep or not key:
             raise GaframeError(f"--set takes KEY=VALUE, got {item!r}")
         kind, dot, name = key.partition(".")
+        if kind == "track" and dot:  # a tracker's option: track.mlflow.tracking_uri=URL
+            tracker, dot, option = name.partition(".")
+            if not tracker or not dot or not option:
+                raise GaframeError(f"--set {item!r}: a tracker's option is track.NAME.KEY=VALUE")
+            out.setdefault("track", {}).setdefault(tracker, {})[option] = parse_value(raw.strip())
+            continue
         if not dot:
             kind, name = "env", key
         elif kind not in OPTION_KINDS:

@@ -78,6 +78,9 @@ class Search:
         self._scanned: Any = None  # the engine whose population was last checked bit for bit
         self._engine_arrays: dict[str, np.ndarray] = {}
         self.history: list[dict[str, Any]] = []
+        # a copy of each generation's fitness, made before tell() (which may change it) for those who read it
+        self.keep_fitness = False
+        self.last_fitness: np.ndarray | None = None
         self.best_genome: np.ndarray | None = None
         self.best_fitness = -1.0
         self.best_seed = 0  # the episode seed the elitist earned its fitness with
@@ -174,6 +177,8 @@ class Search:
             self.best_genome = population[best].copy()
             self.best_seed = generation_seed(cfg.seed, self.generation)  # type: ignore[arg-type]
         deterministic = self.deterministic
+        if self.keep_fitness:
+            self.last_fitness = fitness.copy()
         candidate = None
         if not deterministic and top >= cfg.target:  # kept before tell(), which may breed in place
             candidate = (population[best].copy(), generation_seed(cfg.seed, self.generation))  # type: ignore[arg-type]

@@ -238,7 +238,7 @@ CHECKPOINT_SECONDS = 1.0
 
 #: Settings a resume may change: the generation limit, and the guards against endless episodes
 #: (they change no episode that ends; one that does not ends the run with an error).
-UNPLAYED = frozenset({"generations", "max_steps", "episode_seconds"})
+UNPLAYED = frozenset({"generations", "max_steps", "episode_seconds", "track"})
 
 
 def played_config(config: RunConfig) -> dict[str, Any]:

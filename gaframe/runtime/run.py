@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import dataclasses
 import shutil
+import sys
 from pathlib import Path
 from typing import Any, Callable
 
@@ -36,6 +37,13 @@ from gaframe.runtime.loop import Search
 from gaframe.runtime.recorder import CHECKPOINT_SECONDS, Recorder
 from gaframe.runtime.registry import Registry
 from gaframe.runtime.seeds import validation_seed
+from gaframe.runtime.tracking import Tracking
+
+
+def failing() -> bool:
+    """An exception (not Ctrl-C or SIGTERM) is on its way out."""
+    exc = sys.exc_info()[1]
+    return exc is not None and not isinstance(exc, (KeyboardInterrupt, SystemExit))
 
 
 def _read(part: str, name: str) -> property:
@@ -62,6 +70,8 @@ class Run:
         stops the run by returning True."""
         self.composition: Composition = compose(config, registry, seed_from)
         self.search = Search(self.composition)
+        self.tracking = Tracking(self.config, self.registry)
+        self.search.keep_fitness = bool(self.tracking)  # a tracker sees each generation's fitness
         self.seed_from = self.composition.seed_from
         self.progress = progress
         self.on_generation = on_generation
@@ -130,6 +140,8 @@ class Run:
                                                  cfg.to_toml()))
             if self.directory is not None:
                 self.directory.lock()
+            if self.tracking:
+                self.tracking.start(self.view, self.directory.path if self.directory is not None else None)
             self._observe(hook, "gaframe_run_started")
             self.search.run(evaluator, self._after_generation(hook))
             # every stop: the last generation's state, written while the elitist is replayed and drawn
@@ -148,6 +160,8 @@ class Run:
         finally:
             if not looped:
                 self._flush(quiet=True)  # Ctrl-C, SIGTERM, any error: the last finished generation's
+                if self.tracking.started:
+                    self.tracking.failed(self.view, "failed" if failing() else "interrupted")
             evaluator.close()
             if not looped and self.directory is not None:  # failed or interrupted: let the next writer in
                 self.directory.unlock()
@@ -165,6 +179,8 @@ class Run:
                 self.directory.unlock()
         try:
             self._observe(hook, "gaframe_run_finished", result=result)
+            if self.tracking:  # after the observers: the pictures they draw (archive.png) go along
+                self.tracking.finish(self.view, result, self.directory.path if self.directory is not None else None)
         except PluginError as exc:  # the files are written: say so
             raise exc.named("", f"; the run's files in {self.directory.path if self.directory else '(memory)'} "
                                 f"are complete") from exc.__cause__
@@ -175,10 +191,13 @@ class Run:
         stop rule; True stops the run."""
         observed = hook.gaframe_generation_done
         search = self.search
+        tracking = self.tracking if self.tracking else None
 
         def after(stats: GenerationStats) -> bool:
             if self.recorder is not None:
                 self.recorder.take(search.snapshot(), search.history, at_most_every=CHECKPOINT_SECONDS)
+            if tracking:
+                tracking.log(stats, search.last_fitness)
             if self.progress:
                 self.progress(stats)
             stopped = False

@@ -23,6 +23,7 @@ every run depends only on its configuration, so the results are the same whateve
 from __future__ import annotations
 
 import csv
+import dataclasses
 import itertools
 import json
 import math
@@ -37,6 +38,7 @@ from pathlib import Path
 from typing import Any, Callable
 
 from gaframe.contract.errors import GaframeError, extended
+from gaframe.contract.observed import flat_params
 from gaframe.runtime.config import RunConfig, parse_sets, parse_value
 
 FIELDS = set(RunConfig.field_names()) - {"options", "env", "seed"}
@@ -268,6 +270,17 @@ def sweep(base: RunConfig, variations: list[Variation], seeds: list[int], out: P
         out.mkdir(parents=True)
         record_path.write_text(json.dumps(record, indent=1) + "\n", encoding="utf-8")
 
+    tracking = None
+    if base.track:  # a parent record for the sweep where the tracker keeps one; every run takes its options
+        from gaframe.runtime.registry import get_registry
+        from gaframe.runtime.tracking import SweepTracking
+
+        tracking = SweepTracking(base, get_registry())
+        extra = tracking.start_sweep(out, {"directory": str(out), "runs": len(runs),
+                                           "params": flat_params(base.to_dict()),
+                                           "vary": {v.key: list(v.values) for v in variations}})
+        runs = [dataclasses.replace(r, config=r.config.with_tracks(options=extra)) for r in runs]
+
     total, done, solved = len(runs), 0, 0
     todo = []
     for r in runs:
@@ -302,4 +315,6 @@ def sweep(base: RunConfig, variations: list[Variation], seeds: list[int], out: P
         writer = csv.DictWriter(fh, fieldnames=COLUMNS + held_out, lineterminator="\n", extrasaction="ignore")
         writer.writeheader()
         writer.writerows(rows)
+    if tracking is not None:
+        tracking.finish_sweep(rows, out)
     return rows

@@ -13,7 +13,7 @@ HOOKS = {name: fn for name, fn in vars(hookspecs).items()
 
 
 def test_there_are_hooks_to_check():
-    assert len(HOOKS) == 13
+    assert len(HOOKS) == 14
 
 
 def test_every_hook_is_documented_with_exactly_its_arguments():

@@ -1,8 +1,11 @@
+import json
+from pathlib import Path
+
 import numpy as np
 
 import gaframe
 from gaframe import (ActionCodecSpec, CrossoverSpec, EngineSpec, EnvironmentSpec, FitnessSpec,
-                     PerceptionSpec, SelectionSpec)
+                     PerceptionSpec, SelectionSpec, TrackerSpec)
 
 
 @gaframe.hookimpl
@@ -145,3 +148,34 @@ class HalfUniform:
         cols = order[np.arange(a.shape[1])[None, :] < half[:, None]]
         mask[rows, cols] = True
         return mask
+
+
+@gaframe.hookimpl
+def gaframe_trackers():
+    yield TrackerSpec(name="jsonl", factory="gaframe_echo.plugin:JsonLines",
+                      summary="a JSON line a generation in the run's track.jsonl (option: path)")
+
+
+class JsonLines:
+    """A third party's tracker, as docs/hooks.md shows it: a JSON line a generation."""
+
+    def __init__(self, path=None):
+        self.path = path
+
+    def start(self, run, resumed):
+        self.path = Path(self.path or (resumed or {}).get("path") or run.path / "track.jsonl")
+        self.file = self.path.open("a", encoding="utf-8")
+        self.file.write(json.dumps({"start": run.generation, "resumed": resumed is not None,
+                                    "env": run.params["env"]}) + "\n")
+        return {"path": str(self.path)}  # kept in tracking.json, handed back on resume
+
+    def log(self, stats, fitness):
+        self.file.write(json.dumps({**stats.row(), "median": float(np.median(fitness))}) + "\n")
+
+    def finish(self, run, result, files):
+        self.file.write(json.dumps({"solved": result.solved, "files": [f.name for f in files]}) + "\n")
+        self.file.close()
+
+    def failed(self, run, status):
+        self.file.write(json.dumps({"status": status}) + "\n")
+        self.file.close()

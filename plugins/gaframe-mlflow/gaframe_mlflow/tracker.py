@@ -1,0 +1,211 @@
+"""The MLflow tracker: a gaframe run as an MLflow run.
+
+- parameters: the resolved configuration, flat (``options.env.course``), logged once at the start;
+- metrics, one step a generation: ``best``, ``mean``, ``std``, ``evaluations``, ``seconds``, ``round``,
+  buffered and sent in one ``log_batch`` every ``flush_seconds`` and at the end, so the generation loop
+  does not wait on the store;
+- at the end: ``best_fitness``, ``solved``, ``generation_solved``, the held-out ``validation_fitness`` and
+  ``test_fitness`` where the run has them, and the run directory's files as artifacts (``elitist.json``,
+  ``result.json``, ``history.csv``, the pictures, the replay GIF);
+- ``gaframe resume`` continues the same MLflow run (its id is in the run directory's ``tracking.json``),
+  each generation's step logged once;
+- ``gaframe sweep --track mlflow``: one parent run for the sweep, each seed or grid point a child run.
+
+Where runs go: ``tracking_uri`` if given (``http://host:5000`` for a server, ``sqlite:///mlflow.db``,
+``file:./mlruns``), else MLflow's own choice: ``MLFLOW_TRACKING_URI`` if set, else its default for the
+working directory (MLflow 3: ``sqlite:///mlflow.db``, artifacts under ``./mlruns``). A relative local URI
+is made absolute once, so a resumed run, or a sweep's worker, reaches the same store.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import time
+from pathlib import Path
+from typing import Any, Mapping
+
+#: One ``log_batch`` call takes at most this many metrics (MLflow's own limit is 1000).
+BATCH = 1000
+#: And at most this many parameters.
+PARAMS = 100
+#: MLflow keeps at most this many characters of a parameter's value.
+PARAM_CHARS = 6000
+SCALARS = ("best", "mean", "std", "evaluations", "seconds", "round")
+
+
+def absolute_uri(uri: str) -> str:
+    """``sqlite:///mlflow.db`` -> ``sqlite:////work/x/mlflow.db``, ``./mlruns`` -> ``file:///work/x/mlruns``;
+    a server's URI as it is."""
+    if uri.startswith("sqlite:///") and not uri.startswith("sqlite:////"):
+        return "sqlite:///" + str(Path(uri[len("sqlite:///"):]).resolve())
+    if uri.startswith("file:") and not uri.startswith("file:///"):
+        return Path(uri[len("file:"):]).resolve().as_uri()
+    if "://" not in uri and not uri.startswith(("databricks", "uc")):
+        return Path(uri).resolve().as_uri()
+    return uri
+
+
+class MlflowTracker:
+    """``--track mlflow``; options (``--set track.mlflow.KEY=VALUE`` or ``[track.mlflow]``):
+
+    - ``tracking_uri``: where runs go (default: MLflow's own choice, see the module);
+    - ``experiment``: the experiment's name, made if it is new (default ``gaframe``);
+    - ``run_name``: the MLflow run's name (default: the run directory's name);
+    - ``flush_seconds``: how long metrics wait in the buffer at most (default 5; 0 sends each generation);
+    - ``parent_run_id``: the MLflow run this one is a child of (``gaframe sweep`` sets it).
+    """
+
+    def __init__(self, tracking_uri: str | None = None, experiment: str = "gaframe", run_name: str | None = None,
+                 flush_seconds: float = 5.0, parent_run_id: str | None = None) -> None:
+        if not isinstance(experiment, str) or not experiment:
+            raise ValueError(f"experiment must be a name, not {experiment!r}")
+        if not isinstance(flush_seconds, (int, float)) or flush_seconds < 0:
+            raise ValueError(f"flush_seconds must be a number >= 0, not {flush_seconds!r}")
+        self.uri = tracking_uri
+        self.experiment = experiment
+        self.run_name = run_name
+        self.flush_seconds = float(flush_seconds)
+        self.parent_run_id = parent_run_id
+        self.client: Any = None
+        self.run_id: str | None = None
+        self.buffer: list[Any] = []
+        self.sent = 0.0
+        self.logged = 0  # a resumed run: the generations the MLflow run already has
+
+    # -- the store ------------------------------------------------------------------------------------
+
+    def _connect(self, uri: str | None) -> None:
+        import mlflow
+        from mlflow.tracking import MlflowClient
+
+        if uri is None:
+            uri = self.uri or mlflow.get_tracking_uri()
+        self.uri = absolute_uri(str(uri))
+        self.client = MlflowClient(tracking_uri=self.uri)
+
+    def _experiment_id(self) -> str:
+        found = self.client.get_experiment_by_name(self.experiment)
+        if found is not None:
+            if found.lifecycle_stage != "active":
+                raise ValueError(f"MLflow experiment {self.experiment!r} is deleted; restore it "
+                                 f"(mlflow experiments restore) or pass another experiment=")
+            return found.experiment_id
+        return self.client.create_experiment(self.experiment)
+
+    def _state(self) -> dict[str, Any]:
+        return {"run_id": self.run_id, "tracking_uri": self.uri, "experiment": self.experiment}
+
+    def _params(self, params: Mapping[str, Any]) -> None:
+        from mlflow.entities import Param
+
+        items = [Param(key, str(value)[:PARAM_CHARS]) for key, value in params.items()]
+        for at in range(0, len(items), PARAMS):
+            self.client.log_batch(self.run_id, params=items[at:at + PARAMS])
+
+    def _flush(self) -> None:
+        if self.buffer:
+            for at in range(0, len(self.buffer), BATCH):
+                self.client.log_batch(self.run_id, metrics=self.buffer[at:at + BATCH])
+            self.buffer = []
+        self.sent = time.monotonic()
+
+    # -- the hook ---------------------------------------------------------------------------------------
+
+    def start(self, run: Any, resumed: Mapping[str, Any] | None) -> dict[str, Any]:
+        if resumed and resumed.get("run_id"):
+            self._connect(resumed.get("tracking_uri"))
+            self.run_id = str(resumed["run_id"])
+            self.client.get_run(self.run_id)  # a run deleted from the store: MLflow says so, in one line
+            self.client.update_run(self.run_id, status="RUNNING")
+            # the generations after the checkpoint are played again, the same: each step is logged once
+            self.logged = max((m.step for m in self.client.get_metric_history(self.run_id, "best")), default=0)
+        else:
+            from mlflow.utils.mlflow_tags import MLFLOW_PARENT_RUN_ID, MLFLOW_SOURCE_NAME, MLFLOW_USER
+
+            self._connect(None)
+            tags = {MLFLOW_SOURCE_NAME: "gaframe", MLFLOW_USER: os.environ.get("USER", "gaframe"),
+                    "gaframe.env": str(run.config.env)}
+            if run.path is not None:
+                tags["gaframe.directory"] = str(run.path)
+            if self.parent_run_id:
+                tags[MLFLOW_PARENT_RUN_ID] = str(self.parent_run_id)
+            name = self.run_name or (run.path.name if run.path is not None else None)
+            created = self.client.create_run(self._experiment_id(), run_name=name, tags=tags)
+            self.run_id = created.info.run_id
+            self._params(run.params)
+        self.sent = time.monotonic()
+        return self._state()
+
+    def log(self, stats: Any, fitness: Any) -> None:
+        from mlflow.entities import Metric
+
+        stamp = int(time.time() * 1000)
+        step = int(stats.generation)
+        if step <= self.logged:
+            return
+        self.buffer.extend(Metric(key, float(getattr(stats, key)), stamp, step) for key in SCALARS)
+        if time.monotonic() - self.sent >= self.flush_seconds:
+            self._flush()
+
+    def finish(self, run: Any, result: Any, files: list[Path]) -> None:
+        from mlflow.entities import Metric, RunTag
+
+        stamp = int(time.time() * 1000)
+        step = int(result.generations)
+        final = {"best_fitness": result.best_fitness, "solved": float(result.solved),
+                 "generation_solved": result.generation_solved, "validation_fitness": result.validation_fitness,
+                 "test_fitness": result.test_fitness, "wall_seconds": result.wall_seconds,
+                 "total_evaluations": result.evaluations}
+        self.buffer.extend(Metric(key, float(value), stamp, step) for key, value in final.items()
+                           if value is not None and not (isinstance(value, float) and math.isnan(value)))
+        self._flush()
+        self.client.log_batch(self.run_id, tags=[RunTag("gaframe.solved_on", str(result.solved_on)),
+                                                 RunTag("gaframe.evaluation_path", str(result.evaluation_path))])
+        for path in files:
+            self.client.log_artifact(self.run_id, str(path))
+        self.client.set_terminated(self.run_id, status="FINISHED")
+
+    def failed(self, run: Any, status: str) -> None:
+        """What was logged stays; the MLflow run ends KILLED (Ctrl-C) or FAILED, and ``gaframe resume``
+        makes it RUNNING again."""
+        if self.client is None or self.run_id is None:
+            return
+        self._flush()
+        self.client.set_terminated(self.run_id, status="KILLED" if status == "interrupted" else "FAILED")
+
+    # -- a sweep: the parent run ------------------------------------------------------------------------
+
+    def sweep_started(self, sweep: Mapping[str, Any]) -> dict[str, Any]:
+        resumed = sweep.get("resumed")
+        if resumed and resumed.get("parent_run_id"):
+            self._connect(resumed.get("tracking_uri"))
+            self.run_id = str(resumed["parent_run_id"])
+            self.client.get_run(self.run_id)
+            self.client.update_run(self.run_id, status="RUNNING")
+        else:
+            from mlflow.utils.mlflow_tags import MLFLOW_SOURCE_NAME
+
+            self._connect(None)
+            directory = Path(str(sweep["directory"]))
+            created = self.client.create_run(self._experiment_id(), run_name=self.run_name or directory.name,
+                                             tags={MLFLOW_SOURCE_NAME: "gaframe sweep",
+                                                   "gaframe.directory": str(directory.resolve()),
+                                                   "gaframe.runs": str(sweep["runs"])})
+            self.run_id = created.info.run_id
+            params = {key: value for key, value in dict(sweep["params"]).items() if not key.startswith("seed")}
+            params.update({f"vary.{key}": "|".join(map(str, values)) for key, values in dict(sweep["vary"]).items()})
+            self._params(params)
+        return {"parent_run_id": self.run_id, "tracking_uri": self.uri, "experiment": self.experiment}
+
+    def sweep_finished(self, summary: list[dict[str, Any]], files: list[Path]) -> None:
+        from mlflow.entities import Metric
+
+        stamp = int(time.time() * 1000)
+        runs = sum(int(row.get("runs", 0) or 0) for row in summary)
+        solved = sum(int(row.get("solved", 0) or 0) for row in summary)
+        self.buffer.extend([Metric("runs", float(runs), stamp, 0), Metric("solved", float(solved), stamp, 0)])
+        self._flush()
+        for path in files:
+            self.client.log_artifact(self.run_id, str(path))
+        self.client.set_terminated(self.run_id, status="FINISHED")

@@ -1,0 +1,102 @@
+"""The TensorBoard tracker: event files in the run directory (``<run>/tensorboard``), read with
+``tensorboard --logdir <run>`` or, for many runs, ``tensorboard --logdir <their parent>``.
+
+Each generation is one event: the scalars ``best``, ``mean``, ``std``, ``evaluations``, ``seconds`` and
+``round`` and the histogram ``fitness`` (the generation's fitness distribution), at step = generation.
+At the end: ``best_fitness``, ``solved``, ``generation_solved``, and the held-out ``validation_fitness`` and
+``test_fitness`` where the run has them. ``gaframe resume`` appends to the same directory, after a
+``SessionLog.START`` at the resumed generation, so TensorBoard drops what the interrupted run logged past
+its checkpoint and shows each generation once.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from pathlib import Path
+from typing import Any, Mapping
+
+import numpy as np
+
+SCALARS = ("best", "mean", "std", "evaluations", "seconds", "round")
+
+
+class TensorboardTracker:
+    """``--track tensorboard``; options (``--set track.tensorboard.KEY=VALUE`` or ``[track.tensorboard]``):
+
+    - ``logdir``: where the event files go (default: ``tensorboard`` in the run directory; a run kept in
+      memory, ``gaframe.evolve`` without ``out``, must name one);
+    - ``bins``: the fitness histogram's bins (default 30);
+    - ``flush_seconds``: how long events wait in memory at most (default 5).
+    """
+
+    def __init__(self, logdir: str | None = None, bins: int = 30, flush_seconds: float = 5.0) -> None:
+        if isinstance(bins, bool) or not isinstance(bins, int) or bins < 1:
+            raise ValueError(f"bins must be a whole number >= 1, not {bins!r}")
+        if isinstance(flush_seconds, bool) or not isinstance(flush_seconds, (int, float)) or flush_seconds <= 0:
+            raise ValueError(f"flush_seconds must be a number > 0, not {flush_seconds!r}")
+        self.logdir = logdir
+        self.bins = bins
+        self.flush_seconds = float(flush_seconds)
+        self.writer: Any = None
+
+    def start(self, run: Any, resumed: Mapping[str, Any] | None) -> dict[str, Any]:
+        from tensorboardX import FileWriter
+
+        if self.logdir is not None:
+            where = Path(self.logdir)
+        elif resumed and resumed.get("logdir"):
+            where = Path(str(resumed["logdir"]))
+        elif run.path is not None:
+            where = Path(run.path) / "tensorboard"
+        else:
+            raise ValueError("a run kept in memory has no directory for its event files: pass logdir= "
+                             "(or give the run a directory)")
+        where = where.resolve()
+        self.writer = FileWriter(str(where), flush_secs=self.flush_seconds, filename_suffix=".gaframe")
+        if resumed:
+            from tensorboardX.proto.event_pb2 import Event, SessionLog
+
+            # what the interrupted run logged after its checkpoint is played again: drop it
+            self.writer.add_event(Event(wall_time=time.time(), step=int(run.generation) + 1,
+                                        session_log=SessionLog(status=SessionLog.START)))
+        return {"logdir": str(where)}
+
+    def _histogram(self, fitness: np.ndarray) -> Any:
+        from tensorboardX.proto.summary_pb2 import HistogramProto
+
+        values = np.asarray(fitness, dtype=np.float64).ravel()
+        values = values[np.isfinite(values)]
+        if values.size == 0:
+            return None
+        low, high = float(values.min()), float(values.max())
+        counts, edges = np.histogram(values, bins=self.bins if high > low else 1,
+                                     range=(low, high) if high > low else (low - 0.5, high + 0.5))
+        return HistogramProto(min=low, max=high, num=float(values.size), sum=float(values.sum()),
+                              sum_squares=float(np.dot(values, values)), bucket_limit=edges[1:].tolist(),
+                              bucket=counts.astype(np.float64).tolist())
+
+    def _write(self, values: dict[str, float], step: int, fitness: np.ndarray | None = None) -> None:
+        from tensorboardX.proto.summary_pb2 import Summary
+
+        summary = Summary(value=[Summary.Value(tag=tag, simple_value=value) for tag, value in values.items()])
+        if fitness is not None:
+            histogram = self._histogram(fitness)
+            if histogram is not None:
+                summary.value.add(tag="fitness", histo=histogram)
+        self.writer.add_summary(summary, step, time.time())
+
+    def log(self, stats: Any, fitness: np.ndarray) -> None:
+        self._write({key: float(getattr(stats, key)) for key in SCALARS}, int(stats.generation), fitness)
+
+    def finish(self, run: Any, result: Any, files: list[Path]) -> None:
+        final = {"best_fitness": result.best_fitness, "solved": float(result.solved),
+                 "generation_solved": result.generation_solved, "validation_fitness": result.validation_fitness,
+                 "test_fitness": result.test_fitness}
+        self._write({key: float(value) for key, value in final.items()
+                     if value is not None and not math.isnan(float(value))}, int(result.generations))
+        self.writer.close()
+
+    def failed(self, run: Any, status: str) -> None:
+        if self.writer is not None:
+            self.writer.close()
