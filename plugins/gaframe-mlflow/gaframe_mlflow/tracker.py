@@ -130,12 +130,22 @@ class MlflowTracker:
                 tags["gaframe.directory"] = str(run.path)
             if self.parent_run_id:
                 tags[MLFLOW_PARENT_RUN_ID] = str(self.parent_run_id)
-            name = self.run_name or (run.path.name if run.path is not None else None)
+            name = self.run_name or self._name(run.path)
             created = self.client.create_run(self._experiment_id(), run_name=name, tags=tags)
             self.run_id = created.info.run_id
             self._params(run.params)
         self.sent = time.monotonic()
         return self._state()
+
+    def _name(self, path: Path | None) -> str | None:
+        """The run directory's name; a sweep's child, its path in the sweep (``series_length=2/seed-3``)."""
+        if path is None:
+            return None
+        if self.parent_run_id:
+            sweep = self.client.get_run(str(self.parent_run_id)).data.tags.get("gaframe.directory")
+            if sweep and Path(path).resolve().is_relative_to(sweep):
+                return Path(path).resolve().relative_to(sweep).as_posix()
+        return Path(path).name
 
     def log(self, stats: Any, fitness: Any) -> None:
         from mlflow.entities import Metric

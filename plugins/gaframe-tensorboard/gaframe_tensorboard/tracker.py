@@ -53,7 +53,9 @@ class TensorboardTracker:
             raise ValueError("a run kept in memory has no directory for its event files: pass logdir= "
                              "(or give the run a directory)")
         where = where.resolve()
-        self.writer = FileWriter(str(where), flush_secs=self.flush_seconds, filename_suffix=".gaframe")
+        # a resume in the same second must not reuse the name; TensorBoard reads the files in name order
+        self.writer = FileWriter(str(where), flush_secs=self.flush_seconds,
+                                 filename_suffix=f".{time.time_ns()}.gaframe")
         if resumed:
             from tensorboardX.proto.event_pb2 import Event, SessionLog
 

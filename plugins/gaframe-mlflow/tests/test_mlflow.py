@@ -1,0 +1,122 @@
+"""``--track mlflow``: real runs logged to a real MLflow store, read back with MLflow's own client."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+
+import pytest
+from mlflow.tracking import MlflowClient
+
+from gaframe.testing import invoke
+
+MAZE = ("--env", "maze", "--evaluator", "serial", "--quiet")
+
+
+def store(tmp_path):
+    return f"sqlite:///{tmp_path / 'mlflow.db'}"
+
+
+def state(run_dir):
+    return json.loads((run_dir / "tracking.json").read_text())["mlflow"]
+
+
+def steps(client, run_id, key):
+    return [(m.step, m.value) for m in client.get_metric_history(run_id, key)]
+
+
+def history(run_dir, column):
+    lines = (run_dir / "history.csv").read_text().splitlines()
+    at = lines[0].split(",").index(column)
+    return [(int(line.split(",")[0]), float(line.split(",")[at])) for line in lines[1:]]
+
+
+def test_a_run_logs_its_config_each_generation_and_its_files(tmp_path):
+    out = tmp_path / "run"
+    res = invoke("run", *MAZE, "--seed", "1", "--track", "mlflow", "--set", f"track.mlflow.tracking_uri={store(tmp_path)}",
+                 "--set", "track.mlflow.experiment=mazes", "--out", out)
+    assert res.code == 0, res.err
+    client = MlflowClient(store(tmp_path))
+    run = client.get_run(state(out)["run_id"])
+    assert run.info.status == "FINISHED" and run.info.run_name == "run"
+    assert client.get_experiment(run.info.experiment_id).name == "mazes"
+    params = run.data.params
+    assert params["env"] == "maze" and params["population"] == "100" and params["seed"] == "1"
+    assert params["perception"] == "gaframe-maze:item-direction" and params["mutation_rate"] == "0.05"
+    for key in ("best", "mean", "std", "evaluations", "seconds"):
+        logged = steps(client, run.info.run_id, key)
+        assert [s for s, _ in logged] == [s for s, _ in history(out, key)]
+        assert [v for _, v in logged] == pytest.approx([v for _, v in history(out, key)], abs=1e-6)  # history.csv: 6 decimals
+    result = json.loads((out / "result.json").read_text())
+    assert run.data.metrics["solved"] == 1.0 and result["solved"]
+    assert run.data.metrics["generation_solved"] == result["generation_solved"]
+    assert run.data.tags["gaframe.solved_on"] == result["solved_on"]
+    artifacts = {a.path for a in client.list_artifacts(run.info.run_id)}
+    assert {"elitist.json", "result.json", "history.csv", "config.toml", "trajectory.png"} <= artifacts
+    assert "checkpoint.npz" not in artifacts and "tracking.json" not in artifacts
+
+
+def test_resume_continues_the_same_mlflow_run_each_step_once(tmp_path):
+    out = tmp_path / "run"
+    sets = ("--set", f"track.mlflow.tracking_uri={store(tmp_path)}")
+    assert invoke("run", *MAZE, "--seed", "6", "--generations", "3", "--track", "mlflow", *sets, "--out", out).code == 0
+    first = state(out)["run_id"]
+    assert invoke("resume", out, "--generations", "7", "--quiet").code == 0
+    assert state(out)["run_id"] == first
+    client = MlflowClient(store(tmp_path))
+    assert len(client.search_runs([client.get_run(first).info.experiment_id])) == 1
+    assert [s for s, _ in steps(client, first, "best")] == [s for s, _ in history(out, "best")] == list(range(1, 8))
+    assert client.get_run(first).info.status == "FINISHED"
+
+
+def test_a_sweep_is_a_parent_run_with_a_child_per_run(tmp_path):
+    out = tmp_path / "sweep"
+    res = invoke("sweep", "--env", "maze", "--seeds", "1-2", "--vary", "series_length=1|2", "--generations", "4",
+                 "--track", "mlflow", "--set", f"track.mlflow.tracking_uri={store(tmp_path)}", "--jobs", "2",
+                 "--out", out)
+    assert res.code == 0, res.err
+    client = MlflowClient(store(tmp_path))
+    parent = client.get_run(state(out)["parent_run_id"])
+    assert parent.info.status == "FINISHED" and parent.data.params["vary.series_length"] == "1|2"
+    assert parent.data.metrics["runs"] == 4.0
+    assert {"summary.csv", "sweep.json"} <= {a.path for a in client.list_artifacts(parent.info.run_id)}
+    children = client.search_runs([parent.info.experiment_id],
+                                  filter_string=f"tags.mlflow.parentRunId = '{parent.info.run_id}'")
+    names = sorted(c.info.run_name for c in children)
+    assert names == ["series_length=1/seed-1", "series_length=1/seed-2", "series_length=2/seed-1",
+                     "series_length=2/seed-2"]
+    assert all(c.info.status == "FINISHED" for c in children)
+    assert {(c.data.params["series_length"], c.data.params["seed"]) for c in children} == \
+        {("1", "1"), ("1", "2"), ("2", "1"), ("2", "2")}
+
+
+def test_the_default_store_is_mlflows_own_in_the_working_directory(tmp_path):
+    """No tracking_uri, no MLFLOW_TRACKING_URI: MLflow's default for the directory the user is in."""
+    env = {k: v for k, v in os.environ.items() if not k.startswith("MLFLOW_")}
+    done = subprocess.run([sys.executable, "-m", "gaframe", "run", *MAZE, "--seed", "1", "--generations", "2",
+                           "--track", "mlflow", "--out", "r"], cwd=tmp_path, env=env, capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    uri = state(tmp_path / "r")["tracking_uri"]
+    assert uri == f"sqlite:///{tmp_path / 'mlflow.db'}" and (tmp_path / "mlflow.db").exists()
+    run = MlflowClient(uri).get_run(state(tmp_path / "r")["run_id"])
+    assert run.info.artifact_uri.startswith((tmp_path / "mlruns").as_uri()) or \
+        run.info.artifact_uri.startswith(str(tmp_path / "mlruns"))
+
+
+@pytest.mark.parametrize("sets, message", [
+    (("--set", "track.mlflow.flush_seconds=-1"), "flush_seconds must be a number >= 0"),
+    (("--set", "track.mlflow.colour=red"), "colour"),
+])
+def test_a_bad_option_is_one_line_and_no_run_directory(tmp_path, sets, message):
+    res = invoke("run", *MAZE, "--generations", "2", "--track", "mlflow", *sets, "--out", tmp_path / "r")
+    assert res.code == 2 and len(res.err.strip().splitlines()) == 1 and message in res.err, res.err
+    assert not (tmp_path / "r").exists()
+
+
+def test_a_store_mlflow_cannot_reach_is_one_line_naming_the_tracker(tmp_path):
+    res = invoke("run", *MAZE, "--generations", "2", "--track", "mlflow",
+                 "--set", "track.mlflow.tracking_uri=nosuchscheme://x", "--out", tmp_path / "r")
+    assert res.code == 2 and len(res.err.strip().splitlines()) == 1, res.err
+    assert "tracker 'mlflow' (gaframe-mlflow" in res.err and "nosuchscheme" in res.err
