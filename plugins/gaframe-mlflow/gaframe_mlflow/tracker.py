@@ -25,8 +25,8 @@ import time
 from pathlib import Path
 from typing import Any, Mapping
 
-#: One ``log_batch`` call takes at most this many metrics (MLflow's own limit is 1000).
-BATCH = 1000
+#: One ``log_batch`` call takes at most this many metrics (MLflow takes 1000 values a call, params and tags included).
+BATCH = 800
 #: And at most this many parameters.
 PARAMS = 100
 #: MLflow keeps at most this many characters of a parameter's value.
@@ -71,6 +71,7 @@ class MlflowTracker:
         self.run_id: str | None = None
         self.buffer: list[Any] = []
         self.sent = 0.0
+        self.params: list[Any] = []
         self.logged = 0  # a resumed run: the generations the MLflow run already has
 
     # -- the store ------------------------------------------------------------------------------------
@@ -97,17 +98,17 @@ class MlflowTracker:
         return {"run_id": self.run_id, "tracking_uri": self.uri, "experiment": self.experiment}
 
     def _params(self, params: Mapping[str, Any]) -> None:
+        """Sent with the first batch of metrics: each call is a database transaction (5 ms on SQLite)."""
         from mlflow.entities import Param
 
-        items = [Param(key, str(value)[:PARAM_CHARS]) for key, value in params.items()]
-        for at in range(0, len(items), PARAMS):
-            self.client.log_batch(self.run_id, params=items[at:at + PARAMS])
+        self.params = [Param(key, str(value)[:PARAM_CHARS]) for key, value in params.items()]
 
-    def _flush(self) -> None:
-        if self.buffer:
-            for at in range(0, len(self.buffer), BATCH):
-                self.client.log_batch(self.run_id, metrics=self.buffer[at:at + BATCH])
-            self.buffer = []
+    def _flush(self, tags: list[Any] | None = None) -> None:
+        metrics, params, tags = self.buffer, self.params, list(tags or [])
+        while metrics or params or tags:
+            self.client.log_batch(self.run_id, metrics=metrics[:BATCH], params=params[:PARAMS], tags=tags[:PARAMS])
+            metrics, params, tags = metrics[BATCH:], params[PARAMS:], tags[PARAMS:]
+        self.buffer, self.params = [], []
         self.sent = time.monotonic()
 
     # -- the hook ---------------------------------------------------------------------------------------
@@ -169,9 +170,8 @@ class MlflowTracker:
                  "total_evaluations": result.evaluations}
         self.buffer.extend(Metric(key, float(value), stamp, step) for key, value in final.items()
                            if value is not None and not (isinstance(value, float) and math.isnan(value)))
-        self._flush()
-        self.client.log_batch(self.run_id, tags=[RunTag("gaframe.solved_on", str(result.solved_on)),
-                                                 RunTag("gaframe.evaluation_path", str(result.evaluation_path))])
+        self._flush(tags=[RunTag("gaframe.solved_on", str(result.solved_on)),
+                          RunTag("gaframe.evaluation_path", str(result.evaluation_path))])
         for path in files:
             self.client.log_artifact(self.run_id, str(path))
         self.client.set_terminated(self.run_id, status="FINISHED")

@@ -39,9 +39,10 @@ class TensorboardTracker:
         self.bins = bins
         self.flush_seconds = float(flush_seconds)
         self.writer: Any = None
+        self.flushed = 0.0
 
     def start(self, run: Any, resumed: Mapping[str, Any] | None) -> dict[str, Any]:
-        from tensorboardX import FileWriter
+        from tensorboardX.event_file_writer import EventsWriter
 
         if self.logdir is not None:
             where = Path(self.logdir)
@@ -53,15 +54,17 @@ class TensorboardTracker:
             raise ValueError("a run kept in memory has no directory for its event files: pass logdir= "
                              "(or give the run a directory)")
         where = where.resolve()
-        # a resume in the same second must not reuse the name; TensorBoard reads the files in name order
-        self.writer = FileWriter(str(where), flush_secs=self.flush_seconds,
-                                 filename_suffix=f".{time.time_ns()}.gaframe")
+        where.mkdir(parents=True, exist_ok=True)
+        # written in this thread, flushed every flush_seconds: tensorboardX's FileWriter hands each event
+        # to a writer thread through a multiprocessing queue, which costs more than the writing
+        # (a resume in the same second must not reuse the name; TensorBoard reads the files in name order)
+        self.writer = EventsWriter(str(where / "events"), filename_suffix=f".{time.time_ns()}.gaframe")
+        self.flushed = time.monotonic()
         if resumed:
-            from tensorboardX.proto.event_pb2 import Event, SessionLog
+            from tensorboardX.proto.event_pb2 import SessionLog
 
             # what the interrupted run logged after its checkpoint is played again: drop it
-            self.writer.add_event(Event(wall_time=time.time(), step=int(run.generation) + 1,
-                                        session_log=SessionLog(status=SessionLog.START)))
+            self._event(int(run.generation) + 1, session_log=SessionLog(status=SessionLog.START))
         return {"logdir": str(where)}
 
     def _histogram(self, fitness: np.ndarray) -> Any:
@@ -72,10 +75,14 @@ class TensorboardTracker:
         if values.size == 0:
             return None
         low, high = float(values.min()), float(values.max())
-        counts, edges = np.histogram(values, bins=self.bins if high > low else 1,
-                                     range=(low, high) if high > low else (low - 0.5, high + 0.5))
+        bins = self.bins if high > low else 1
+        width = (high - low) / bins if high > low else 1.0
+        # np.histogram's own checks cost 0.2 ms a generation; equal bins need only this
+        counts = np.bincount(np.minimum(((values - low) / width).astype(np.int64), bins - 1), minlength=bins)
+        edges = low + width * np.arange(1, bins + 1)
+        edges[-1] = max(high, low + width)
         return HistogramProto(min=low, max=high, num=float(values.size), sum=float(values.sum()),
-                              sum_squares=float(np.dot(values, values)), bucket_limit=edges[1:].tolist(),
+                              sum_squares=float(np.dot(values, values)), bucket_limit=edges.tolist(),
                               bucket=counts.astype(np.float64).tolist())
 
     def _write(self, values: dict[str, float], step: int, fitness: np.ndarray | None = None) -> None:
@@ -86,7 +93,15 @@ class TensorboardTracker:
             histogram = self._histogram(fitness)
             if histogram is not None:
                 summary.value.add(tag="fitness", histo=histogram)
-        self.writer.add_summary(summary, step, time.time())
+        self._event(step, summary=summary)
+
+    def _event(self, step: int, **fields: Any) -> None:
+        from tensorboardX.proto.event_pb2 import Event
+
+        self.writer.write_event(Event(wall_time=time.time(), step=step, **fields))
+        if time.monotonic() - self.flushed >= self.flush_seconds:
+            self.writer.flush()
+            self.flushed = time.monotonic()
 
     def log(self, stats: Any, fitness: np.ndarray) -> None:
         self._write({key: float(getattr(stats, key)) for key in SCALARS}, int(stats.generation), fitness)
