@@ -12,6 +12,12 @@ overheads in percent, then how the cost splits into what each run pays once and 
 generation pays, and last ``RESULT tracking_overhead_<tracker>=<percent over every game's seeds>``.
 
     .venv/bin/python benchmarks/tracking.py [--seeds 10] [--games vehicle,maze,platformer]
+    .venv/bin/python benchmarks/tracking.py --cli [--rounds 3]
+
+``--cli`` times the whole command instead, as a user types it, in a new process each time and
+alternately: ``gaframe run --env vehicle --seed 1 -q`` with nothing, ``--track tensorboard`` and
+``--track mlflow`` (MLflow's default store in a temporary working directory, made by an untimed
+first run), and prints the median seconds of each.
 """
 
 from __future__ import annotations
@@ -19,6 +25,8 @@ from __future__ import annotations
 import argparse
 import shutil
 import statistics
+import subprocess
+import sys
 import tempfile
 import time
 from pathlib import Path
@@ -76,11 +84,38 @@ def split(work: Path, store: str) -> dict[str, tuple[float, float]]:
     return out
 
 
+def whole_command(rounds: int) -> None:
+    gaframe = str(Path(sys.executable).with_name("gaframe"))
+    work = Path(tempfile.mkdtemp(prefix="gaframe-tracking-cli-"))
+    flags = {"none": [], "tensorboard": ["--track", "tensorboard"], "mlflow": ["--track", "mlflow"]}
+    try:
+        base = [gaframe, "run", "--env", "vehicle", "--seed", "1", "-q"]
+        subprocess.run([*base, "--out", "warm", "--track", "mlflow", "--track", "tensorboard"], cwd=work, check=True,
+                       capture_output=True)
+        took: dict[str, list[float]] = {name: [] for name in flags}
+        for round_ in range(rounds):
+            for name, extra in flags.items():
+                start = time.perf_counter()
+                subprocess.run([*base, "--out", f"{name}-{round_}", *extra], cwd=work, check=True, capture_output=True)
+                took[name].append(time.perf_counter() - start)
+        none = statistics.median(took["none"])
+        for name, values in took.items():
+            print(f"{' '.join(['gaframe run --env vehicle --seed 1 -q', *flags[name]]):60s} "
+                  f"{statistics.median(values):6.2f} s  (+{statistics.median(values) - none:.2f} s)")
+    finally:
+        shutil.rmtree(work, ignore_errors=True)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seeds", type=int, default=10)
     parser.add_argument("--games", default="vehicle,maze,platformer")
+    parser.add_argument("--cli", action="store_true", help="time the whole command instead")
+    parser.add_argument("--rounds", type=int, default=3)
     args = parser.parse_args()
+    if args.cli:
+        whole_command(args.rounds)
+        return
     work = Path(tempfile.mkdtemp(prefix="gaframe-tracking-"))
     store = f"sqlite:///{work / 'mlflow.db'}"
     try:

@@ -213,7 +213,8 @@ class Tracker(Protocol):
     ``"interrupted"`` or ``"failed"``); ``sweep_started(sweep)`` in ``gaframe sweep`` before the
     first run, with ``sweep["directory"]``, ``sweep["params"]`` and ``sweep["runs"]``, returning options
     added to each run's ``[track.NAME]`` (a parent run's id), and ``sweep_finished(summary, files)``
-    at its end with the rows of ``summary.csv``.
+    at its end with the rows of ``summary.csv``; ``attach(state, files)`` for files made after the run
+    ended (``gaframe replay``'s animation), with what ``start`` returned.
     """
 
     def start(self, run: Any, resumed: Mapping[str, Any] | None) -> Mapping[str, Any] | None: ...

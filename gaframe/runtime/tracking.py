@@ -145,3 +145,30 @@ class SweepTracking(Tracking):
         for name, tracker in self.trackers:
             if hasattr(tracker, "sweep_finished"):
                 self._call(name, tracker, "sweep_finished", summary, list(files))
+
+
+def attach(directory: Path, files: list[Path], registry: Registry | None = None) -> None:
+    """Files made for a run after it ended (``gaframe replay``'s animation) go to each tracker that logged
+    the run and takes them (an ``attach(state, files)`` method, called with what its ``start`` returned).
+    A tracker that cannot take them is a one-line warning: the files are written either way."""
+    import warnings
+
+    states = Tracking._read(directory)
+    if not states or not files:
+        return
+    from gaframe.runtime.registry import get_registry
+
+    registry = registry or get_registry()
+    try:
+        track = RunConfig.load(directory / "config.toml").get("track", {})
+    except GaframeError:
+        track = {}
+    for name, state in states.items():
+        try:
+            tracker = registry.create("tracker", name, dict(track.get(name, {})))
+            method = getattr(tracker, "attach", None)
+            if method is not None:
+                method(state, list(files))
+        except Exception as exc:  # noqa: BLE001 - the files are written; say what did not go along
+            first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+            warnings.warn(f"{', '.join(p.name for p in files)} not sent to tracker {name!r}: {first}", stacklevel=2)

@@ -416,7 +416,11 @@ def replay(run_dir: str | Path, out: str | Path | None = None, *, fps: float = 2
             temporary = files.enter_context(writing_new(still, "--filmstrip"))
             write_filmstrip(rep, temporary)
             _shareable(temporary)
-    return [path for path in (animation, still) if path is not None]
+    written = [path for path in (animation, still) if path is not None]
+    from gaframe.runtime.tracking import attach
+
+    attach(Path(run_dir), written)  # a tracked run's MLflow record gets its animation too
+    return written
 
 
 @click.command(name="replay")

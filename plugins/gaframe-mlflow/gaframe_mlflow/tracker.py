@@ -184,6 +184,12 @@ class MlflowTracker:
         self._flush()
         self.client.set_terminated(self.run_id, status="KILLED" if status == "interrupted" else "FAILED")
 
+    def attach(self, state: Mapping[str, Any], files: list[Path]) -> None:
+        """Files made for the run after it ended (``gaframe replay``'s GIF) join its artifacts."""
+        self._connect(state.get("tracking_uri"))
+        for path in files:
+            self.client.log_artifact(str(state["run_id"]), str(path))
+
     # -- a sweep: the parent run ------------------------------------------------------------------------
 
     def sweep_started(self, sweep: Mapping[str, Any]) -> dict[str, Any]:

@@ -120,3 +120,13 @@ def test_a_store_mlflow_cannot_reach_is_one_line_naming_the_tracker(tmp_path):
                  "--set", "track.mlflow.tracking_uri=nosuchscheme://x", "--out", tmp_path / "r")
     assert res.code == 2 and len(res.err.strip().splitlines()) == 1, res.err
     assert "tracker 'mlflow' (gaframe-mlflow" in res.err and "nosuchscheme" in res.err
+
+
+def test_a_replay_made_afterwards_joins_the_runs_artifacts(tmp_path):
+    out = tmp_path / "run"
+    assert invoke("run", *MAZE, "--seed", "1", "--track", "mlflow", "--set", f"track.mlflow.tracking_uri={store(tmp_path)}",
+                  "--out", out).code == 0
+    res = invoke("replay", out, "--stride", "5")
+    assert res.code == 0 and (out / "replay.gif").exists(), res.err
+    client = MlflowClient(store(tmp_path))
+    assert "replay.gif" in {a.path for a in client.list_artifacts(state(out)["run_id"])}
