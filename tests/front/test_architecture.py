@@ -50,7 +50,7 @@ def test_the_kernel_is_layered_in_folders():
     folders = {p.name for p in KERNEL.iterdir() if p.is_dir() and (p / "__init__.py").exists()}
     assert folders == {"contract", "runtime", "tools"}
     front = {p.name for p in KERNEL.glob("*.py")}
-    assert front == {"__init__.py", "_moved.py", "api.py", "cli.py", "testing.py"}
+    assert front == {"__init__.py", "__main__.py", "_moved.py", "api.py", "cli.py", "testing.py"}
 
 
 def test_no_module_imports_a_layer_above_its_own():

@@ -81,7 +81,7 @@ def _leaves(space: Any, path: tuple[Any, ...], label: str, env_name: str, skip: 
 
     if isinstance(space, spaces.Tuple):
         return [leaf for i, sub in enumerate(space.spaces)
-                for leaf in _leaves(sub, path + (i,), f"{label}{i}" if label else str(i), env_name, skip)]
+                for leaf in _leaves(sub, path + (i,), f"{label}[{i}]" if label else str(i), env_name, skip)]
     if isinstance(space, spaces.Dict):
         return [leaf for key, sub in space.spaces.items() if key not in skip
                 for leaf in _leaves(sub, path + (key,), f"{label}.{key}" if label else str(key), env_name, skip)]

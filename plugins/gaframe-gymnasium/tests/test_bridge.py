@@ -181,6 +181,57 @@ def test_multibinary_spaces_and_a_dict_key_left_out():
     assert episode.steps == 1 and Success()(Episodes.stack([episode]))[0] == 1.0
 
 
+S = gymnasium.spaces
+
+
+class Vault(gymnasium.Env):
+    """Nested spaces, three levels deep: a Dict holding a Tuple holding a Dict. The door opens to the
+    action that is the sum of the dial, the lever and the two switches, mod 4."""
+
+    observation_space = S.Dict({"dial": S.Discrete(3),
+                                "panel": S.Tuple((S.Discrete(2), S.Dict({"switches": S.MultiBinary(2),
+                                                                        "lock": S.Tuple((S.Discrete(2),))}))),
+                                "note": S.Text(4)})
+    action_space = S.Discrete(4)
+
+    def _observe(self):
+        return {"dial": int(self.state[0]), "note": "safe",
+                "panel": (int(self.state[1]), {"switches": self.state[2:4].astype(np.int8), "lock": (int(self.state[4]),)})}
+
+    def reset(self, *, seed=None, options=None):
+        super().reset(seed=seed)
+        self.state = np.concatenate([self.np_random.integers(0, 3, 1), self.np_random.integers(0, 2, 4)])
+        return self._observe(), {}
+
+    def step(self, action):
+        opened = int(action) == int(self.state[:4].sum()) % 4
+        return self._observe(), float(opened), opened, False, {}
+
+
+gymnasium.register("gaframe-test/Vault-v0", entry_point=Vault, max_episode_steps=5)
+
+
+def test_nested_dict_and_tuple_spaces_at_any_depth(tmp_path):
+    env = GymEnv(id="gaframe-test/Vault-v0")
+    perception = GymAuto(env, skip=["note"])
+    assert perception.n == 2 + 1 + 2 + 1  # dial (3 values: 2 bits), lever, two switches, lock
+    seen = {}
+    for seed in range(60):
+        observation, _ = env.reset(seed=seed)
+        code = perception(observation)
+        key = (observation["dial"], observation["panel"][0], *observation["panel"][1]["switches"],
+               observation["panel"][1]["lock"][0])
+        assert seen.setdefault(key, code) == code and 0 <= code < 2 ** perception.n
+    assert len(set(seen.values())) == len(seen)  # distinct observations, distinct codes
+    assert perception.describe(0b100101) == "dial 2, panel[0] 0, panel[1].lock[0] 1, panel[1].switches[0] 0, panel[1].switches[1] 1"
+    check_environment(env, perception, GymActions(env))
+    res = invoke("run", "--env", "gym", "--set", "id=gaframe-test/Vault-v0", "--set", 'perception.skip=["note"]',
+                 "--fitness", "success", "--evaluator", "serial", "--generations", "60", "--seed", "1", "--quiet",
+                 "--out", tmp_path / "v")
+    assert res.code == 0, res.err
+    assert json.loads((tmp_path / "v" / "result.json").read_text())["best_fitness"] > 0.9
+
+
 @pytest.mark.parametrize("id, skip, message", [
     ("gaframe-test/Lamps-v0", ["notes"], "skip names 'notes', which the observation space of gaframe-test/Lamps-v0 "
                                          "does not hold (its Dict keys are note, pattern)"),
