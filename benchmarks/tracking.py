@@ -35,8 +35,9 @@ GAMES = {"vehicle": ("vehicle", 1), "maze": ("maze", 5), "platformer": ("platfor
 
 
 def settings(store: str) -> dict[str, dict]:
-    return {"none": {}, "tensorboard": {"tensorboard": {}}, "mlflow": {"mlflow": {"tracking_uri": store}},
-            "both": {"mlflow": {"tracking_uri": store}, "tensorboard": {}}}
+    mlflow = {"tracking_uri": store, "artifact_location": store[len("sqlite:///"):] + ".artifacts"}
+    return {"none": {}, "tensorboard": {"tensorboard": {}}, "mlflow": {"mlflow": mlflow},
+            "both": {"mlflow": mlflow, "tensorboard": {}}}
 
 
 def timed(env: str, m: int, seed: int, track: dict, out: Path) -> tuple[float, int]:
@@ -68,7 +69,8 @@ def split(work: Path, store: str) -> dict[str, tuple[float, float]]:
     fitness = np.random.default_rng(0).random(100)
     rows = [GenerationStats.of({**dict(run.search.history[-1]), "generation": g}, 201) for g in range(1, 202)]
     out = {}
-    for name, options in (("tensorboard", {"logdir": str(work / "split-tb")}), ("mlflow", {"tracking_uri": store})):
+    for name, options in (("tensorboard", {"logdir": str(work / "split-tb")}), 
+                          ("mlflow", settings(store)["mlflow"]["mlflow"])):
         took: dict[int, list[float]] = {1: [], 201: []}
         for _ in range(5):
             for count in took:

@@ -33,6 +33,10 @@ from gaframe.runtime.seeds import episode_seed
 
 #: The decoded tables a Task holds at once while it plays a population (see :meth:`Task.blocks`).
 DECODE_BYTES = 64 * 2**20
+#: The steps of the reference episode a run on the batch path plays after its first generation
+#: (:meth:`Task.probe`): enough for a perception or codec that fails at once; 0.3-0.5 ms on the
+#: built-in games, under 1% of their time to solve (benchmarks/probe.py).
+PROBE_STEPS = 5
 
 
 def expand_ranges(names: list[str]) -> list[str]:
@@ -462,6 +466,22 @@ class Task:
         """(scenarios x episodes, ...) fitness, scenario-major -> one per genome."""
         per_scenario = scores.reshape(self.scenarios, self.episodes_per_scenario, *scores.shape[1:]).mean(axis=1)
         return per_scenario.mean(axis=0) if self.aggregate == "mean" else per_scenario.min(axis=0)
+
+    def probe(self, genome: np.ndarray, seed: int, steps: int = PROBE_STEPS) -> None:
+        """The first ``steps`` steps of one reference episode with ``genome``, on the first episode an
+        evaluation with ``seed`` plays. On the batch path the run's perception and codec are otherwise first
+        called when the elitist is replayed at the end; this calls them, checked, after the first
+        generation, so a bug in either stops the run then."""
+        table = self.layout.decode(genome)
+        scenario, s_seed = self.seeds(seed)[0]
+        env, options, _ = self._on(scenario)
+        seconds = self.problem.episode_seconds
+        try:
+            with alarm(seconds, "a step"):
+                rollout(env, self.perception, table, self.codec, seed=s_seed, options=options, max_steps=steps,
+                        time_limit=seconds)
+        except PluginError as exc:
+            raise self._named(exc).at(**self._where(scenario, s_seed)) from exc.__cause__
 
     def play(self, genome: np.ndarray, seed: int) -> list[Episode]:
         """Replay one genome on every episode of an evaluation, recording each step (for plots and reports)."""

@@ -1,7 +1,8 @@
 """One episode: environment + perception + table + codec -> Episode.
 
 The step loop here is plain Python over plain objects: no pluggy, no registry.
-Codes are decoded to actions once per episode, not once per step.
+Codes are decoded to actions once per episode, not once per step; a table's entries are read as
+the episode reaches them.
 """
 
 from __future__ import annotations
@@ -53,8 +54,10 @@ def rollout(
         actions = [codec.decode(c) for c in range(1 << codec.k)]
     except Exception as exc:  # noqa: BLE001 - a plugin's bug, reported as the codec's
         raise _raised("codec", exc, " in decode") from exc
-    series = [[actions[c] for c in row] for row in np.asarray(table).tolist()]
-    entries = len(series)
+    table = np.asarray(table)
+    entries = len(table)
+    rows: dict[int, list[int]] = {}  # an entry's codes, read when the episode first reaches it: a whole
+    # table of 4096 entries is 0.5 ms as lists (1.5 ms as actions), most of them never read
     visited = np.zeros(entries, dtype=bool)
     try:
         out = env.reset(seed=seed, options=options)
@@ -81,7 +84,11 @@ def rollout(
             s = check_code(s, entries, obs)
         visited[s] = True
         decisions += 1
-        for action in series[s]:
+        codes = rows.get(s)
+        if codes is None:
+            codes = rows[s] = table[s].tolist()
+        for code in codes:
+            action = actions[code]
             try:
                 out = env.step(action)
             except Exception as exc:  # noqa: BLE001

@@ -192,8 +192,12 @@ class Run:
         observed = hook.gaframe_generation_done
         search = self.search
         tracking = self.tracking if self.tracking else None
+        probe = [self.task.path == "batch"]  # the batch path never calls the run's perception and codec
 
         def after(stats: GenerationStats) -> bool:
+            if probe[0]:
+                probe[0] = False
+                self._probe(stats.generation)
             if self.recorder is not None:
                 self.recorder.take(search.snapshot(), search.history, at_most_every=CHECKPOINT_SECONDS)
             if tracking:
@@ -208,6 +212,19 @@ class Run:
             return stopped
 
         return after
+
+    def _probe(self, generation: int) -> None:
+        """The generation's best table plays the first steps of a reference episode: a perception or codec
+        bug stops the run now, not when the elitist is replayed at the end."""
+        search = self.search
+        if search.best_genome is None:
+            return
+        try:
+            self.task.probe(search.best_genome, search.best_seed)
+        except PluginError as exc:
+            raise exc.at(generation=generation).named(
+                "", "; found by the reference episode a run on the batch path plays after its first generation, "
+                    "the first call of its perception and codec") from exc.__cause__
 
     def _observe(self, hook: Any, name: str, **kwargs: Any) -> list[Any]:
         """Call an observer hook; an observer's exception is reported as that observer's, in one line."""

@@ -117,6 +117,22 @@ def test_a_run_meets_the_mistake_and_says_it_in_one_line(gaframe, tmp_path, args
     assert "has no option" not in line and "unknown" not in line
 
 
+@pytest.mark.parametrize("component, expected", [
+    (("--perception", "off-by-one"), [who("perception", "off-by-one"), "returned code 16", "generation 1"]),
+    (("--codec", "answers-but-three"), [who("codec", "answers-but-three"), "raised KeyError: 3 in decode",
+                                        "generation 1"]),
+])
+def test_the_batch_path_hides_no_perception_or_codec_bug_past_generation_1(gaframe, tmp_path, component, expected):
+    """The game's batch path never calls the run's perception and codec: the reference episode the run
+    plays after its first generation does, and its bug stops the run there, not after generation 30."""
+    out = tmp_path / "run"
+    line = refused(gaframe("run", "--env", "batch-plays-its-own", *component, "--evaluator", "serial",
+                           "--population", "10", "--generations", "30", "--seed", "1", "--quiet", "--out", out),
+                   *expected, "the reference episode a run on the batch path plays after its first generation")
+    assert not out.exists(), line
+    assert gaframe("run", "--env", "batch-plays-its-own", *SERIAL, "--out", tmp_path / "fine").code == 0
+
+
 def test_a_nan_fitness_prints_no_numpy_warning(gaframe, tmp_path):
     code, _out, err = gaframe("run", "--env", "nibble", "--fitness", "zero-over-zero", *SERIAL,
                               "--out", tmp_path / "run")

@@ -51,13 +51,16 @@ class MlflowTracker:
 
     - ``tracking_uri``: where runs go (default: MLflow's own choice, see the module);
     - ``experiment``: the experiment's name, made if it is new (default ``gaframe``);
+    - ``artifact_location``: where a new experiment keeps its runs' files (default: the store's own
+      choice; for a local SQLite store MLflow's is ``./mlruns`` in the working directory);
     - ``run_name``: the MLflow run's name (default: the run directory's name);
     - ``flush_seconds``: how long metrics wait in the buffer at most (default 5; 0 sends each generation);
     - ``parent_run_id``: the MLflow run this one is a child of (``gaframe sweep`` sets it).
     """
 
     def __init__(self, tracking_uri: str | None = None, experiment: str = "gaframe", run_name: str | None = None,
-                 flush_seconds: float = 5.0, parent_run_id: str | None = None) -> None:
+                 flush_seconds: float = 5.0, parent_run_id: str | None = None,
+                 artifact_location: str | None = None) -> None:
         if not isinstance(experiment, str) or not experiment:
             raise ValueError(f"experiment must be a name, not {experiment!r}")
         if not isinstance(flush_seconds, (int, float)) or flush_seconds < 0:
@@ -67,6 +70,7 @@ class MlflowTracker:
         self.run_name = run_name
         self.flush_seconds = float(flush_seconds)
         self.parent_run_id = parent_run_id
+        self.artifact_location = artifact_location
         self.client: Any = None
         self.run_id: str | None = None
         self.buffer: list[Any] = []
@@ -92,7 +96,9 @@ class MlflowTracker:
                 raise ValueError(f"MLflow experiment {self.experiment!r} is deleted; restore it "
                                  f"(mlflow experiments restore) or pass another experiment=")
             return found.experiment_id
-        return self.client.create_experiment(self.experiment)
+        where = Path(self.artifact_location).resolve().as_uri() if self.artifact_location and \
+            "://" not in self.artifact_location else self.artifact_location
+        return self.client.create_experiment(self.experiment, artifact_location=where)
 
     def _state(self) -> dict[str, Any]:
         return {"run_id": self.run_id, "tracking_uri": self.uri, "experiment": self.experiment}
@@ -212,7 +218,10 @@ class MlflowTracker:
             params = {key: value for key, value in dict(sweep["params"]).items() if not key.startswith("seed")}
             params.update({f"vary.{key}": "|".join(map(str, values)) for key, values in dict(sweep["vary"]).items()})
             self._params(params)
-        return {"parent_run_id": self.run_id, "tracking_uri": self.uri, "experiment": self.experiment}
+        given = {"parent_run_id": self.run_id, "tracking_uri": self.uri, "experiment": self.experiment}
+        if self.artifact_location:
+            given["artifact_location"] = self.artifact_location
+        return given
 
     def sweep_finished(self, summary: list[dict[str, Any]], files: list[Path]) -> None:
         from mlflow.entities import Metric

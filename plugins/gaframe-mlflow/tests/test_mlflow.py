@@ -19,6 +19,12 @@ def store(tmp_path):
     return f"sqlite:///{tmp_path / 'mlflow.db'}"
 
 
+def into(tmp_path):
+    """The store and the artifacts in tmp_path (MLflow's own default for the files is ./mlruns)."""
+    return ("--set", f"track.mlflow.tracking_uri={store(tmp_path)}",
+            "--set", f"track.mlflow.artifact_location={tmp_path / 'artifacts'}")
+
+
 def state(run_dir):
     return json.loads((run_dir / "tracking.json").read_text())["mlflow"]
 
@@ -33,9 +39,11 @@ def history(run_dir, column):
     return [(int(line.split(",")[0]), float(line.split(",")[at])) for line in lines[1:]]
 
 
-def test_a_run_logs_its_config_each_generation_and_its_files(tmp_path):
+def test_a_run_logs_its_config_each_generation_and_its_files(tmp_path, monkeypatch):
     out = tmp_path / "run"
-    res = invoke("run", *MAZE, "--seed", "1", "--track", "mlflow", "--set", f"track.mlflow.tracking_uri={store(tmp_path)}",
+    (tmp_path / "cwd").mkdir()
+    monkeypatch.chdir(tmp_path / "cwd")
+    res = invoke("run", *MAZE, "--seed", "1", "--track", "mlflow", *into(tmp_path),
                  "--set", "track.mlflow.experiment=mazes", "--out", out)
     assert res.code == 0, res.err
     client = MlflowClient(store(tmp_path))
@@ -56,11 +64,13 @@ def test_a_run_logs_its_config_each_generation_and_its_files(tmp_path):
     artifacts = {a.path for a in client.list_artifacts(run.info.run_id)}
     assert {"elitist.json", "result.json", "history.csv", "config.toml", "trajectory.png"} <= artifacts
     assert "checkpoint.npz" not in artifacts and "tracking.json" not in artifacts
+    assert run.info.artifact_uri.startswith((tmp_path / "artifacts").as_uri())
+    assert not any((tmp_path / "cwd").iterdir())  # the store and the files where they were asked to go
 
 
 def test_resume_continues_the_same_mlflow_run_each_step_once(tmp_path):
     out = tmp_path / "run"
-    sets = ("--set", f"track.mlflow.tracking_uri={store(tmp_path)}")
+    sets = into(tmp_path)
     assert invoke("run", *MAZE, "--seed", "6", "--generations", "3", "--track", "mlflow", *sets, "--out", out).code == 0
     first = state(out)["run_id"]
     assert invoke("resume", out, "--generations", "7", "--quiet").code == 0
@@ -74,7 +84,7 @@ def test_resume_continues_the_same_mlflow_run_each_step_once(tmp_path):
 def test_a_sweep_is_a_parent_run_with_a_child_per_run(tmp_path):
     out = tmp_path / "sweep"
     res = invoke("sweep", "--env", "maze", "--seeds", "1-2", "--vary", "series_length=1|2", "--generations", "4",
-                 "--track", "mlflow", "--set", f"track.mlflow.tracking_uri={store(tmp_path)}", "--jobs", "2",
+                 "--track", "mlflow", *into(tmp_path), "--jobs", "2",
                  "--out", out)
     assert res.code == 0, res.err
     client = MlflowClient(store(tmp_path))
@@ -124,7 +134,7 @@ def test_a_store_mlflow_cannot_reach_is_one_line_naming_the_tracker(tmp_path):
 
 def test_a_replay_made_afterwards_joins_the_runs_artifacts(tmp_path):
     out = tmp_path / "run"
-    assert invoke("run", *MAZE, "--seed", "1", "--track", "mlflow", "--set", f"track.mlflow.tracking_uri={store(tmp_path)}",
+    assert invoke("run", *MAZE, "--seed", "1", "--track", "mlflow", *into(tmp_path),
                   "--out", out).code == 0
     res = invoke("replay", out, "--stride", "5")
     assert res.code == 0 and (out / "replay.gif").exists(), res.err

@@ -44,6 +44,16 @@ class IntObservation:
         return int(observation) % 16
 
 
+class AnswersButThree:
+    """Mistake: decode has no answer for code 3 (a KeyError), though k = 2 bits make codes 0..3."""
+
+    k = 2
+    names = ("zero", "one", "two", "three")
+
+    def decode(self, code):
+        return {0: 0, 1: 1, 2: 2}[int(code)]
+
+
 # -- fitness functions ----------------------------------------------------------------------
 class TwoColumns:
     """Mistake: score and share of steps side by side, shape (N, 2) instead of (N,)."""

@@ -140,6 +140,15 @@ class BatchShortRows(_Batched):
         return self._played(tables[:-1], seed, scenario)
 
 
+class BatchPlaysItsOwn(_Batched):
+    """Not a mistake of its own: a batch path that plays the tables with the game's own perception and
+    codec, whatever the run chose (a compiled path does). The run's perception and codec are then first
+    called by the reference episode the run plays after its first generation."""
+
+    def rollout_batch(self, tables, *, seed, scenario):
+        return self._played(tables, seed, scenario)
+
+
 class RendersBadly(Nibble):
     """Mistake: render() raises (its canvas was never made); replay is the only caller."""
 

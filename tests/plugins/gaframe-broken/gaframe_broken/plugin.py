@@ -24,6 +24,8 @@ BROKEN_GAMES = {
     "supports-batch-raises": ("SupportsBatchRaises", "supports_batch raises", False),
     "numpy-refuses": ("NumpyRefuses", "reset passes numpy a bad value", False),
     "draws-nothing": ("DrawsNothing", "draw() writes no picture", False),
+    "batch-plays-its-own": ("BatchPlaysItsOwn", "rollout_batch plays its own perception and codec, never the run's",
+                            False),
 }
 #: Games whose spec is wrong, not their code: (summary, perception, codec).
 MISDECLARED = {
@@ -65,7 +67,7 @@ def gaframe_perceptions():
     yield PerceptionSpec(name="nibble-code", factory=f"{G}:NibbleCode", summary="the code shown (n=4)",
                          environments=NIBBLE)
     yield PerceptionSpec(name="off-by-one", factory=f"{C}:OffByOne", summary="16 - code: code 0 gives 16 = 2**n",
-                         environments=("nibble", "blames-the-perception"))
+                         environments=("nibble", "blames-the-perception", "batch-plays-its-own"))
     yield PerceptionSpec(name="nibble-code-typo", factory=f"{G}:NibbleCode", summary="nibble-code, declared for 'nibbel'",
                          environments=("nibbel",))
     yield PerceptionSpec(name="float-code", factory=f"{C}:FloatCode", summary="float codes", environments=("nibble",))
@@ -79,6 +81,8 @@ def gaframe_perceptions():
 def gaframe_action_codecs():
     yield ActionCodecSpec(name="nibble-answers", factory=f"{G}:NibbleAnswers", summary="answers 0..3 (k=2)",
                           environments=NIBBLE)
+    yield ActionCodecSpec(name="answers-but-three", factory=f"{C}:AnswersButThree",
+                          summary="answers 0..2; decoding code 3 raises", environments=NIBBLE)
 
 
 @hookimpl
