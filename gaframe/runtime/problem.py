@@ -17,7 +17,7 @@ import inspect
 import os
 import re
 from dataclasses import dataclass, field
-from typing import Any, Mapping
+from typing import Any, Callable, Mapping
 
 import numpy as np
 
@@ -360,16 +360,22 @@ class Task:
         except PluginError as exc:
             raise self._named(exc).at(**where) from exc.__cause__
 
-    def draw(self, episodes: list[Episode], path: Any) -> bool:
-        """Draw one episode per scenario with the game's ``draw``; False when it has none."""
+    def draw(self, episodes: list[Episode], path: Any, genome: np.ndarray | None = None,
+             seed: int | None = None) -> bool:
+        """Draw one episode per scenario with the game's ``draw``; False when it has none.
+
+        With the ``genome`` and the evaluation ``seed`` that played ``episodes``, a ``draw`` that takes a
+        ``replay`` keyword gets ``replay(env, i)``: episode ``i`` played again, recorded, on ``env`` (an
+        environment of the game's own making, one that renders, say), with the same table, seed and options.
+        """
         draw = getattr(self.env, "draw", None)
         if draw is None:
             return False
+        kwargs: dict[str, Any] = {"envs": self.envs} if self.kernel_scenarios else {}
+        if genome is not None and seed is not None and _takes(draw, "replay"):
+            kwargs["replay"] = self._replayer(genome, seed)
         try:
-            if self.kernel_scenarios:
-                draw(episodes, path, envs=self.envs)
-            else:
-                draw(episodes, path)
+            draw(episodes, path, **kwargs)
         except (GaframeError, OSError):  # an OSError is the file's (a full disk), not the game's bug
             raise
         except Exception as exc:  # noqa: BLE001
@@ -381,6 +387,18 @@ class Task:
                      f"trajectory.png; it must write a PNG at path (gaframe.testing.check_environment checks it)")
             return False
         return True
+
+    def _replayer(self, genome: np.ndarray, seed: int) -> Callable[[Any, int], Episode]:
+        """``replay(env, i)``: the first episode of scenario ``i`` of the evaluation with ``seed``, on ``env``."""
+        table = self.layout.decode(genome)
+        seeds = self.seeds(seed)[::self.episodes_per_scenario]
+
+        def replay(env: Any, index: int) -> Episode:
+            scenario, s_seed = seeds[index]
+            return rollout(env, self.perception, table, self.codec, seed=s_seed, options=self._on(scenario)[1],
+                           record=True, step_limit=self.problem.max_steps, time_limit=self.problem.episode_seconds)
+
+        return replay
 
     def score(self, episodes: Episodes) -> np.ndarray:
         try:
@@ -508,3 +526,12 @@ class Task:
         return float(np.mean(per_scenario) if self.aggregate == "mean" else np.min(per_scenario))
 
 
+
+
+def _takes(function: Any, name: str) -> bool:
+    """Whether ``function`` takes the keyword ``name`` (or any keyword)."""
+    try:
+        params = inspect.signature(function).parameters
+    except (TypeError, ValueError):
+        return False
+    return name in params or any(p.kind is p.VAR_KEYWORD for p in params.values())

@@ -322,7 +322,8 @@ class Run:
     def _write_final(self) -> None:
         assert self.recorder is not None and self.result is not None
         episodes = self.episodes[::self.task.episodes_per_scenario]  # the first episode of each scenario
-        self.recorder.write_final(lambda path: self.task.draw(episodes, path), self.elitist, self.result)
+        self.recorder.write_final(lambda path: self.task.draw(episodes, path, self.best_genome, self.best_seed),
+                                 self.elitist, self.result)
 
     def save(self, path: str | Path) -> RunDirectory:
         """Write the run directory ``gaframe run`` would have written (an in-memory run's, to ``path``)."""

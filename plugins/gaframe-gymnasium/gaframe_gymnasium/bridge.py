@@ -33,9 +33,10 @@ as before; ``--rollout reference`` plays them one at a time.
 from __future__ import annotations
 
 import difflib
+import os
 import inspect
 import re
-from typing import Any
+from typing import Any, Callable
 
 import numpy as np
 
@@ -159,12 +160,44 @@ class GymEnv:
         self._grid = self.family in GRIDS and isinstance(observation_space_n(self.observation_space), int)
         if self._grid:  # a toy-text grid: each step's info holds the state, and the run draws the path
             self.draw = self._draw_paths
+        self._made_with = {"id": id, "max_steps": max_steps, **kwargs}
 
     def _draw_paths(self, episodes: list[Any], path: Any, envs: list[Any] | None = None) -> None:
         """The elitist's path on the grid, one panel per scenario (``picture.py``)."""
         from gaframe_gymnasium.picture import draw_paths
 
         draw_paths(self, episodes, path, envs)
+
+    def draw(self, episodes: list[Any], path: Any, envs: list[Any] | None = None,
+             replay: Callable[[Any, int], Any] | None = None) -> None:
+        """The return over each episode of the elitist and, for an environment that renders ``rgb_array``
+        frames, each episode's first and last frame, played again on a copy made to render
+        (``picture.draw_returns``; the toy-text grids draw their map instead)."""
+        from gaframe_gymnasium.picture import draw_returns
+
+        frames, why = self._frames(len(episodes), replay)
+        draw_returns(f"{self.label}" + (f" ({why})" if why else ""), episodes, path, frames)
+
+    def _frames(self, count: int, replay: Callable[[Any, int], Any] | None) -> tuple[list[Any] | None, str]:
+        """(first, last) frame of each of ``count`` episodes, and why there are none when there are none."""
+        modes = (getattr(self.env, "metadata", None) or {}).get("render_modes") or []
+        if replay is None or "rgb_array" not in modes:
+            return None, ""
+        try:
+            import pygame  # noqa: F401 - Gymnasium's renderers draw with it
+        except ImportError:
+            return None, "no frames: pip install 'gaframe-gymnasium[render]' for pygame"
+        os.environ.setdefault("SDL_VIDEODRIVER", "dummy")  # rgb_array needs no display
+        viewer = GymEnv(**{**self._made_with, "render_mode": "rgb_array", "vector": "off", "exact": "off"})
+        grab = _FirstFrame(viewer)
+        pairs = []
+        try:
+            for index in range(count):
+                replay(grab, index)
+                pairs.append((grab.first, viewer.env.render()))
+        finally:
+            viewer.env.close()
+        return pairs, ""
 
     # -- building ----------------------------------------------------------------------------
     @staticmethod
@@ -489,3 +522,19 @@ class GymEnv:
         self.env.close()
         if self._vector_env is not None:
             self._vector_env.close()
+
+
+class _FirstFrame:
+    """The bridge, keeping the frame its episode starts with (for ``trajectory.png``)."""
+
+    def __init__(self, env: GymEnv) -> None:
+        self.env = env
+        self.first: Any = None
+
+    def reset(self, *, seed: int | None = None, options: Any = None) -> tuple[Any, dict[str, Any]]:
+        out = self.env.reset(seed=seed, options=options)
+        self.first = self.env.env.render()
+        return out
+
+    def step(self, action: Any) -> tuple[Any, float, bool, bool, dict[str, Any]]:
+        return self.env.step(action)

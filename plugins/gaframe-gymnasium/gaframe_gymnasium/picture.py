@@ -95,3 +95,86 @@ def draw_paths(env: Any, episodes: list[Any], path: str | Path, envs: list[Any] 
     info = PngImagePlugin.PngInfo()
     info.add_text("panels", json.dumps(titles))
     sheet.save(path, format="PNG", pnginfo=info)
+
+
+# -- any other environment: the return over each episode, and the first and last frames --------------
+CHART = (560, 260)
+LINES = [(40, 90, 200), (200, 80, 40), (40, 150, 60), (150, 60, 170)]
+
+
+def _returns_chart(episodes: list[Any], labels: list[str]) -> Any:
+    """The return accumulated step by step, one line per episode (each step's ``last_reward``)."""
+    from PIL import Image, ImageDraw
+
+    width, height = CHART
+    left, right, top, bottom = 64, 16, 34, 36
+    image = Image.new("RGB", (width, height), "white")
+    pen = ImageDraw.Draw(image)
+    curves = []
+    for episode in episodes:
+        rewards = [float(step.get("last_reward", 0.0)) for step in episode.trace[1:]]
+        total, curve = 0.0, [0.0]
+        for reward in rewards:
+            total += reward
+            curve.append(total)
+        curves.append(curve)
+    longest = max(max(len(c) for c in curves) - 1, 1)
+    low = min(min(c) for c in curves)
+    high = max(max(c) for c in curves)
+    if high == low:
+        high, low = high + 1.0, low - 1.0
+    x = lambda i: left + (width - left - right) * i / longest  # noqa: E731
+    y = lambda v: top + (height - top - bottom) * (high - v) / (high - low)  # noqa: E731
+    pen.rectangle([left, top, width - right, height - bottom], outline=(170, 170, 170))
+    if low < 0 < high:
+        pen.line([(left, y(0.0)), (width - right, y(0.0))], fill=(210, 210, 210))
+    for i, curve in enumerate(curves):
+        points = [(x(t), y(v)) for t, v in enumerate(curve)]
+        pen.line(points if len(points) > 1 else points * 2, fill=LINES[i % len(LINES)], width=2)
+    font = _font(12)
+    pen.text((4, top - 6), f"{high:g}", fill=(0, 0, 0), font=font)
+    pen.text((4, height - bottom - 8), f"{low:g}", fill=(0, 0, 0), font=font)
+    pen.text((left, height - bottom + 6), "0", fill=(0, 0, 0), font=font)
+    pen.text((width - right - 60, height - bottom + 6), f"step {longest}", fill=(0, 0, 0), font=font)
+    pen.text((left, 8), "return over each episode of the elitist: " + "; ".join(labels), fill=(0, 0, 0),
+             font=_font(13))
+    return image
+
+
+def _frame(frame: Any, height: int, caption: str) -> Any:
+    from PIL import Image, ImageDraw
+
+    import numpy as np
+
+    image = Image.fromarray(np.asarray(frame, dtype=np.uint8)[..., :3])
+    image = image.resize((max(1, round(image.width * height / image.height)), height))
+    framed = Image.new("RGB", (image.width, height + 24), "white")
+    framed.paste(image, (0, 24))
+    ImageDraw.Draw(framed).text((4, 4), caption, fill=(0, 0, 0), font=_font(13))
+    return framed
+
+
+def draw_returns(label: str, episodes: list[Any], path: str | Path, frames: list[tuple[Any, Any]] | None) -> None:
+    """``trajectory.png`` of a bridge run that is no toy-text grid: the return over each drawn episode and,
+    where the environment renders ``rgb_array`` frames, the first and the last frame of each."""
+    from PIL import Image, ImageDraw, PngImagePlugin
+
+    labels = [f"{e.reward:g} in {e.steps} steps" for e in episodes]
+    parts = [_returns_chart(episodes, labels)]
+    for i, pair in enumerate(frames or []):
+        first, last = (_frame(f, 220, f"{which} frame, episode {i + 1}") for f, which in zip(pair, ("first", "last")))
+        row = Image.new("RGB", (first.width + last.width + 10, max(first.height, last.height)), "white")
+        row.paste(first, (0, 0))
+        row.paste(last, (first.width + 10, 0))
+        parts.append(row)
+    width = max(p.width for p in parts) + 2 * MARGIN
+    sheet = Image.new("RGB", (width, sum(p.height for p in parts) + TITLE + MARGIN * (len(parts) + 1)), "white")
+    ImageDraw.Draw(sheet).text((MARGIN, 10), label, fill=(0, 0, 0), font=_font(16))
+    y = TITLE
+    for part in parts:
+        sheet.paste(part, (MARGIN, y))
+        y += part.height + MARGIN
+    info = PngImagePlugin.PngInfo()
+    info.add_text("returns", json.dumps([float(e.reward) for e in episodes]))
+    info.add_text("frames", str(len(frames or [])))
+    sheet.save(path, format="PNG", pnginfo=info)

@@ -144,8 +144,8 @@ def test_a_toy_text_run_draws_the_elitists_path_on_its_grid(tmp_path, options, s
     assert (np.asarray(picture.convert("RGB")) == np.array([220, 40, 40], np.uint8)).all(axis=2).sum() > 20
 
 
-def test_a_game_with_no_grid_has_no_picture_and_says_nothing(tmp_path):
+def test_a_game_with_no_grid_gets_its_return_chart_and_says_nothing(tmp_path):
     result = invoke("run", "--env", "gym", "--set", "id=CartPole-v1", "--generations", "1", "--population", "10",
                     "--evaluator", "serial", "--quiet", "--out", tmp_path / "r")
-    assert result.code == 0 and "wrote nothing" not in result.err
-    assert not (tmp_path / "r" / "trajectory.png").exists() and not hasattr(GymEnv(id="CartPole-v1"), "draw")
+    assert result.code == 0 and result.err.strip() == ""
+    assert (tmp_path / "r" / "trajectory.png").stat().st_size > 0

@@ -332,3 +332,24 @@ def test_the_step_cap():
     assert cliff.cap == 200
     episode = rollout(cliff, GymAuto(cliff), np.zeros((64, 1), dtype=np.int64), GymActions(cliff), seed=0)
     assert episode.steps == 200 and episode.truncated and not episode.terminated  # "up" forever
+
+
+def test_every_bridge_run_draws_the_returns_and_the_first_and_last_frames(tmp_path):
+    from PIL import Image
+
+    res = invoke("run", "--env", "gym", "--set", "id=CartPole-v1", "--generations", "3", "--seed", "2", "--quiet",
+                 "--out", tmp_path / "cp")
+    assert res.code == 0, res.err
+    picture = Image.open(tmp_path / "cp" / "trajectory.png")
+    result = json.loads((tmp_path / "cp" / "result.json").read_text())
+    returns = json.loads(picture.info["returns"])
+    assert len(returns) == 1 and picture.info["frames"] == "1" and picture.height > 400  # the chart and two frames
+    # the elitist's episode on the seed it was scored with: normalized-return is return / 475, clipped
+    assert min(returns[0], 475) / 475 == pytest.approx(result["best_fitness"], abs=1e-9)
+    assert "XDG_RUNTIME_DIR" not in res.err and res.err.strip() == ""
+    # a game that renders no rgb_array frames still gets its return chart
+    res = invoke("run", "--env", "gym", "--set", "id=gaframe-test/Vault-v0", "--set", 'perception.skip=["note"]',
+                 "--fitness", "success", "--generations", "2", "--seed", "1", "--quiet", "--out", tmp_path / "v")
+    assert res.code == 0, res.err
+    vault = Image.open(tmp_path / "v" / "trajectory.png")
+    assert vault.info["frames"] == "0" and len(json.loads(vault.info["returns"])) == 1
