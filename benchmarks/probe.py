@@ -1,4 +1,4 @@
-"""What the reference episode after the first generation costs (``Task.probe``: the first 5 steps of
+"""What the reference episode after the first generation costs (``Task.probe``: the first 3 steps of
 one reference episode with generation 1's best table, so that a perception or codec bug the batch
 path never calls stops the run then).
 

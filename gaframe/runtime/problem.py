@@ -34,9 +34,9 @@ from gaframe.runtime.seeds import episode_seed
 #: The decoded tables a Task holds at once while it plays a population (see :meth:`Task.blocks`).
 DECODE_BYTES = 64 * 2**20
 #: The steps of the reference episode a run on the batch path plays after its first generation
-#: (:meth:`Task.probe`): enough for a perception or codec that fails at once; 0.3-0.5 ms on the
+#: (:meth:`Task.probe`): enough for a perception or codec that fails at once; 0.2-0.4 ms on the
 #: built-in games, under 1% of their time to solve (benchmarks/probe.py).
-PROBE_STEPS = 5
+PROBE_STEPS = 3
 
 
 def expand_ranges(names: list[str]) -> list[str]:
