@@ -9,7 +9,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-from gaframe.contract.errors import GaframeError
+from gaframe.contract.errors import GaframeError, extended
 from gaframe.runtime.cache import FitnessCache
 from gaframe.runtime.config import RunConfig
 from gaframe.runtime.directory import RunDirectory
@@ -58,6 +58,16 @@ def load(cls: Any, path: str | Path, generations: int | None = None, *, progress
     arrays, meta = directory.read_checkpoint()
     if generations is not None:
         config = config.replace(generations=generations)
+    if config.track:  # a tracker that is not installed here: the run itself does not need it
+        from gaframe.runtime.registry import get_registry
+        from gaframe.runtime.tracking import check_trackers
+
+        for name, options in config.track.items():
+            try:
+                check_trackers(config.replace(track={name: options}), registry or get_registry())
+            except GaframeError as exc:
+                raise extended(exc, f"; to resume without it, remove [track.{name}] from {directory.config_path} "
+                                    f"(what the run plays does not depend on it)") from None
     run = cls(config, progress=progress, on_generation=on_generation, registry=registry, _directory=directory)
     engine_state: dict[str, Any] = dict(meta["engine"])
     engine_state.update({k.removeprefix("engine."): v for k, v in arrays.items() if k.startswith("engine.")})

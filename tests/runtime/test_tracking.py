@@ -95,3 +95,15 @@ def test_a_sweep_tracks_every_run(echo_plugin, gaframe, tmp_path):
     assert res.code == 0, res.err
     tracked = sorted(tmp_path.glob("s/**/track.jsonl"))
     assert len(tracked) == 4 and all(len(lines(p)) == 4 for p in tracked)
+
+
+def test_resume_where_a_tracker_is_not_installed_says_how_to_go_on_without_it(echo_plugin, gaframe, tmp_path):
+    out = tmp_path / "run"
+    assert gaframe("run", *FAST, "--seed", "5", "--generations", "2", "--track", "jsonl", "--out", out).code == 0
+    config = out / "config.toml"
+    config.write_text(config.read_text().replace("[track.jsonl]", "[track.aim]"))  # made where Aim's plugin was
+    res = gaframe("resume", out, "--generations", "3", "--quiet")
+    assert res.code == 2 and len(res.err.strip().splitlines()) == 1
+    assert "unknown tracker 'aim'" in res.err and f"remove [track.aim] from {config}" in res.err, res.err
+    config.write_text(config.read_text().replace("[track.aim]\n", ""))
+    assert gaframe("resume", out, "--generations", "3", "--quiet").code == 0  # the run itself never needed it
