@@ -108,9 +108,12 @@ def plan(base: RunConfig, variations: list[Variation], seeds: list[int], out: Pa
 
 
 def _record(runs: list[Planned], out: Path) -> dict[str, Any]:
+    """What a ``--resume`` must match: each run's configuration, its trackers left out (they play nothing;
+    a run started tracked stays tracked, its ``config.toml`` says so)."""
+    played = lambda config: {k: v for k, v in config.to_dict().items() if k != "track"}  # noqa: E731
     return {"format": RECORD_FORMAT,
             "runs": [{"setting": r.label, "directory": str(r.path.relative_to(out)),
-                      "config": json.loads(json.dumps(r.config.to_dict(), default=str))} for r in runs]}
+                      "config": json.loads(json.dumps(played(r.config), default=str))} for r in runs]}
 
 
 def _finished(path: Path) -> bool:

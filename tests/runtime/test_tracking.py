@@ -107,3 +107,12 @@ def test_resume_where_a_tracker_is_not_installed_says_how_to_go_on_without_it(ec
     assert "unknown tracker 'aim'" in res.err and f"remove [track.aim] from {config}" in res.err, res.err
     config.write_text(config.read_text().replace("[track.aim]\n", ""))
     assert gaframe("resume", out, "--generations", "3", "--quiet").code == 0  # the run itself never needed it
+
+
+def test_a_tracked_sweep_resumes_with_or_without_track(echo_plugin, gaframe, tmp_path):
+    args = ("sweep", "--env", "echo", "--seeds", "1-2", "--population", "20", "--generations", "2",
+            "--out", tmp_path / "s")
+    assert gaframe(*args, "--track", "jsonl").code == 0
+    res = gaframe(*args, "--resume")  # tracking plays nothing: not a setting the resume must match
+    assert res.code == 0, res.err
+    assert len(sorted(tmp_path.glob("s/**/track.jsonl"))) == 2
