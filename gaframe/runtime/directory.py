@@ -13,6 +13,7 @@ import errno
 import io
 import json
 import os
+import re
 import shutil
 import tempfile
 import time
@@ -402,12 +403,16 @@ class RunDirectory:
     # -- checkpoint ---------------------------------------------------------------------------
     def write_checkpoint(self, arrays: Mapping[str, np.ndarray], meta: Mapping[str, Any], *,
                          folder: bool = True) -> None:
+        """The arrays and the JSON metadata, in one npz written atomically. An array of bits (uint8, each 0
+        or 1: the population, the best genome) is stored packed, 8 to a byte, as ``NAME.bitsW`` (W its last
+        axis's length); :meth:`read_checkpoint` gives it back unpacked, and reads older checkpoints too."""
         buf = io.BytesIO()
-        np.savez(buf, meta=np.array(json.dumps(meta, default=json_default)), **arrays)
+        np.savez(buf, meta=np.array(json.dumps(meta, default=json_default)),
+                 **{name: value for key, array in arrays.items() for name, value in [_packed(key, array)]})
         current = self.path / "checkpoint.npz"
         if current.exists():  # the last two are kept: one damaged file loses at most one generation
             os.replace(current, self.path / "checkpoint.prev.npz")
-        atomic_write(current, buf.getvalue(), folder=folder)
+        atomic_write(current, buf.getbuffer(), folder=folder)  # the buffer itself: no second copy
 
     def read_checkpoint(self) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
         """The last checkpoint; if it is damaged, the one before it (with a warning), else one line."""
@@ -427,7 +432,7 @@ class RunDirectory:
             raise GaframeError(f"{str(self.path)!r} has no {path.name} to resume from")
         try:
             with np.load(path, allow_pickle=False) as data:
-                arrays = {k: data[k] for k in data.files if k != "meta"}
+                arrays = dict(_unpacked(k, data[k]) for k in data.files if k != "meta")
                 meta = json.loads(str(data["meta"]))
         except Exception as exc:  # noqa: BLE001 - zip, npy or JSON damage: one line, whatever numpy raises
             raise GaframeError(f"{path}: damaged ({type(exc).__name__}: {exc}); it cannot be resumed. Start "
@@ -438,6 +443,26 @@ class RunDirectory:
             raise GaframeError(f"{path}: damaged (missing {', '.join(missing or ['best_genome'])}); it cannot be "
                                f"resumed")
         return arrays, meta
+
+
+#: Bit arrays at least this long are packed in a checkpoint (a small one is not worth the scan).
+PACK_AT_LEAST = 4096
+_BITS = re.compile(r"^(.*)\.bits(\d+)$")
+
+
+def _packed(key: str, array: np.ndarray) -> tuple[str, np.ndarray]:
+    """``(key, array)`` as a checkpoint stores it: an array of 0/1 bytes packed 8 to a byte."""
+    if (array.dtype == np.uint8 and array.ndim >= 1 and array.size >= PACK_AT_LEAST and array.shape[-1] > 0
+            and not _BITS.match(key) and int(array.max()) <= 1):
+        return f"{key}.bits{array.shape[-1]}", np.packbits(array, axis=-1)
+    return key, array
+
+
+def _unpacked(key: str, array: np.ndarray) -> tuple[str, np.ndarray]:
+    found = _BITS.match(key)
+    if found is None:
+        return key, array
+    return found.group(1), np.unpackbits(array, axis=-1, count=int(found.group(2)))
 
 
 def _csv_value(value: Any) -> Any:

@@ -220,3 +220,25 @@ def test_a_game_suggests_what_a_run_leaves_unset_and_the_users_settings_win():
         engine="gaframe-ga:generational", mutation_rate=0.05, generations=100)
     with pytest.raises(GaframeError, match="suggested_settings must be a dict with keys among"):
         with_suggestions(bare, task(population=5), registry)
+
+
+def test_a_checkpoint_keeps_bits_packed_and_gives_them_back_as_they_were(tmp_path):
+    directory = RunDirectory.create(tmp_path / "run", MAZE.to_toml())
+    rng = np.random.default_rng(0)
+    population = rng.integers(0, 2, size=(50, 8192), dtype=np.uint8)  # 50 tables of 8192 bits
+    counts = rng.integers(0, 5, size=(50, 8192), dtype=np.uint8)  # bytes, not bits: kept as they are
+    meta = {"engine": {}, "best_fitness": 0.5, "best_seed": 1, "generation_solved": None, "evaluations": 1,
+            "elapsed": 0.0}
+    directory.write_checkpoint({"engine.population": population, "engine.counts": counts,
+                                "best_genome": population[3]}, meta)
+    with np.load(tmp_path / "run" / "checkpoint.npz") as data:
+        assert sorted(data.files) == ["best_genome.bits8192", "engine.counts", "engine.population.bits8192", "meta"]
+        assert data["engine.population.bits8192"].shape == (50, 1024)  # 8 bits a byte
+    arrays, _ = directory.read_checkpoint()
+    assert sorted(arrays) == ["best_genome", "engine.counts", "engine.population"]
+    for name, array in (("engine.population", population), ("engine.counts", counts), ("best_genome", population[3])):
+        assert arrays[name].dtype == np.uint8 and np.array_equal(arrays[name], array), name
+    # a checkpoint from before packing (plain arrays) reads as it did
+    with open(tmp_path / "run" / "checkpoint.npz", "wb") as fh:
+        np.savez(fh, meta=np.array(json.dumps(meta)), **{"engine.population": population, "best_genome": population[3]})
+    assert np.array_equal(directory.read_checkpoint()[0]["engine.population"], population)
