@@ -22,6 +22,10 @@ import numpy as np
 from gaframe import Checked, EngineSetup, GaframeError
 from gaframe_ga.operators import BitFlip, OnePoint
 
+#: The built-in one-point crossover breeds this many bytes of parents a block at a time: its four scratch
+#: arrays stay at 4 x 16 MB whatever the population (the paper's population of 100 is one block).
+BLOCK_BYTES = 16 * 2**20
+
 
 class PopulationEngine:
     """The state every engine of this distribution keeps, as plain data: its population (uint8,
@@ -170,28 +174,54 @@ class GenerationalGA(PopulationEngine):
         # the parents, their differences and the swap mask go into buffers kept from one generation to
         # the next (only the new population is a new array): fresh arrays of this size each generation
         # cost the process page faults worth as much as the breeding itself
-        a, b, diff, mask, positions = self._buffers(pairs, length)
-        np.take(pop, parents[:pairs], axis=0, out=a, mode="clip")  # in range (checked): no buffered copy
-        np.take(pop, parents[pairs:], axis=0, out=b, mode="clip")
         cross = rng.random(pairs) < self.crossover_rate
         crossover = _builtin(self.crossover)
-        if type(crossover) is OnePoint and length >= 2:
-            swap = OnePoint.mask(pairs, length, rng, out=mask, positions=positions)
-        else:
-            swap = np.asarray(self.crossover(a, b, rng), dtype=bool)
-        np.bitwise_xor(a, b, out=diff)  # where the parents differ ...
-        np.bitwise_and(diff, swap.view(np.uint8), out=diff)  # ... and the mask swaps ...
-        diff[~cross] = 0  # ... in the pairs that cross
         nxt = np.empty_like(pop)
         nxt[:e] = pop[np.argsort(-fitness, kind="stable")[:e]]
-        np.bitwise_xor(a, diff, out=nxt[e:e + pairs])
-        np.bitwise_xor(b[: n_children - pairs], diff[: n_children - pairs], out=nxt[e + pairs:])
+        if type(crossover) is OnePoint and length >= 2:
+            # the built-in's cut points, drawn as OnePoint.mask draws them, then the pairs bred a block at a
+            # time: the scratch arrays hold one block (BLOCK_BYTES), not the population (100,000 tables of
+            # 8192 bits would need four arrays of 400 MB), and the children are the same bytes
+            cut = rng.integers(1, length, size=pairs)
+            block = max(1, min(pairs, BLOCK_BYTES // length))
+            for start in range(0, pairs, block):
+                stop = min(pairs, start + block)
+                a, b, diff, mask, positions = (x[:stop - start] if x.ndim == 2 else x
+                                               for x in self._buffers(block, length))
+                np.greater_equal(positions, cut[start:stop, None], out=mask)
+                self._breed(pop, parents[start:stop], parents[pairs + start:pairs + stop], mask,
+                            cross[start:stop], (a, b, diff))
+                np.bitwise_xor(a, diff, out=nxt[e + start:e + stop])
+                second = min(stop, n_children - pairs)  # the last pair may give one child only
+                if second > start:
+                    np.bitwise_xor(b[:second - start], diff[:second - start], out=nxt[e + pairs + start:e + pairs + second])
+        else:  # an operator of the user's sees the whole of a and b, as the contract says
+            a, b, diff, mask, positions = self._buffers(pairs, length)
+            np.take(pop, parents[:pairs], axis=0, out=a, mode="clip")  # in range (checked): no buffered copy
+            np.take(pop, parents[pairs:], axis=0, out=b, mode="clip")
+            swap = np.asarray(self.crossover(a, b, rng), dtype=bool)
+            np.bitwise_xor(a, b, out=diff)  # where the parents differ ...
+            np.bitwise_and(diff, swap.view(np.uint8), out=diff)  # ... and the mask swaps ...
+            diff[~cross] = 0  # ... in the pairs that cross
+            np.bitwise_xor(a, diff, out=nxt[e:e + pairs])
+            np.bitwise_xor(b[: n_children - pairs], diff[: n_children - pairs], out=nxt[e + pairs:])
         if type(_builtin(self.mutation)) is BitFlip:  # the built-in mutates the children where they are
             BitFlip.flip(nxt[e:], self.mutation_rate, rng)
         else:
             nxt[e:] = self.mutation(nxt[e:], self.mutation_rate, rng, self.layout)
         self.population = nxt
         self.generation += 1
+
+    @staticmethod
+    def _breed(pop: np.ndarray, first: np.ndarray, second: np.ndarray, mask: np.ndarray, cross: np.ndarray,
+               scratch: tuple[np.ndarray, np.ndarray, np.ndarray]) -> None:
+        """Parents a and b of a block of pairs, and ``diff``: the bits the pairs that cross swap."""
+        a, b, diff = scratch
+        np.take(pop, first, axis=0, out=a, mode="clip")  # in range (checked): no buffered copy
+        np.take(pop, second, axis=0, out=b, mode="clip")
+        np.bitwise_xor(a, b, out=diff)  # where the parents differ ...
+        np.bitwise_and(diff, mask.view(np.uint8), out=diff)  # ... and the mask swaps ...
+        diff[~cross] = 0  # ... in the pairs that cross
 
     def _buffers(self, pairs: int, length: int) -> tuple[np.ndarray, ...]:
         """The breeding's scratch arrays: parents a and b, their differences (uint8), the swap mask

@@ -99,3 +99,25 @@ def test_bad_settings_are_refused(kw, message):
 def test_tell_needs_one_fitness_per_genome():
     with pytest.raises(GaframeError, match="needs 40 fitness values"):
         engine().tell(np.zeros(39))
+
+
+@pytest.mark.parametrize("population, elitism", [(41, 1), (40, 2), (40, 0)])
+def test_breeding_a_block_at_a_time_gives_the_same_children(monkeypatch, population, elitism):
+    """A large population is bred in blocks of pairs (bounded scratch arrays); the children, and the random
+    stream after them, are those of one block, whatever the block size (an odd last pair included)."""
+    import gaframe_ga.engine as module
+
+    def generations(block_bytes):
+        monkeypatch.setattr(module, "BLOCK_BYTES", block_bytes)
+        e = engine(seed=3, population=population, elitism=elitism)
+        seen = []
+        for _ in range(4):
+            pop = e.ask()
+            seen.append(pop.copy())
+            e.tell(onemax(pop))
+        return seen, e.rng.random()
+
+    whole, after = generations(module.BLOCK_BYTES)
+    for block_bytes in (128, 128 * 3, 128 * 7):  # 1, 3 and 7 pairs a block of 128-bit tables
+        blocked, later = generations(block_bytes)
+        assert all(np.array_equal(x, y) for x, y in zip(whole, blocked)) and later == after
