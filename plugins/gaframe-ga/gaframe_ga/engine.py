@@ -184,10 +184,11 @@ class GenerationalGA(PopulationEngine):
             # 8192 bits would need four arrays of 400 MB), and the children are the same bytes
             cut = rng.integers(1, length, size=pairs)
             block = max(1, min(pairs, BLOCK_BYTES // length))
+            scratch = self._buffers(block, length)
             for start in range(0, pairs, block):
                 stop = min(pairs, start + block)
-                a, b, diff, mask, positions = (x[:stop - start] if x.ndim == 2 else x
-                                               for x in self._buffers(block, length))
+                a, b, diff, mask, positions = scratch if stop - start == block else (
+                    *(x[:stop - start] for x in scratch[:4]), scratch[4])  # the last, shorter block
                 np.greater_equal(positions, cut[start:stop, None], out=mask)
                 self._breed(pop, parents[start:stop], parents[pairs + start:pairs + stop], mask,
                             cross[start:stop], (a, b, diff))
