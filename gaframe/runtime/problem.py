@@ -526,8 +526,6 @@ class Task:
         return float(np.mean(per_scenario) if self.aggregate == "mean" else np.min(per_scenario))
 
 
-
-
 def _takes(function: Any, name: str) -> bool:
     """Whether ``function`` takes the keyword ``name`` (or any keyword)."""
     try:
