@@ -33,8 +33,8 @@ as before; ``--rollout reference`` plays them one at a time.
 from __future__ import annotations
 
 import difflib
-import os
 import inspect
+import os
 import re
 from typing import Any, Callable
 
@@ -188,13 +188,20 @@ class GymEnv:
         except ImportError:
             return None, "no frames: pip install 'gaframe-gymnasium[render]' for pygame"
         os.environ.setdefault("SDL_VIDEODRIVER", "dummy")  # rgb_array needs no display
-        viewer = GymEnv(**{**self._made_with, "render_mode": "rgb_array", "vector": "off", "exact": "off"})
+        try:
+            viewer = GymEnv(**{**self._made_with, "render_mode": "rgb_array", "vector": "off", "exact": "off"})
+        except Exception as exc:  # noqa: BLE001 - the picture goes without frames, and says why
+            return None, f"no frames: {_one_line(exc)}"[:120]
         grab = _FirstFrame(viewer)
         pairs = []
         try:
             for index in range(count):
                 replay(grab, index)
                 pairs.append((grab.first, viewer.env.render()))
+        except GaframeError:  # the elitist's own episode failed again: the run's error, as any replay's
+            raise
+        except Exception as exc:  # noqa: BLE001 - a renderer's failure costs the frames, not the run
+            return None, f"no frames: {_one_line(exc)}"[:120]
         finally:
             viewer.env.close()
         return pairs, ""
