@@ -140,3 +140,33 @@ def test_a_replay_made_afterwards_joins_the_runs_artifacts(tmp_path):
     assert res.code == 0 and (out / "replay.gif").exists(), res.err
     client = MlflowClient(store(tmp_path))
     assert "replay.gif" in {a.path for a in client.list_artifacts(state(out)["run_id"])}
+
+
+def test_a_terminated_run_is_killed_in_mlflow_and_resume_finishes_the_same_run(tmp_path):
+    """A real process, SIGTERM mid-run: the MLflow run ends KILLED with what was logged; `gaframe resume`
+    makes it RUNNING again and FINISHED, each generation's step logged once."""
+    import signal
+    import time
+
+    out = tmp_path / "run"
+    command = [sys.executable, "-m", "gaframe", "run", "--env", "gym", "--set", "id=Acrobot-v1", "--seed", "1",
+               "--generations", "50", "--evaluator", "serial", "--quiet", "--track", "mlflow", *into(tmp_path),
+               "--set", "track.mlflow.flush_seconds=0", "--out", str(out)]
+    proc = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        deadline = time.monotonic() + 120
+        while time.monotonic() < deadline and not (
+                (out / "history.csv").exists() and len((out / "history.csv").read_text().splitlines()) >= 3):
+            time.sleep(0.2)
+        proc.send_signal(signal.SIGTERM)
+        _, err = proc.communicate(timeout=60)
+    finally:
+        proc.kill()
+    assert "terminated:" in err and f"gaframe resume {out}" in err, err
+    client = MlflowClient(store(tmp_path))
+    run_id = state(out)["run_id"]
+    assert client.get_run(run_id).info.status == "KILLED"
+    done = len((out / "history.csv").read_text().splitlines()) - 1
+    assert invoke("resume", out, "--generations", str(done + 2), "--quiet").code == 0
+    assert state(out)["run_id"] == run_id and client.get_run(run_id).info.status == "FINISHED"
+    assert [s for s, _ in steps(client, run_id, "best")] == list(range(1, done + 3))
