@@ -291,11 +291,8 @@ class Task:
                                   self.who("environment"))
         self.episodes_per_scenario = int(self.problem.episodes)
         batch = getattr(self.env, "rollout_batch", None)
-        try:  # 0.1 batch paths take scenario=; a game of one scenario need not
-            params = inspect.signature(batch).parameters if batch is not None else {}
-            self._batch_takes_scenario = "scenario" in params or any(p.kind is p.VAR_KEYWORD for p in params.values())
-        except (TypeError, ValueError):
-            self._batch_takes_scenario = True
+        # 0.1 batch paths take scenario=; a game of one scenario need not
+        self._batch_takes_scenario = batch is not None and takes_keyword(batch, "scenario", unknown=True)
         self.path = "batch" if self.fast else "reference"
 
     def who(self, kind: str) -> str:
@@ -372,7 +369,7 @@ class Task:
         if draw is None:
             return False
         kwargs: dict[str, Any] = {"envs": self.envs} if self.kernel_scenarios else {}
-        if genome is not None and seed is not None and _takes(draw, "replay"):
+        if genome is not None and seed is not None and takes_keyword(draw, "replay", unknown=False):
             kwargs["replay"] = self._replayer(genome, seed)
         try:
             draw(episodes, path, **kwargs)
@@ -526,10 +523,11 @@ class Task:
         return float(np.mean(per_scenario) if self.aggregate == "mean" else np.min(per_scenario))
 
 
-def _takes(function: Any, name: str) -> bool:
-    """Whether ``function`` takes the keyword ``name`` (or any keyword)."""
+def takes_keyword(function: Any, name: str, *, unknown: bool) -> bool:
+    """Whether ``function`` takes the keyword ``name`` (or any keyword); ``unknown`` where its signature
+    cannot be read (a builtin)."""
     try:
         params = inspect.signature(function).parameters
     except (TypeError, ValueError):
-        return False
+        return unknown
     return name in params or any(p.kind is p.VAR_KEYWORD for p in params.values())

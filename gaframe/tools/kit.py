@@ -28,6 +28,7 @@ from gaframe.contract.episodes import Episodes
 from gaframe.contract.errors import GaframeError, PluginError
 from gaframe.contract.outcome import check_behaviour
 from gaframe.contract.table import TableLayout
+from gaframe.runtime.problem import takes_keyword
 from gaframe.runtime.rollout import rollout
 
 
@@ -196,7 +197,7 @@ def check_pictures(env: Any, episode: Any, *, seed: int = 0) -> None:
         with tempfile.TemporaryDirectory() as folder:
             path = Path(folder) / "elitist.png"
             with _contract(name, " in draw"):  # as a run calls it: envs[i] played episodes[i], where it takes envs
-                if _takes(env.draw, "envs"):
+                if takes_keyword(env.draw, "envs", unknown=True):
                     env.draw([episode], path, envs=[env])
                 else:
                     env.draw([episode], path)
@@ -218,7 +219,7 @@ def check_batch(env: Any, perception: Any, codec: Any, *, layout: TableLayout, s
                           steps=steps)
         return
     for scenario in range(int(getattr(env, "scenarios", 1))):
-        keywords = {"scenario": scenario} if _takes(env.rollout_batch, "scenario") else {}
+        keywords = {"scenario": scenario} if takes_keyword(env.rollout_batch, "scenario", unknown=True) else {}
         batches, references = [], []
         for seed in seeds[:1] if deterministic else seeds:
             with _contract(name, " in rollout_batch", names=_names(env, perception, codec)):
@@ -315,17 +316,6 @@ def check_same_episodes(batch: Episodes, reference: Episodes, *, name: str = "ba
         _same(name, column, getattr(batch, column), getattr(reference, column), scenario)
     for key in batch.info:
         _same(name, f"info[{key!r}]", batch.info[key], reference.info[key], scenario)
-
-
-def _takes(function: Any, name: str) -> bool:
-    """Whether ``function`` accepts the keyword ``name`` (a 0.1 batch path takes ``scenario``)."""
-    import inspect
-
-    try:
-        params = inspect.signature(function).parameters
-    except (TypeError, ValueError):
-        return True
-    return name in params or any(p.kind is p.VAR_KEYWORD for p in params.values())
 
 
 def _same(env: str, column: str, batch: Any, reference: Any, scenario: int) -> None:
