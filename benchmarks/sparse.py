@@ -15,8 +15,9 @@ interpreter's start, imports and plugin discovery included), one after the other
 
 - ``gaframe``: the task's recipe, ``gaframe run --env gym --set id=ID [RECIPE]`` (``RECIPES``);
 - the controls with gaframe's budget: ``--engine generational`` (the paper's GA), ``--engine
-  random-sampling`` (fresh random tables: how often luck alone solves it) and ``--engine one-plus-one``
-  (the (1+1) EA, population 2, the same number of evaluations);
+  random-sampling`` (fresh random tables: how often luck alone solves it), ``--engine one-plus-one``
+  (the (1+1) EA, population 2, the same number of evaluations) and ``--engine novelty`` at about two
+  flipped bits a table (the bridge's default before the credit engine);
 - ``q-learning``: this file's own tabular Q-learning (``python benchmarks/sparse.py qlearn``):
   epsilon-greedy (0.1), step size ALPHA, discount GAMMA, Q = 0; after every CHECK training episodes its
   greedy table is scored exactly, as gaframe's are, and it stops at the same target.
@@ -68,7 +69,10 @@ CONTROLS = {
     "generational": ["--engine", "generational"],
     "random-sampling": ["--engine", "random-sampling"],
     "one-plus-one": ["--engine", "one-plus-one", "--population", "2"],
+    "novelty": ["--engine", "novelty"],  # the bridge's default before the credit engine, at NOVELTY_RATE
 }
+#: novelty's rate as it was suggested: about two flipped bits a table (2 / the table's bits, at most 0.05)
+NOVELTY_RATE = {"cliff": 2 / 128, "lake8": 2 / 128, "lake4": 0.05, "taxi": 2 / 1536}
 EPSILON, ALPHA, GAMMA, CHECK = 0.1, 0.5, 0.99, 50
 QLEARN_EPISODES = 20_000
 
@@ -121,6 +125,8 @@ def _value(mdp, policy, kind: str) -> float:
 def gaframe_command(task: str, method: str, seed: int, out: Path) -> list[str]:
     env_id = TASKS[task][0]
     extra = RECIPES[task] if method == "gaframe" else RECIPES[task] + CONTROLS[method]
+    if method == "novelty":
+        extra = extra + ["--mutation-rate", f"{NOVELTY_RATE[task]:.6f}"]
     return [GAFRAME, "run", "--env", "gym", "--set", f"id={env_id}", *extra, "--seed", str(seed),
             "--out", str(out), "--quiet"]
 

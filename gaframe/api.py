@@ -372,12 +372,12 @@ def make_engine(layout: TableLayout, population: int = 100, *, engine: str | Non
     if seed is not None and (isinstance(seed, bool) or not isinstance(_plain(seed), int) or _plain(seed) < 0):
         raise GaframeError(f"seed must be an integer >= 0, got {seed!r}")
     defaults = RunConfig(env="-")
-    from gaframe.runtime.config import DEFAULT_ENGINE, DEFAULT_MUTATION_RATE
+    from gaframe.runtime.config import DEFAULT_ENGINE, DEFAULT_MUTATION, DEFAULT_MUTATION_RATE
 
     if mutation_rate is None:
         mutation_rate = DEFAULT_MUTATION_RATE
     chosen = {"engine": engine or defaults.engine or DEFAULT_ENGINE, "selection": selection or defaults.selection,
-              "crossover": crossover or defaults.crossover, "mutation": mutation or defaults.mutation}
+              "crossover": crossover or defaults.crossover, "mutation": mutation or DEFAULT_MUTATION}
     config = defaults.replace(population=_plain(population), **chosen, **{k: _plain(v) for k, v in (
         ("crossover_rate", crossover_rate), ("mutation_rate", mutation_rate), ("elitism", elitism)) if v is not None})
     ops = {kind: Checked(registry.create(kind, chosen[kind], options.get(kind)), kind,

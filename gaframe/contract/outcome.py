@@ -11,6 +11,14 @@ just before ``engine.tell(fitness)``:
 - ``usage``: (N, entries) float64, the share of the evaluation's episodes that read each
   entry: the credit a variation may give or withhold.
 - ``info``: each numeric info column of the episodes, (N,) float64, the mean over them.
+- ``credit``: (N, entries) float64, how well each table does from the moments it reads each
+  entry, NaN where that is not known: the values a variation compares between tables, entry by
+  entry (higher is better; the credit engine's policy switching). The game defines it with
+  ``credit(episodes) -> (E, entries)`` (the Gymnasium bridge on a known transition table: the
+  expected return from each state on, for every state), or None for episodes it knows no more
+  of than the kernel does; without one it is the mean fitness of
+  the episodes that read the entry, NaN where none did. Only tables at the same entry are
+  compared, so its units are the game's.
 
 An engine that wants none of these is never asked for them and costs nothing extra. The
 kernel plays every table of the population for such an engine (the fitness cache keeps
@@ -27,7 +35,7 @@ import numpy as np
 from gaframe.contract.errors import PluginError
 
 #: What an engine may ask for (``Engine.wants``).
-WANTS = ("behaviour", "usage", "info")
+WANTS = ("behaviour", "usage", "info", "credit")
 
 
 @dataclass(frozen=True)
@@ -38,6 +46,7 @@ class Outcome:
     usage: np.ndarray | None = None
     info: Mapping[str, np.ndarray] = field(default_factory=dict)
     behaviour_names: tuple[str, ...] = ()
+    credit: np.ndarray | None = None
 
     @staticmethod
     def concatenate(parts: list[Outcome]) -> Outcome:
@@ -48,7 +57,7 @@ class Outcome:
         keys = [k for k in first.info if all(k in p.info for p in parts)]
         return Outcome(behaviour=join("behaviour"), usage=join("usage"),
                        info={k: np.concatenate([p.info[k] for p in parts]) for k in keys},
-                       behaviour_names=first.behaviour_names)
+                       behaviour_names=first.behaviour_names, credit=join("credit"))
 
 
 def engine_wants(engine: Any, who: str) -> tuple[str, ...]:
@@ -80,3 +89,35 @@ def check_behaviour(values: Any, count: int, who: str) -> np.ndarray:
     if not np.all(np.isfinite(out)):
         raise PluginError("environment", "behaviour(episodes) returned a value that is not finite", who)
     return out
+
+
+def check_credit(values: Any, count: int, entries: int, who: str) -> np.ndarray:
+    """A game's ``credit(episodes)``: a (count, entries) array of numbers, each finite or NaN (not known)."""
+    try:
+        out = np.asarray(values, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise PluginError("environment", f"credit(episodes) must return an array of numbers, got "
+                                         f"{type(values).__name__}", who) from None
+    if out.shape != (count, entries):
+        raise PluginError("environment", f"credit(episodes) must return shape ({count}, {entries}), one row per "
+                                         f"episode and one column per table entry, got shape {out.shape}", who)
+    if np.isinf(out).any():
+        raise PluginError("environment", "credit(episodes) returned an infinite value (NaN says: not known)", who)
+    return out
+
+
+def episode_credit(scores: np.ndarray, visited: np.ndarray) -> np.ndarray:
+    """The kernel's credit for a game without ``credit(episodes)``: each episode's fitness at the entries it
+    read, NaN at the others ((E,) scores and (E, entries) visited -> (E, entries))."""
+    return np.where(np.asarray(visited, dtype=bool), np.asarray(scores, dtype=np.float64)[:, None], np.nan)
+
+
+def table_credit(parts: list[np.ndarray]) -> np.ndarray:
+    """The mean of each entry's known credits over a table's episodes (a list of (N, entries)), NaN where no
+    episode knew it."""
+    stacked = np.stack(parts)
+    known = ~np.isnan(stacked)
+    count = known.sum(axis=0)
+    total = np.where(known, stacked, 0.0).sum(axis=0)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(count > 0, total / np.maximum(count, 1), np.nan)

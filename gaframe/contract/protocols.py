@@ -43,6 +43,9 @@ class Environment(Protocol):
     - ``behaviour(episodes) -> (E, d) array`` and ``behaviour_names``: a behaviour descriptor
       per episode for engines that want one (:mod:`gaframe.contract.outcome`); without it an
       engine gets the entries each episode read.
+    - ``credit(episodes) -> (E, 2**n) array or None``: how well each episode's table does from
+      the moments it reads each entry (NaN: not known), for engines that want credit; without it,
+      or where it returns None, each episode's fitness at the entries it read.
     - ``cap_option`` (str): the game's own option that ends its episodes sooner (a step cap),
       named beside ``--max-steps`` when an episode outlasts the run's step limit.
     - ``draw(episodes, path, envs=None)``: draw the elitist's episodes (a list of
@@ -164,10 +167,11 @@ class Engine(Protocol):
     bit for bit and later ones by shape and dtype, and keeps the arrays without copying
     them; ``gaframe.testing.check_engine`` fails an engine whose declaration does not hold.
 
-    Optional: ``wants`` (a tuple of ``"behaviour"``, ``"usage"``, ``"info"``) with
-    ``observe(outcome)``: each generation the kernel calls ``observe`` with a
+    Optional: ``wants`` (a tuple of ``"behaviour"``, ``"usage"``, ``"info"``, ``"credit"``)
+    with ``observe(outcome)``: each generation the kernel calls ``observe`` with a
     :class:`gaframe.Outcome` of the population ``ask()`` returned (behaviour descriptors,
-    the share of episodes that read each entry, the episodes' info columns), just before
+    the share of episodes that read each entry, the episodes' info columns, each entry's
+    credit), just before
     ``tell(fitness)``. An engine without ``wants`` is never asked and costs nothing extra.
     """
 

@@ -155,8 +155,9 @@ def with_suggestions(cfg: RunConfig, task: Task, registry: Registry) -> RunConfi
     game's ``suggested_settings`` (the Gymnasium bridge suggests novelty, a rate of about two bits a table
     and 1000 generations on the toy-text grids it scores exactly), else the paper's: the generational GA at
     0.05 for 100 generations. A suggested engine that is not installed is said once and the default played;
-    a suggested rate goes with the suggested engine only."""
-    from gaframe.runtime.config import DEFAULT_ENGINE, DEFAULT_GENERATIONS, DEFAULT_MUTATION_RATE, SUGGESTIBLE
+    a suggested mutation operator and rate go with the suggested engine only."""
+    from gaframe.runtime.config import (DEFAULT_ENGINE, DEFAULT_GENERATIONS, DEFAULT_MUTATION, DEFAULT_MUTATION_RATE,
+                                        SUGGESTIBLE)
 
     suggested = getattr(task.env, "suggested_settings", None) or {}
     if not isinstance(suggested, dict) or any(k not in SUGGESTIBLE for k in suggested):
@@ -174,6 +175,15 @@ def with_suggestions(cfg: RunConfig, task: Task, registry: Registry) -> RunConfi
                 suggested_plays = False
                 say_once(f"{task.who('environment')} suggests the engine {engine!r}, which is not installed; "
                          f"playing {DEFAULT_ENGINE} (install the distribution that registers it, or pass --engine)")
+    if cfg.mutation is None:  # so does a suggested mutation operator
+        operator = suggested.get("mutation") if suggested_plays else None
+        changes["mutation"] = DEFAULT_MUTATION
+        if isinstance(operator, str) and operator:
+            try:
+                changes["mutation"] = registry.qualified(registry.get("mutation", operator))
+            except GaframeError:
+                say_once(f"{task.who('environment')} suggests the mutation {operator!r}, which is not installed; "
+                         f"playing {DEFAULT_MUTATION}")
     if cfg.mutation_rate is None:  # a suggested rate goes with the suggested engine, where that is what plays
         rate = suggested.get("mutation_rate") if suggested_plays or "engine" not in suggested else None
         ok = isinstance(rate, (int, float)) and not isinstance(rate, bool) and 0 <= rate <= 1

@@ -41,10 +41,11 @@ OPTION_KINDS = ("env", "perception", "codec", "fitness", "engine", "selection", 
 
 #: The engine and mutation rate of a run that names none, on a game that suggests none: the paper's.
 DEFAULT_ENGINE = "gaframe-ga:generational"
+DEFAULT_MUTATION = "gaframe-ga:bitflip"
 DEFAULT_MUTATION_RATE = 0.05
 DEFAULT_GENERATIONS = 100
 #: What a built game may suggest for a run that leaves it unset (its ``suggested_settings``).
-SUGGESTIBLE = ("engine", "mutation_rate", "generations")
+SUGGESTIBLE = ("engine", "mutation", "mutation_rate", "generations")
 
 
 @dataclass(frozen=True)
@@ -55,7 +56,7 @@ class RunConfig:
     engine: str | None = None  # None: the game's suggestion (suggested_settings) where installed, else DEFAULT_ENGINE
     selection: str = "gaframe-selection:tournament"
     crossover: str = "gaframe-ga:one-point"
-    mutation: str = "gaframe-ga:bitflip"
+    mutation: str | None = None  # None: the game's suggestion with its suggested engine, else DEFAULT_MUTATION
     evaluator: str | None = None
     perception: str | None = None
     codec: str | None = None
@@ -98,10 +99,10 @@ class RunConfig:
 
         if not isinstance(self.env, str) or not self.env:
             raise GaframeError("env must name an environment, e.g. env = \"vehicle\"")
-        for name in ("selection", "crossover", "mutation"):
+        for name in ("selection", "crossover"):
             if not isinstance(getattr(self, name), str) or not getattr(self, name):
                 raise GaframeError(f"{name} must be a component name, got {getattr(self, name)!r}")
-        for name in ("engine", "evaluator", "perception", "codec", "fitness"):
+        for name in ("engine", "mutation", "evaluator", "perception", "codec", "fitness"):
             value = getattr(self, name)
             if value is not None and (not isinstance(value, str) or not value):
                 raise GaframeError(f"{name} must be a component name, got {value!r}")

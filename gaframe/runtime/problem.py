@@ -433,14 +433,14 @@ class Task:
     def outcome(self, genomes: np.ndarray, seed: int, wants: tuple[str, ...], first: int = 0) -> tuple[np.ndarray, Any]:
         """:meth:`evaluate`'s fitness and what the episodes showed besides it: an
         :class:`~gaframe.contract.outcome.Outcome` of what ``wants`` names, each the mean over the episodes."""
-        from gaframe.contract.outcome import Outcome, check_behaviour
+        from gaframe.contract.outcome import Outcome, check_behaviour, table_credit
 
         spans = self.blocks(len(genomes))
         if len(spans) > 1:
             parts = [self.outcome(genomes[a:b], seed, wants, first + a) for a, b in spans]
             return np.concatenate([p[0] for p in parts]), Outcome.concatenate([p[1] for p in parts])
         tables = self.layout.decode(genomes)
-        scores, behaviours, usage, infos = [], [], [], []
+        scores, behaviours, usage, infos, credits = [], [], [], [], []
         names: tuple[str, ...] = ()
         for s, s_seed in self.seeds(seed):
             episodes = self.episodes(tables, s_seed, s, first)
@@ -461,6 +461,8 @@ class Task:
                     names = tuple(getattr(env, "behaviour_names", ()))
             if "usage" in wants:
                 usage.append(np.asarray(episodes.visited, dtype=np.float64))
+            if "credit" in wants:
+                credits.append(self._credit(episodes, scores[-1], s))
             if "info" in wants:
                 infos.append({k: np.asarray(v, dtype=np.float64) for k, v in episodes.info.items()
                               if np.asarray(v).dtype.kind in "biuf" and np.asarray(v).shape == (len(tables),)})
@@ -468,7 +470,28 @@ class Task:
         keys = [k for k in (infos[0] if infos else {}) if all(k in part for part in infos)]
         return self.combine(np.stack(scores)), Outcome(
             behaviour=mean(behaviours), usage=mean(usage),
-            info={k: np.mean([part[k] for part in infos], axis=0) for k in keys}, behaviour_names=names)
+            info={k: np.mean([part[k] for part in infos], axis=0) for k in keys}, behaviour_names=names,
+            credit=table_credit(credits) if credits else None)
+
+    def _credit(self, episodes: Any, scores: np.ndarray, scenario: int) -> np.ndarray:
+        """(N, entries): each episode's credit of each entry, the game's ``credit(episodes)`` where it has one
+        (on the scenario's environment) unless it returns None, else the episode's fitness where it read the
+        entry."""
+        from gaframe.contract.outcome import check_credit, episode_credit
+
+        env = self._on(scenario)[0]
+        give = getattr(env, "credit", None)
+        if give is None:
+            return episode_credit(scores, episodes.visited)
+        try:
+            values = give(episodes)
+        except GaframeError:
+            raise
+        except Exception as exc:  # noqa: BLE001
+            raise raised("environment", exc, " in credit").named(self.who("environment")) from exc
+        if values is None:  # the game knows no more for these episodes than the kernel does
+            return episode_credit(scores, episodes.visited)
+        return check_credit(values, len(episodes), self.layout.entries, self.who("environment"))
 
     def scenario_scores(self, genomes: np.ndarray, seed: int) -> np.ndarray:
         """(scenarios, N): each genome's fitness on each scenario, the mean over its episodes, played as

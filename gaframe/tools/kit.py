@@ -118,7 +118,8 @@ def check_environment(env: Any, perception: Any, codec: Any, *, seeds: Sequence[
     ``replay_moments`` and ``draw`` (what ``gaframe replay`` and a run's last picture call) are
     called on a recorded episode too: a frame of the right kind, frame indices within the episode,
     a PNG written where it was asked for. A game's ``behaviour(episodes)`` must give one finite row
-    per episode, as wide as its ``behaviour_names``.
+    per episode, as wide as its ``behaviour_names``; its ``credit(episodes)`` None or one row per
+    episode of a finite value or NaN per entry.
     """
     name = type(env).__name__
     check_codec(codec)
@@ -169,6 +170,27 @@ def check_environment(env: Any, perception: Any, codec: Any, *, seeds: Sequence[
                                                                                                       codec)
     if batched:
         check_batch(env, perception, codec, layout=layout, seeds=seeds, deterministic=deterministic, steps=steps)
+    if hasattr(env, "credit"):  # each entry's credit: one row per episode, a value or NaN per entry
+        _check_credit(env, perception, codec, random_tables, layout, batched, seeds[0], steps, name)
+
+
+def _check_credit(env: Any, perception: Any, codec: Any, tables: np.ndarray, layout: TableLayout, batched: bool,
+                  seed: int, steps: int, name: str) -> None:
+    """A game's ``credit(episodes)`` on episodes played as a run plays them (the batch path where it has one,
+    else the reference path): None, or (E, entries) of finite values and NaN."""
+    from gaframe.contract.outcome import check_credit
+
+    with _contract(name):
+        if batched:
+            keywords = {"scenario": 0} if takes_keyword(env.rollout_batch, "scenario", unknown=True) else {}
+            played = env.rollout_batch(tables, seed=seed, **keywords)
+        else:
+            played = Episodes.stack([rollout(env, perception, t, codec, seed=seed, options={"scenario": 0},
+                                             max_steps=steps) for t in tables])
+    with _contract(name, " in credit"):
+        values = env.credit(played)
+        if values is not None:
+            check_credit(values, len(tables), layout.entries, name)
 
 
 def check_pictures(env: Any, episode: Any, *, seed: int = 0) -> None:
@@ -460,7 +482,8 @@ def check_engine(build: Any, *, layout: TableLayout | None = None, population: i
 def _told(engine: Any, genomes: np.ndarray, fitness: np.ndarray, layout: Any, name: str) -> None:
     """tell() as the kernel calls it: an engine that ``wants`` more first observes an Outcome of these genomes
     (behaviour: the share of set bits in each half of the genome, two numbers in [0, 1]; usage: the genome's
-    bits as far as there are entries; info: a column of the fitness)."""
+    bits as far as there are entries; info: a column of the fitness; credit: each entry's first bit, NaN at
+    every third entry)."""
     from gaframe.contract.outcome import Outcome, engine_wants
 
     try:
@@ -474,9 +497,14 @@ def _told(engine: Any, genomes: np.ndarray, fitness: np.ndarray, layout: Any, na
         half = max(1, bits.shape[1] // 2)
         behaviour = np.column_stack([bits[:, :half].mean(axis=1), bits[:, half:].mean(axis=1)
                                      if bits.shape[1] > half else bits[:, :half].mean(axis=1)])
+        credit = None
+        if "credit" in wants and entries:
+            credit = bits[:, ::bits.shape[1] // entries][:, :entries].copy()
+            credit[:, ::3] = np.nan
         engine.observe(Outcome(behaviour=behaviour if "behaviour" in wants else None,
                                usage=usage if "usage" in wants else None,
-                               info={"score": np.asarray(fitness, dtype=np.float64)} if "info" in wants else {}))
+                               info={"score": np.asarray(fitness, dtype=np.float64)} if "info" in wants else {},
+                               credit=credit))
     engine.tell(fitness)
 
 

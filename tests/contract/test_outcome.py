@@ -68,3 +68,22 @@ def test_an_evaluator_without_an_outcome_is_one_clear_error():
     with pytest.raises(GaframeError, match="evaluator 'mine' \\(mine 1.0\\) cannot give the engine what it wants "
                                            "\\(behaviour\\): it has no outcome"):
         evaluation.outcome(FitnessOnly(), np.zeros((3, 8), np.uint8), 0, ("behaviour",))
+
+
+def test_a_games_credit_is_checked_and_the_kernels_is_the_fitness_of_the_episodes_that_read_an_entry():
+    from gaframe.contract.outcome import check_credit, episode_credit, table_credit
+
+    assert check_credit([[1.0, np.nan]], 1, 2, "g").shape == (1, 2)  # NaN: not known
+    with pytest.raises(PluginError, match=r"credit\(episodes\) must return shape \(1, 2\), one row per episode"):
+        check_credit([[1.0]], 1, 2, "g")
+    with pytest.raises(PluginError, match="infinite value"):
+        check_credit([[np.inf, 0.0]], 1, 2, "g")
+    with pytest.raises(PluginError, match="array of numbers"):
+        check_credit([["a", "b"]], 1, 2, "g")
+    first = episode_credit(np.array([0.5, 1.0]), np.array([[True, False], [False, False]]))
+    np.testing.assert_array_equal(first, [[0.5, np.nan], [np.nan, np.nan]])
+    second = episode_credit(np.array([0.25, 1.0]), np.array([[True, True], [False, False]]))
+    # over a table's episodes: the mean of the known ones, NaN where none knew
+    np.testing.assert_array_equal(table_credit([first, second]), [[0.375, 0.25], [np.nan, np.nan]])
+    joined = Outcome.concatenate([Outcome(credit=first), Outcome(credit=second)])
+    assert joined.credit.shape == (4, 2)

@@ -217,7 +217,19 @@ def test_a_game_suggests_what_a_run_leaves_unset_and_the_users_settings_win():
         cfg = with_suggestions(bare, task(engine="no-such-engine", mutation_rate=0.01), registry)
     assert (cfg.engine, cfg.mutation_rate) == ("gaframe-ga:generational", 0.05)
     assert with_suggestions(bare, task(), registry).replace(seed=None) == bare.replace(
-        engine="gaframe-ga:generational", mutation_rate=0.05, generations=100)
+        engine="gaframe-ga:generational", mutation="gaframe-ga:bitflip", mutation_rate=0.05, generations=100)
+    # a suggested mutation operator goes with the suggested engine, and the user's own wins
+    cfg = with_suggestions(bare, task(engine="plus-selection", mutation="entry", mutation_rate=0.02), registry)
+    assert (cfg.engine, cfg.mutation, cfg.mutation_rate) == ("gaframe-ga:plus-selection", "gaframe-ga:entry", 0.02)
+    cfg = with_suggestions(bare.replace(engine="generational"), task(engine="plus-selection", mutation="entry"),
+                           registry)
+    assert cfg.mutation == "gaframe-ga:bitflip"
+    cfg = with_suggestions(bare.replace(mutation="bitflip"), task(engine="plus-selection", mutation="entry"),
+                           registry)
+    assert (cfg.engine, cfg.mutation) == ("gaframe-ga:plus-selection", "bitflip")
+    with pytest.warns(UserWarning, match="suggests the mutation 'no-such-mutation', which is not installed"):
+        cfg = with_suggestions(bare, task(engine="plus-selection", mutation="no-such-mutation"), registry)
+    assert cfg.mutation == "gaframe-ga:bitflip"
     with pytest.raises(GaframeError, match="suggested_settings must be a dict with keys among"):
         with_suggestions(bare, task(population=5), registry)
 

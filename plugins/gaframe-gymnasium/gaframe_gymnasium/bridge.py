@@ -52,8 +52,11 @@ BRIDGE_OPTIONS = ("id", "max_steps", "vector", "exact")
 #: The bridge's own option that caps an episode: named in the kernel's --max-steps hint.
 CAP_OPTION = "max_steps"
 MAKE_OPTIONS = ("max_episode_steps", "disable_env_checker")
-#: The engine a run on the exact path plays when it names none (``suggested_settings``).
-SPARSE_ENGINE = "gaframe-novelty:novelty"
+#: The engine a run on the exact path plays when it names none (``suggested_settings``): policy switching on the
+#: exact values of each state, with each entry redrawn at SPARSE_RATE (docs/sparse.md measures the choice).
+SPARSE_ENGINE = "gaframe-novelty:credit"
+SPARSE_MUTATION = "gaframe-ga:entry"
+SPARSE_RATE = 0.02
 #: ... and its generation limit: a sparse reward takes more than the paper's 100 (docs/sparse.md).
 SPARSE_GENERATIONS = 1000
 
@@ -155,6 +158,7 @@ class GymEnv:
             raise GaframeError(f"environment 'gym': exact=on, but {id} publishes no transition table (unwrapped.P "
                                f"and initial_state_distrib, as the toy-text environments do); use exact=auto or off")
         self._exact_codes: np.ndarray | None = None  # the perception's code of every state, once the exact path plays
+        self._played: tuple[Any, ...] | None = None  # the last exact episodes, for credit()
         self._table_bits = 0
         self.t = 0
         self._grid = self.family in GRIDS and isinstance(observation_space_n(self.observation_space), int)
@@ -400,11 +404,12 @@ class GymEnv:
     def suggested_settings(self) -> dict[str, Any]:
         """What a run that names no engine or mutation rate plays (the kernel asks once the batch path is
         chosen): where the exact path plays a toy-text grid, a sparse reward (every table scores the same
-        until one reaches the goal), novelty at about two flipped bits a table, for up to 1000 generations;
-        elsewhere the kernel's defaults. docs/sparse.md measures both choices."""
+        until one reaches the goal), the credit engine (policy switching on each state's exact value) with
+        each entry redrawn at 0.02, for up to 1000 generations; elsewhere the kernel's defaults.
+        docs/sparse.md measures the choice against novelty, the paper's GA and Q-learning."""
         if not self.batch_exact:
             return {}
-        return {"engine": SPARSE_ENGINE, "mutation_rate": round(min(0.05, 2.0 / self._table_bits), 6),
+        return {"engine": SPARSE_ENGINE, "mutation": SPARSE_MUTATION, "mutation_rate": SPARSE_RATE,
                 "generations": SPARSE_GENERATIONS}
 
     @property
@@ -515,15 +520,31 @@ class GymEnv:
         policies = codec.lookup[tables[:, codes, 0]] - start  # (N, states): the action in each state
         played = mdp.play(policies)
         visited = np.zeros((count, entries), dtype=bool)
-        seen = played["visits"] > 0
+        seen = played["reached"]
         rows, states = np.nonzero(seen)
         visited[rows, codes[states]] = True
         ended = played["terminated"]
         terminated = ended >= 0.5
-        return Episodes(steps=np.rint(played["steps"]).astype(np.int64), reward=played["reward"],
-                        terminated=terminated, truncated=~terminated,
-                        info={"last_reward": played["goal"], "goal": played["goal"], "ended": ended},
-                        visited=visited)
+        episodes = Episodes(steps=np.rint(played["steps"]).astype(np.int64), reward=played["reward"],
+                            terminated=terminated, truncated=~terminated,
+                            info={"last_reward": played["goal"], "goal": played["goal"], "ended": ended},
+                            visited=visited)
+        self._played = (episodes, policies, entries, played.get("values"))
+        return episodes
+
+    def credit(self, episodes: Episodes) -> np.ndarray | None:
+        """For an engine that wants credit: on the exact path, each table's expected return from every state
+        on (``KnownMDP.values``), at the entry its perception code is; NaN at entries no state has. Episodes
+        played otherwise (sampled, or by the reference path) get the kernel's credit (None)."""
+        if self._played is None or self._played[0] is not episodes:
+            return None
+        _, policies, entries, values = self._played
+        assert self._mdp is not None and self._exact_codes is not None
+        if values is None:
+            values = self._mdp.values(policies)
+        credit = np.full((len(policies), entries), np.nan)
+        credit[:, self._exact_codes] = values
+        return credit
 
     def close(self) -> None:
         self.env.close()

@@ -69,13 +69,17 @@ class KnownMDP:
     def play(self, policies: np.ndarray) -> dict[str, np.ndarray]:
         """Each policy's episode distribution (policies: (N, states) action indices): ``reward`` (expected
         return), ``steps`` (expected length), ``goal`` (probability of terminating with a positive
-        reward), ``terminated`` (of terminating at all) and ``visits`` ((N, states) expected visits).
+        reward), ``terminated`` (of terminating at all) and ``reached`` ((N, states): visited with a
+        positive probability); ``visits`` ((N, states) expected visits) where they are counted, and
+        ``values`` (:meth:`values`) where they come for free.
 
         Deterministic moves from one start (CliffWalking, a lake that is not slippery) follow one walker
         per table; otherwise (Taxi's 300 starts, a slippery lake) the state distribution is pushed a step
         at a time, which costs the same for any number of starts."""
         if self.moves_deterministic and np.count_nonzero(self.start) == 1:
             visits = self._walk(policies)
+        elif self.moves_deterministic:
+            return self._doubled(policies)
         else:
             visits = self._spread(policies)
         rows = np.arange(self.states)[None, :]
@@ -87,7 +91,86 @@ class KnownMDP:
                 "steps": visits.sum(axis=1),
                 "goal": np.einsum("ns,ns->n", visits, (probability * (terminal & (reward > 0))).sum(axis=2)),
                 "terminated": np.einsum("ns,ns->n", visits, (probability * terminal).sum(axis=2)),
-                "visits": visits}
+                "visits": visits, "reached": visits > 0}
+
+    def _steps(self, policies: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Where every move is certain: each policy's next state from each state, ``states`` (a sink where an
+        ended path stays) where the move ends the episode, (N, states + 1); and the reward and the goal (an
+        ending with a positive reward) of that move, (N, states + 1), 0 at the sink."""
+        count, states = policies.shape
+        rows = np.arange(states)[None, :]
+        nxt, ends = self._certain
+        first = np.argmax(self.probability, axis=2)[:, :, None]
+        reward = np.take_along_axis(self.reward, first, axis=2)[:, :, 0][rows, policies]
+        ended = ends[rows, policies]
+        sink = np.full((count, 1), states)
+        jump = np.concatenate([np.where(ended, states, nxt[rows, policies]), sink], axis=1)
+        pad = lambda a: np.concatenate([a.astype(np.float64), np.zeros((count, 1))], axis=1)  # noqa: E731
+        return jump, pad(reward), pad(ended & (reward > 0)), pad(ended)
+
+    def _summed(self, jump: np.ndarray, gains: np.ndarray) -> np.ndarray:
+        """(G, N, states + 1): each gain summed along each state's path for the cap's number of steps, by
+        doubling (a path of 2h steps is two of h): log2(cap) rounds of (N, states) gathers."""
+        count, width = jump.shape
+        jump = (jump + (np.arange(count) * width)[:, None]).ravel()  # flat indices into (N * (states + 1))
+        gains = gains.reshape(len(gains), -1)
+        total = np.zeros_like(gains)
+        position = np.arange(count * width)
+        left = self.horizon
+        while left:
+            if left & 1:  # the path so far, extended by a stretch of the current length
+                total += np.take(gains, position, axis=1)
+                position = jump[position]
+            left >>= 1
+            if left:
+                gains = gains + np.take(gains, jump, axis=1)
+                jump = jump[jump]
+        return total.reshape(len(total), count, width)
+
+    def _doubled(self, policies: np.ndarray) -> dict[str, np.ndarray]:
+        """:meth:`play` where every move is certain and there are many starts (Taxi's 300): the return, length,
+        goal and ending of each state's path summed by doubling, weighted by the start distribution; the
+        states reached walked from every start at once until every walker is where one has been before
+        (from there on every path is one already walked), a few dozen steps rather than the cap's."""
+        count, states = policies.shape
+        jump, reward, goal, ended = self._steps(policies)
+        alive = np.ones_like(reward)
+        alive[:, states] = 0.0
+        reward_sum, steps, goal_sum, ended_sum = self._summed(jump, np.stack([reward, alive, goal, ended]))
+        start = np.concatenate([self.start, [0.0]])
+        reached = np.zeros((count, states + 1), dtype=bool)
+        table = np.arange(count)[:, None]
+        position = np.broadcast_to(np.flatnonzero(self.start), (count, np.count_nonzero(self.start))).copy()
+        for _ in range(self.horizon):
+            reached[table, position] = True
+            position = jump[table, position]
+            if reached[table, position].all():
+                break
+        return {"reward": reward_sum @ start, "steps": steps @ start, "goal": goal_sum @ start,
+                "terminated": ended_sum @ start, "reached": reached[:, :states], "values": reward_sum[:, :states]}
+
+    def values(self, policies: np.ndarray) -> np.ndarray:
+        """(N, states): each policy's expected return over the step cap's number of steps from each state, the
+        start or not (``values @ start`` is :meth:`play`'s ``reward``). It is the credit of each of the table's
+        entries (the credit engine's policy switching compares it between tables, state by state).
+
+        Deterministic moves: the sum of the rewards along each state's path, by doubling (a path of 2h steps
+        is two of h), in log2(cap) steps of (N, states) gathers; otherwise the cap's backups
+        V <- sum_k p (r + (1 - terminal) V(next))."""
+        count, states = policies.shape
+        rows = np.arange(states)[None, :]
+        if self.moves_deterministic:
+            jump, reward, _, _ = self._steps(policies)
+            return self._summed(jump, reward[None])[0, :, :states]
+        probability = self.probability[rows, policies]  # (N, S, K)
+        step = np.einsum("nsk,nsk->ns", probability, self.reward[rows, policies])
+        going = probability * ~self.terminal[rows, policies]
+        index = self.next[rows, policies]
+        table = np.arange(count)[:, None, None]
+        value = np.zeros((count, states))
+        for _ in range(self.horizon):
+            value = step + np.einsum("nsk,nsk->ns", going, value[table, index])
+        return value
 
     def _walk(self, policies: np.ndarray) -> np.ndarray:
         """Expected visits where every move is certain and the start is one state: one walker per table, its

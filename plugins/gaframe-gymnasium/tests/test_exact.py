@@ -108,3 +108,23 @@ def test_a_run_on_a_slippery_lake_is_decided_on_the_exact_value(tmp_path):
                           "--generations", "2", "--seed", "2", "--out", str(tmp_path / "sampled"))
     assert code == 0, err
     assert json.loads((tmp_path / "sampled" / "result.json").read_text())["solved_on"] == "held-out"
+
+
+@pytest.mark.parametrize("id, kwargs, cap", [("Taxi-v4", {}, 200), ("CliffWalking-v1", {}, 37),
+                                             ("FrozenLake-v1", {}, 100),
+                                             ("FrozenLake8x8-v1", {"is_slippery": False}, 64)])
+def test_each_states_value_is_the_return_from_it_and_the_start_distributions_is_the_fitness(id, kwargs, cap):
+    from gaframe_gymnasium.mdp import KnownMDP
+
+    env = GymEnv(id=id, max_steps=cap, **kwargs)
+    mdp = KnownMDP(env.unwrapped, cap)
+    policies = np.random.default_rng(5).integers(0, mdp.actions, size=(4, mdp.states))
+    values = mdp.values(policies)
+    np.testing.assert_allclose(values @ mdp.start, mdp.play(policies)["reward"])
+    P = env.unwrapped.P  # the cap's backups, one state at a time, from the environment's own table
+    backed = np.zeros((4, mdp.states))
+    for _ in range(cap):
+        backed = np.array([[sum(p * (r + (0.0 if done else backed[n, s2]))
+                                for p, s2, r, done in P[s][policies[n, s]]) for s in range(mdp.states)]
+                           for n in range(4)])
+    np.testing.assert_allclose(values, backed)

@@ -11,6 +11,10 @@ def gaframe_engines():
     yield EngineSpec(name="map-elites", factory="gaframe_novelty.mapelites:MapElites",
                      summary="MAP-Elites: the fittest table of each cell of the game's behaviour descriptor, "
                              "children of elites drawn at random (option: bins=10 per dimension)")
+    yield EngineSpec(name="credit", factory="gaframe_novelty.credit:CreditGA",
+                     summary="the GA with credit-aware crossover: each entry of a child from the parent that does "
+                             "better from that entry (policy switching on the game's credit): for sparse rewards "
+                             "where the dynamics are known")
 
 
 @hookimpl

@@ -82,40 +82,31 @@ def test_the_kernel_gives_the_behaviour_usage_and_info_of_each_table():
 
 
 RUN = ["--env", "gym", "--set", "id=CliffWalking-v1", "--seed", "1"]
+#: novelty as docs/sparse.md measured it: about two flipped bits a table (the cliff's table has 128)
+NOVELTY = ["--engine", "novelty", "--mutation-rate", "0.015625"]
 
 
 def test_it_learns_the_cliff_walk_where_the_ga_sees_nothing(tmp_path):
-    # what the bridge plays on a toy-text grid when the run names nothing: novelty, about 2 bits a table
-    code, _, err = invoke("run", *RUN, "--out", tmp_path / "nov")
+    # novelty at about 2 bits a table, the bridge's default on the toy-text grids before the credit engine
+    code, _, err = invoke("run", *RUN, *NOVELTY, "--out", tmp_path / "nov")
     assert code == 0, err
     result = json.loads((tmp_path / "nov" / "result.json").read_text())
     assert result["solved"] and result["solved_on"] == "exact" and result["best_fitness"] == 1.0
     config = (tmp_path / "nov" / "config.toml").read_text()
-    assert 'engine = "gaframe-novelty:novelty"' in config and "mutation_rate = 0.015625" in config
+    assert 'engine = "novelty"' in config and "mutation_rate = 0.015625" in config
     # the paper's GA with the same budget of generations sees fitness 0 in every one of them
     code, _, err = invoke("run", *RUN, "--engine", "generational", "--generations", str(result["generations"]),
                           "--out", tmp_path / "ga")
     assert code == 0, err
     ga = json.loads((tmp_path / "ga" / "result.json").read_text())
     assert not ga["solved"] and ga["best_fitness"] == 0.0
-    assert "mutation_rate = 0.05" in (tmp_path / "ga" / "config.toml").read_text()  # the suggestion goes with novelty
-
-
-def test_a_game_may_suggest_settings_and_the_users_win(tmp_path):
-    code, _, err = invoke("run", *RUN, "--mutation-rate", "0.03", "--generations", "7", "--out", tmp_path / "own")
-    assert code == 0, err
-    config = (tmp_path / "own" / "config.toml").read_text()
-    assert 'engine = "gaframe-novelty:novelty"' in config and "mutation_rate = 0.03" in config
-    assert "generations = 7" in config
-    code, _, err = invoke("run", "--env", "gym", "--set", "id=CartPole-v1", "--generations", "1", "--population",
-                          "10", "--validation", "1", "--out", tmp_path / "cart")
-    assert code == 0, err
-    assert 'engine = "gaframe-ga:generational"' in (tmp_path / "cart" / "config.toml").read_text()
+    ga_config = (tmp_path / "ga" / "config.toml").read_text()
+    assert "mutation_rate = 0.05" in ga_config and 'mutation = "gaframe-ga:bitflip"' in ga_config  # the paper's
 
 
 def test_a_resumed_run_continues_exactly_and_workers_change_nothing(tmp_path):
     whole, cut = tmp_path / "whole", tmp_path / "cut"
-    args = [*RUN, "--set", "engine.archive=20"]
+    args = [*RUN, *NOVELTY, "--set", "engine.archive=20"]
     assert invoke("run", *args, "--generations", "30", "--out", whole).code == 0
     assert invoke("run", *args, "--generations", "12", "--out", cut).code == 0
     assert invoke("resume", cut, "--generations", "30").code == 0
