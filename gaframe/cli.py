@@ -47,10 +47,11 @@ def cli() -> None:
 @_opt("--env", "env", help="Environment (game) to learn, e.g. vehicle.")
 @_opt("--config", "config_file", type=click.Path(dir_okay=False), help="TOML file with run settings.")
 @_opt("--engine", help="Search engine.",
-      default_text="generational (the paper's GA); the game may suggest another: novelty on a Gymnasium toy-text grid")
+      default_text="generational (the paper's GA); the game may suggest another: credit on a Gymnasium toy-text grid")
 @_opt("--selection", help="Selection scheme.")
 @_opt("--crossover", help="Crossover operator.")
-@_opt("--mutation", help="Mutation operator.")
+@_opt("--mutation", help="Mutation operator.",
+      default_text="bitflip, or the game's suggestion with its suggested engine (entry on a toy-text grid)")
 @_opt("--evaluator", help="Evaluator.",
       default_text="serial where the game's batch path plays, else processes if >1 core is free")
 @_opt("--perception", help="Perception.", default_text="the environment's")
@@ -65,7 +66,7 @@ def cli() -> None:
       default_text="off: a round ends at its generation limit")
 @_opt("--crossover-rate", type=float, help="Probability a pair is crossed over.")
 @_opt("--mutation-rate", type=float, help="Mutation rate (see the operator).",
-      default_text="0.05, or the game's suggestion with its suggested engine (about 2 bits a table on a toy-text grid)")
+      default_text="0.05, or the game's suggestion with its suggested engine (0.02 an entry on a toy-text grid)")
 @_opt("--elitism", type=int, help="Genomes copied unchanged each generation.")
 @_opt("--series-length", "-m", "series_length", type=int, help="Action series length m.",
       default_text="the environment's")
