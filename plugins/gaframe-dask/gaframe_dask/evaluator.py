@@ -6,12 +6,28 @@ With no ``address`` an embedded ``LocalCluster`` of ``workers`` processes
 its workers need the same gaframe plugins installed. The problem is
 broadcast to every worker once; each worker builds it once and keeps it.
 Chunks are played with the generation's seed, so the result does not depend
-on how many workers there are or which one played which chunk.
+on how many workers there are, which one played which chunk, or whether a
+worker died and its chunk was played again elsewhere.
+
+What crosses the wire per generation is each chunk's genomes packed 8 bits a
+byte (``numpy.packbits``), never decoded tables: an 8192-bit table is 1 KB.
+
+The chunks: with ``chunks_per_worker=0`` (the default) they are chosen by
+measurement. The evaluator times the scheduler's round trip of an empty task,
+and its time a task with many in flight, when it starts, plays the first two
+generations as ``FIRST_CHUNKS_PER_WORKER`` chunks a worker (the first builds
+the game on each worker), times the second, and from then on splits each
+worker's share into as many chunks as keep the tasks' overhead (the round
+trips, the scheduler's work) under ``OVERHEAD_SHARE`` of the generation (at
+most ``MOST_CHUNKS_PER_WORKER``): more chunks balance uneven episodes and
+lose less to a dead worker, fewer waste less on the scheduler. A number >= 1
+fixes it instead.
 """
 
 from __future__ import annotations
 
 import logging
+import time
 import warnings
 
 from typing import Any
@@ -32,12 +48,37 @@ def _task(problem: Problem) -> Task:
     return _tasks[key]
 
 
-def _evaluate(problem: Problem, genomes: np.ndarray, seed: int, first: int = 0) -> np.ndarray:
-    return _task(problem).evaluate(genomes, seed, first)
+#: The chunks of a generation are as many as keep the tasks' overhead under this share of a chunk's time ...
+OVERHEAD_SHARE = 0.05
+#: ... and at most this many a worker ...
+MOST_CHUNKS_PER_WORKER = 16
+#: ... after the first two generations, played with this many a worker (the second one timed).
+FIRST_CHUNKS_PER_WORKER = 4
 
 
-def _outcome(problem: Problem, genomes: np.ndarray, seed: int, wants: tuple[str, ...], first: int = 0) -> Any:
-    return _task(problem).outcome(genomes, seed, wants, first)
+def _evaluate(problem: Problem, packed: np.ndarray, bits: int, seed: int, first: int = 0) -> np.ndarray:
+    return _task(problem).evaluate(np.unpackbits(packed, axis=1, count=bits), seed, first)
+
+
+def _outcome(problem: Problem, packed: np.ndarray, bits: int, seed: int, wants: tuple[str, ...],
+             first: int = 0) -> Any:
+    return _task(problem).outcome(np.unpackbits(packed, axis=1, count=bits), seed, wants, first)
+
+
+def _nothing() -> None:
+    return None
+
+
+def chunks_for(generation_seconds: float, task_seconds: float, workers: int, scheduler_seconds: float = 0.0) -> int:
+    """The chunks of a generation whose play took ``generation_seconds`` on ``workers`` workers, where a task's round trip is ``task_seconds`` and the scheduler spends ``scheduler_seconds`` on
+    each task it hands out: as many a worker as keep both the round trips (k of them a worker) and the
+    scheduler's work (k * workers tasks) under OVERHEAD_SHARE of the generation, from 1 to
+    MOST_CHUNKS_PER_WORKER a worker."""
+    budget = OVERHEAD_SHARE * generation_seconds
+    per_worker = int(budget / max(task_seconds, 1e-6))
+    if scheduler_seconds > 0:
+        per_worker = min(per_worker, int(budget / (scheduler_seconds * workers)))
+    return workers * max(1, min(MOST_CHUNKS_PER_WORKER, per_worker))
 
 
 def _cluster(workers: int) -> Any:
@@ -64,12 +105,13 @@ def _cluster(workers: int) -> Any:
 
 
 class DaskEvaluator:
-    def __init__(self, problem: Problem, address: str = "", workers: int = 0, chunks_per_worker: int = 2,
+    def __init__(self, problem: Problem, address: str = "", workers: int = 0, chunks_per_worker: int = 0,
                  timeout: float = 60.0) -> None:
         from dask.distributed import Client
 
-        if workers < 0 or chunks_per_worker < 1:
-            raise GaframeError("evaluator 'dask': workers must be >= 0 and chunks_per_worker >= 1")
+        if workers < 0 or chunks_per_worker < 0:
+            raise GaframeError("evaluator 'dask': workers must be >= 0 and chunks_per_worker >= 0 (0: chosen by "
+                               "measurement)")
         problem.build()  # a bad problem fails here, with the kernel's clear error
         self.cluster = None
         try:
@@ -81,8 +123,24 @@ class DaskEvaluator:
         except (OSError, TimeoutError) as exc:
             raise GaframeError(f"evaluator 'dask': cannot reach a scheduler at {address!r} ({exc})") from None
         self.workers = max(1, len(self.client.scheduler_info()["workers"]))
-        self.chunks = self.workers * chunks_per_worker
         self.problem = self.client.scatter(problem, broadcast=True)
+        #: the chunks of a generation: fixed, or (0) FIRST_CHUNKS_PER_WORKER a worker until a generation is timed
+        self.measured = chunks_per_worker == 0
+        self.chunks = self.workers * (chunks_per_worker or FIRST_CHUNKS_PER_WORKER)
+        self._played = 0
+        self.task_seconds, self.scheduler_seconds = self._task_seconds() if self.measured else (0.0, 0.0)
+
+    def _task_seconds(self) -> tuple[float, float]:
+        """A task's overhead here: the median round trip of an empty task through the scheduler (of five, after
+        one to warm up), and the scheduler's time a task with 50 of them in flight."""
+        times = []
+        for _ in range(6):
+            start = time.perf_counter()
+            self.client.submit(_nothing, pure=False).result()
+            times.append(time.perf_counter() - start)
+        start = time.perf_counter()
+        self.client.gather([self.client.submit(_nothing, pure=False) for _ in range(50)])
+        return float(np.median(times[1:])), (time.perf_counter() - start) / 50
 
     def evaluate(self, genomes: np.ndarray, seed: int) -> np.ndarray:
         return np.concatenate(self._gathered(_evaluate, genomes, seed))
@@ -97,9 +155,19 @@ class DaskEvaluator:
     def _gathered(self, work: Any, genomes: np.ndarray, seed: int, *more: Any) -> list[Any]:
         parts = [p for p in np.array_split(genomes, min(self.chunks, len(genomes))) if len(p)]
         firsts = np.cumsum([0] + [len(p) for p in parts[:-1]]).tolist()  # so an error names the genome
-        futures = [self.client.submit(work, self.problem, p, seed, *more, f, pure=False) for p, f in zip(parts, firsts)]
+        bits = genomes.shape[1]
+        start = time.perf_counter()
+        futures = [self.client.submit(work, self.problem, np.packbits(p, axis=1), bits, seed, *more, f, pure=False)
+                   for p, f in zip(parts, firsts)]
         try:
-            return self.client.gather(futures)
+            gathered = self.client.gather(futures)
+            if self.measured:  # the first chunks until a generation is timed (the first builds the game on
+                self._played += 1  # each worker): the chunks from then on
+                if self._played == 2:
+                    self.chunks = chunks_for(time.perf_counter() - start, self.task_seconds, self.workers,
+                                             self.scheduler_seconds)
+                    self.measured = False
+            return gathered
         except KeyboardInterrupt:  # Ctrl-C: the run says so in one line; Dask's own complaints would follow it
             for name in ("asyncio", "distributed", "tornado"):
                 logging.getLogger(name).setLevel(logging.CRITICAL + 1)

@@ -1,6 +1,8 @@
 """The dask evaluator on real clusters: embedded, and a scheduler with workers started by hand."""
 
 import json
+import os
+import signal
 import socket
 import subprocess
 import sys
@@ -91,3 +93,81 @@ def test_an_engine_that_sees_behaviour_gets_it_from_the_cluster_as_from_serial(g
     code, _, err = gaframe(*novelty, "--evaluator", "dask", "--set", "evaluator.workers=2", "--out", tmp_path / "dask")
     assert code == 0, err
     assert history(tmp_path / "serial") == history(tmp_path / "dask")
+
+
+def test_the_chunks_keep_the_tasks_overhead_small():
+    from gaframe_dask.evaluator import MOST_CHUNKS_PER_WORKER, chunks_for
+
+    assert chunks_for(1.0, 0.010, 2) == 2 * 5  # 5 tasks a worker of 10 ms each: 5% of the generation's second
+    assert chunks_for(0.05, 0.010, 4) == 4  # a short generation: one chunk a worker
+    assert chunks_for(100.0, 0.001, 3) == 3 * MOST_CHUNKS_PER_WORKER == 3 * 16
+    # many workers: the scheduler's 2 ms a task bounds them, 10 workers x 2 tasks = 40 ms of a 1 s generation
+    assert chunks_for(1.0, 0.001, 10, scheduler_seconds=0.002) == 10 * 2
+
+
+def test_what_crosses_the_wire_is_the_packed_genomes(tmp_path):
+    import numpy as np
+    from gaframe import Problem
+    from gaframe_dask.evaluator import _evaluate
+
+    problem = Problem(env="vehicle", perception="range5", codec="steering", fitness="progress", series_length=1,
+                      options={"env": {"course": "pillars"}})
+    genomes = problem.build().layout.random(6, np.random.default_rng(0))
+    packed = np.packbits(genomes, axis=1)
+    assert packed.nbytes * 8 >= genomes.size and packed.nbytes < genomes.nbytes / 7
+    np.testing.assert_array_equal(_evaluate(problem, packed, genomes.shape[1], 3), problem.build().evaluate(genomes, 3))
+
+
+SLOW = ("run", "--env", "slowsim", "--set", "sleep=0.02", "--seed", "4", "--generations", "5", "--population", "60",
+        "--validation", "0", "--quiet")
+
+
+def _slow_env():
+    benchmarks = Path(__file__).resolve().parents[3] / "benchmarks"
+    return {**os.environ, "PYTHONPATH": f"{benchmarks}{os.pathsep}{os.environ.get('PYTHONPATH', '')}",
+            "GAFRAME_PLUGINS": "slowsim"}
+
+
+def test_killing_a_worker_in_the_middle_of_a_generation_gives_the_identical_result(tmp_path):
+    """A scheduler and two workers as processes; one worker is killed while a generation plays (0.6 s a
+    generation a worker): its chunks are played again on the other, and the history is serial's."""
+    env = _slow_env()
+    gaframe_bin = str(Path(sys.executable).with_name("gaframe"))
+    serial = subprocess.run([gaframe_bin, *SLOW, "--evaluator", "serial", "--out", str(tmp_path / "serial")],
+                            env=env, capture_output=True, text=True)
+    assert serial.returncode == 0, serial.stderr
+    port = free_port()
+    address = f"tcp://127.0.0.1:{port}"
+    dask = str(Path(sys.executable).with_name("dask"))
+    quiet = {"stdout": subprocess.DEVNULL, "stderr": subprocess.DEVNULL, "env": env}
+    procs = [subprocess.Popen([dask, "scheduler", "--host", "127.0.0.1", "--port", str(port), "--no-dashboard"],
+                              **quiet)]
+    workers = [subprocess.Popen([dask, "worker", address, "--nthreads", "1", "--no-dashboard", "--no-nanny"],
+                                **quiet) for _ in range(2)]
+    try:
+        from dask.distributed import Client
+
+        with Client(address, timeout=30) as client:
+            client.wait_for_workers(2, timeout=60)
+            pids = client.run(os.getpid)  # worker address -> its process
+            run = subprocess.Popen([gaframe_bin, *SLOW, "--evaluator", "dask", "--set",
+                                    f"evaluator.address={address}", "--out", str(tmp_path / "killed")], env=env,
+                                   stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+            deadline, busy, seen = time.time() + 60, None, 0
+            while busy is None:  # a worker seen with chunks in hand 20 times (0.4 s or more into the evaluations)
+                assert run.poll() is None and time.time() < deadline, "the run ended before a worker was busy"
+                processing = {w: t for w, t in client.processing().items() if t}
+                if processing:
+                    seen += 1
+                    if seen > 20:
+                        busy = next(iter(processing))
+                time.sleep(0.02)
+            os.kill(pids[busy], signal.SIGKILL)
+        _, err = run.communicate(timeout=120)
+        assert run.returncode == 0, err
+        rows = history(tmp_path / "killed")
+        assert len(rows) == 6 and rows == history(tmp_path / "serial")
+    finally:
+        for p in procs + workers:
+            p.kill()
+            p.wait(timeout=30)

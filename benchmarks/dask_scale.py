@@ -1,0 +1,195 @@
+"""Dask at scale: what crosses the wire, what a task costs, how a generation's time falls with workers.
+
+    .venv/bin/python benchmarks/dask_scale.py [--generations 12] [--sleep 0.005]
+
+Four parts, one sitting, real clusters (``LocalCluster`` processes, one thread each):
+
+1. **Bytes per table.** What the evaluator ships per table per generation: one chunk's packed genomes
+   serialized as Dask serializes them (``distributed.protocol.serialize_bytes``), divided by its tables,
+   for the vehicle's table and the platformer gauntlet's 8192 bits; beside it, the same chunk unpacked
+   (one byte a bit, what was shipped before) and the fitness coming back.
+2. **A task's overhead.** The round trip of an empty task (median of 30, one at a time: what a chunk
+   costs beyond its work) and the scheduler's time per task with 1,000 in flight (what bounds how many
+   tasks a second it can hand out).
+3. **One worker against two, end to end.** ``gaframe run --env vehicle --rollout reference --evaluator
+   dask --set evaluator.workers=W --population 200 --set course=pillars,chicane,hairpin --set laps=5``
+   (long episodes: the vehicle's pymunk physics, step by step, 5 laps on each of three courses), W = 1
+   and 2 alternately, twice each, whole-command wall seconds; the histories must be identical, and
+   identical to ``--evaluator serial``'s.
+4. **A slow simulator, and the model.** ``benchmarks/slowsim.py`` sleeps SLEEP seconds an episode (a
+   simulator whose time does not need a core): seconds per generation with 1, 2, 4 and 8 worker
+   processes (from history.csv, the generations after the second, so the cluster's start and the first
+   builds are left out), against the model
+
+       T(W) = max(N * s / W + k * o, W * k * q) + g
+
+   with N tables a generation, s seconds a table, k chunks a worker (what the evaluator chooses), o a task's
+   round trip, q the scheduler's time a task and g the rest of a generation (the engine, the kernel: the
+   serial run's time a generation with sleep 0). The model then plans 8, 64 and 512 workers for 100,000
+   tables of 8192 bits at 10 ms a table, adding the wire: N * b / B, b the bytes per table above and B an
+   assumed 1 Gbit/s from the run's machine (an assumption, not measured here).
+
+Prints the tables as markdown and ``RESULT`` lines: ``dask_speedup_1_to_2`` and the bytes per table.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import math
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parent.parent
+GAFRAME = str(Path(sys.executable).with_name("gaframe"))
+BANDWIDTH = 1e9 / 8  # bytes a second: the 1 Gbit/s the plan assumes
+
+
+def _nothing() -> None:
+    return None
+
+
+def wire_bytes(bits: int, tables: int = 100) -> tuple[float, float, float]:
+    """(packed, unpacked, fitness) bytes per table of one chunk of ``tables`` genomes of ``bits`` bits."""
+    from distributed.protocol import serialize_bytes
+
+    genomes = np.random.default_rng(0).integers(0, 2, size=(tables, bits), dtype=np.uint8)
+    packed = len(serialize_bytes(np.packbits(genomes, axis=1))) / tables
+    unpacked = len(serialize_bytes(genomes)) / tables
+    fitness = len(serialize_bytes(np.zeros(tables))) / tables
+    return packed, unpacked, fitness
+
+
+def task_costs() -> tuple[float, float]:
+    """(round trip of one empty task, scheduler seconds a task with 1,000 in flight) on a 2-worker cluster."""
+    import logging
+
+    from dask.distributed import Client, LocalCluster
+
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
+                      silence_logs=logging.CRITICAL) as cluster, Client(cluster) as client:
+        client.submit(_nothing, pure=False).result()
+        trips = []
+        for _ in range(30):
+            start = time.perf_counter()
+            client.submit(_nothing, pure=False).result()
+            trips.append(time.perf_counter() - start)
+        start = time.perf_counter()
+        client.gather([client.submit(_nothing, pure=False) for _ in range(1000)])
+        return statistics.median(trips), (time.perf_counter() - start) / 1000
+
+
+def command(args: list[str], out: Path, env: dict[str, str] | None = None) -> float:
+    start = time.perf_counter()
+    done = subprocess.run([GAFRAME, *args, "--out", str(out), "--quiet"], capture_output=True, text=True, env=env,
+                          cwd=out.parent)
+    seconds = time.perf_counter() - start
+    if done.returncode != 0:
+        raise SystemExit(f"{' '.join(args)}: {done.stderr.strip()}")
+    return seconds
+
+
+def history(out: Path) -> list[list[str]]:
+    return [row[:5] for row in csv.reader(open(out / "history.csv"))]
+
+
+def per_generation(out: Path, skip: int = 2) -> float:
+    """Seconds a generation after the first ``skip`` (the cluster's start and the workers' first builds)."""
+    rows = list(csv.DictReader(open(out / "history.csv")))
+    return (float(rows[-1]["seconds"]) - float(rows[skip - 1]["seconds"])) / (len(rows) - skip)
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--generations", type=int, default=8, help="of the vehicle's runs")
+    parser.add_argument("--sleep", type=float, default=0.005, help="the slow simulator's seconds an episode")
+    args = parser.parse_args(argv)
+    from gaframe import Problem
+    from gaframe_dask.evaluator import chunks_for
+
+    vehicle_bits = Problem(env="vehicle", perception="range5", codec="steering", fitness="progress",
+                           series_length=1).build().layout.genome_length
+    lines = ["| table | packed genomes, bytes a table | unpacked (one byte a bit) | fitness back |",
+             "| --- | --- | --- | --- |"]
+    wire = {}
+    for name, bits in (("vehicle", vehicle_bits), ("gauntlet", 8192)):
+        packed, unpacked, fitness = wire_bytes(bits)
+        wire[name] = packed
+        lines.append(f"| {name} ({bits} bits) | {packed:.1f} | {unpacked:.1f} | {fitness:.1f} |")
+    print("\n".join(lines), "\n", flush=True)
+
+    trip, scheduler = task_costs()
+    print(f"| a task's round trip (empty, one at a time) | the scheduler's time a task (1,000 in flight) |\n"
+          f"| --- | --- |\n| {trip * 1e3:.2f} ms | {scheduler * 1e3:.3f} ms |\n", flush=True)
+
+    with tempfile.TemporaryDirectory() as tmp:
+        folder = Path(tmp)
+        vehicle = ["run", "--env", "vehicle", "--rollout", "reference", "--seed", "2", "--generations",
+                   str(args.generations), "--population", "200", "--set", "course=pillars,chicane,hairpin",
+                   "--set", "laps=5"]
+        command([*vehicle, "--evaluator", "serial"], folder / "serial")
+        seconds: dict[int, list[float]] = {1: [], 2: []}
+        for attempt in range(2):
+            for workers in (1, 2):
+                out = folder / f"dask-{workers}-{attempt}"
+                seconds[workers].append(command([*vehicle, "--evaluator", "dask", "--set",
+                                                 f"evaluator.workers={workers}"], out))
+                if history(out) != history(folder / "serial"):
+                    raise SystemExit(f"{workers} workers gave another history than serial")
+        one, two = statistics.median(seconds[1]), statistics.median(seconds[2])
+        generations = len(history(folder / "serial")) - 1
+        print(f"| vehicle, --rollout reference, {generations} generations | whole command, median of 2 |\n"
+              f"| --- | --- |\n| 1 worker | {one:.2f} s |\n| 2 workers | {two:.2f} s |\n"
+              f"| speedup | {one / two:.2f}x |\n", flush=True)
+
+        env = {**os.environ, "PYTHONPATH": str(ROOT / "benchmarks") + os.pathsep + os.environ.get("PYTHONPATH", ""),
+               "GAFRAME_PLUGINS": "slowsim"}
+        slow = ["run", "--env", "slowsim", "--seed", "1", "--generations", "8", "--population", "100",
+                "--validation", "0"]
+        command([*slow, "--set", "sleep=0", "--evaluator", "serial"], folder / "g", env)
+        g = per_generation(folder / "g")
+        n, s = 100, args.sleep
+        measured = {}
+        rows = ["| workers | chunks a worker | seconds a generation | model | speedup | model's speedup |",
+                "| --- | --- | --- | --- | --- | --- |"]
+        base = None
+        for workers in (1, 2, 4, 8):
+            out = folder / f"slow-{workers}"
+            command([*slow, "--set", f"sleep={s}", "--evaluator", "dask", "--set", f"evaluator.workers={workers}"],
+                    out, env)
+            measured[workers] = per_generation(out)
+            k = chunks_for(n * s / workers + trip, trip, workers, scheduler) // workers  # the evaluator's choice
+            model = max(n * s / workers + k * trip, workers * k * scheduler) + g
+            base = base or (measured[workers], model)
+            rows.append(f"| {workers} | {k} | {measured[workers]:.3f} | {model:.3f} | "
+                        f"{base[0] / measured[workers]:.2f}x | {base[1] / model:.2f}x |")
+        print(f"slow simulator: {n} tables of {s * 1e3:g} ms, the rest of a generation g = {g * 1e3:.1f} ms\n")
+        print("\n".join(rows), "\n", flush=True)
+
+    n, s, b = 100_000, 0.010, wire["gauntlet"]
+    one_worker = n * s + g
+    plan = ["| workers | chunks a worker | seconds a generation (model) | of which the wire | speedup |",
+            "| --- | --- | --- | --- | --- |"]
+    for workers in (1, 8, 64, 512):
+        k = chunks_for(n * s / workers + trip, trip, workers, scheduler) // workers
+        t = max(n * s / workers + k * trip, workers * k * scheduler) + g + n * b / BANDWIDTH
+        plan.append(f"| {workers} | {k} | {t:.2f} | {n * b / BANDWIDTH:.2f} | {(one_worker + n * b / BANDWIDTH) / t:.1f}x |")
+    print(f"plan: {n:,} tables of 8192 bits, {s * 1e3:g} ms a table, wire at {BANDWIDTH * 8 / 1e9:g} Gbit/s "
+          f"(assumed)\n")
+    print("\n".join(plan), "\n")
+    print(f"RESULT dask_speedup_1_to_2={one / two:.3f}")
+    print(f"RESULT dask_bytes_per_table_gauntlet={wire['gauntlet']:.1f}")
+    print(f"RESULT dask_task_round_trip_ms={trip * 1e3:.3f}")
+    sat = math.inf if scheduler <= 0 else 1 / scheduler
+    print(f"RESULT dask_scheduler_tasks_per_second={sat:.0f}")
+
+
+if __name__ == "__main__":
+    main()
