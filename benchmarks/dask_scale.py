@@ -180,7 +180,8 @@ def main(argv: list[str] | None = None) -> None:
     for workers in (1, 8, 64, 512):
         k = chunks_for(n * s / workers + trip, trip, workers, scheduler) // workers
         t = max(n * s / workers + k * trip, workers * k * scheduler) + g + n * b / BANDWIDTH
-        plan.append(f"| {workers} | {k} | {t:.2f} | {n * b / BANDWIDTH:.2f} | {(one_worker + n * b / BANDWIDTH) / t:.1f}x |")
+        wire_seconds = n * b / BANDWIDTH
+        plan.append(f"| {workers} | {k} | {t:.2f} | {wire_seconds:.2f} | {(one_worker + wire_seconds) / t:.1f}x |")
     print(f"plan: {n:,} tables of 8192 bits, {s * 1e3:g} ms a table, wire at {BANDWIDTH * 8 / 1e9:g} Gbit/s "
           f"(assumed)\n")
     print("\n".join(plan), "\n")

@@ -70,8 +70,9 @@ def _nothing() -> None:
 
 
 def chunks_for(generation_seconds: float, task_seconds: float, workers: int, scheduler_seconds: float = 0.0) -> int:
-    """The chunks of a generation whose play took ``generation_seconds`` on ``workers`` workers, where a task's round trip is ``task_seconds`` and the scheduler spends ``scheduler_seconds`` on
-    each task it hands out: as many a worker as keep both the round trips (k of them a worker) and the
+    """The chunks of a generation whose play took ``generation_seconds`` on ``workers`` workers, where a
+    task's round trip is ``task_seconds`` and the scheduler spends ``scheduler_seconds`` on each task it
+    hands out: as many a worker as keep both the round trips (k of them a worker) and the
     scheduler's work (k * workers tasks) under OVERHEAD_SHARE of the generation, from 1 to
     MOST_CHUNKS_PER_WORKER a worker."""
     budget = OVERHEAD_SHARE * generation_seconds
