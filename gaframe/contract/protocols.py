@@ -46,6 +46,9 @@ class Environment(Protocol):
     - ``credit(episodes) -> (E, 2**n) array or None``: how well each episode's table does from
       the moments it reads each entry (NaN: not known), for engines that want credit; without it,
       or where it returns None, each episode's fitness at the entries it read.
+    - ``suggested_settings`` (dict): the ``engine``, ``mutation``, ``mutation_rate`` and
+      ``generations`` of a run that leaves them unset (a suggested operator and rate go with
+      the suggested engine only; the user's settings always win).
     - ``cap_option`` (str): the game's own option that ends its episodes sooner (a step cap),
       named beside ``--max-steps`` when an episode outlasts the run's step limit.
     - ``draw(episodes, path, envs=None)``: draw the elitist's episodes (a list of

@@ -451,12 +451,7 @@ class Task:
                 if describe is None:  # the kernel's default: the entries each episode read
                     behaviours.append(np.asarray(episodes.visited, dtype=np.float64))
                 else:
-                    try:
-                        values = describe(episodes)
-                    except GaframeError:
-                        raise
-                    except Exception as exc:  # noqa: BLE001
-                        raise raised("environment", exc, " in behaviour").named(self.who("environment")) from exc
+                    values = self._asked(describe, episodes, "behaviour")
                     behaviours.append(check_behaviour(values, len(tables), self.who("environment")))
                     names = tuple(getattr(env, "behaviour_names", ()))
             if "usage" in wants:
@@ -473,6 +468,16 @@ class Task:
             info={k: np.mean([part[k] for part in infos], axis=0) for k in keys}, behaviour_names=names,
             credit=table_credit(credits) if credits else None)
 
+    def _asked(self, hook: Any, episodes: Any, name: str) -> Any:
+        """What a game's ``behaviour`` or ``credit`` says of a batch of episodes; an exception it raises is the
+        game's, named ("raised ... in credit")."""
+        try:
+            return hook(episodes)
+        except GaframeError:
+            raise
+        except Exception as exc:  # noqa: BLE001
+            raise raised("environment", exc, f" in {name}").named(self.who("environment")) from exc
+
     def _credit(self, episodes: Any, scores: np.ndarray, scenario: int) -> np.ndarray:
         """(N, entries): each episode's credit of each entry, the game's ``credit(episodes)`` where it has one
         (on the scenario's environment) unless it returns None, else the episode's fitness where it read the
@@ -483,12 +488,7 @@ class Task:
         give = getattr(env, "credit", None)
         if give is None:
             return episode_credit(scores, episodes.visited)
-        try:
-            values = give(episodes)
-        except GaframeError:
-            raise
-        except Exception as exc:  # noqa: BLE001
-            raise raised("environment", exc, " in credit").named(self.who("environment")) from exc
+        values = self._asked(give, episodes, "credit")
         if values is None:  # the game knows no more for these episodes than the kernel does
             return episode_credit(scores, episodes.visited)
         return check_credit(values, len(episodes), self.layout.entries, self.who("environment"))

@@ -159,7 +159,6 @@ class GymEnv:
                                f"and initial_state_distrib, as the toy-text environments do); use exact=auto or off")
         self._exact_codes: np.ndarray | None = None  # the perception's code of every state, once the exact path plays
         self._played: tuple[Any, ...] | None = None  # the last exact episodes, for credit()
-        self._table_bits = 0
         self.t = 0
         self._grid = self.family in GRIDS and isinstance(observation_space_n(self.observation_space), int)
         if self._grid:  # a toy-text grid: each step's info holds the state, and the run draws the path
@@ -379,7 +378,6 @@ class GymEnv:
         self._exact_codes = None
         if self._mdp is not None and self._exact_plays(perception, codec):
             self._exact_codes = np.array([perception(s) for s in range(self._mdp.states)], dtype=np.int64)
-            self._table_bits = (1 << int(perception.n)) * int(codec.k)  # a table's bits at one action an entry
             self._perception, self._codec = perception, codec
             return True
         if self.vector == "off" or self._vector_kwargs is None:

@@ -63,6 +63,7 @@ class KnownMDP:
         first = np.argmax(self.probability, axis=2)[:, :, None]  # the one outcome of each (state, action)
         self._certain = (np.take_along_axis(self.next, first, axis=2)[:, :, 0],
                          np.take_along_axis(self.terminal, first, axis=2)[:, :, 0])
+        self._certain_reward = np.take_along_axis(self.reward, first, axis=2)[:, :, 0]
         self.deterministic = bool(np.all((self.probability == 1.0) | (self.probability == 0.0))
                                   and np.count_nonzero(self.start) == 1)
 
@@ -93,15 +94,14 @@ class KnownMDP:
                 "terminated": np.einsum("ns,ns->n", visits, (probability * terminal).sum(axis=2)),
                 "visits": visits, "reached": visits > 0}
 
-    def _steps(self, policies: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def _steps(self, policies: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Where every move is certain: each policy's next state from each state, ``states`` (a sink where an
         ended path stays) where the move ends the episode, (N, states + 1); and the reward and the goal (an
-        ending with a positive reward) of that move, (N, states + 1), 0 at the sink."""
+        ending with a positive reward) and whether it ends the episode, (N, states + 1), 0 at the sink."""
         count, states = policies.shape
         rows = np.arange(states)[None, :]
         nxt, ends = self._certain
-        first = np.argmax(self.probability, axis=2)[:, :, None]
-        reward = np.take_along_axis(self.reward, first, axis=2)[:, :, 0][rows, policies]
+        reward = self._certain_reward[rows, policies]
         ended = ends[rows, policies]
         sink = np.full((count, 1), states)
         jump = np.concatenate([np.where(ended, states, nxt[rows, policies]), sink], axis=1)
