@@ -127,7 +127,7 @@ def compose(config: RunConfig, registry: Registry | None = None, seed_from: Any 
         extra = {k: v for k, v in (record() if record else {}).items() if k not in cfg.options.get(kind, {})}
         if extra:
             cfg = cfg.with_options({kind: extra})
-    cfg = with_suggestions(cfg, task, reg)  # engine, mutation rate: the user's, else the built game's suggestion
+    cfg = with_suggestions(cfg, task, reg)  # engine, mutation, its rate: the user's, else the game's suggestion
     if cfg.evaluator is None:  # the fastest here for this task: serial where the batch path plays
         cfg = cfg.replace(evaluator=default_evaluator(task, cfg.population))
     layout = task.layout
@@ -151,11 +151,12 @@ def compose(config: RunConfig, registry: Registry | None = None, seed_from: Any 
 
 
 def with_suggestions(cfg: RunConfig, task: Task, registry: Registry) -> RunConfig:
-    """The settings a run left unset (``engine``, ``mutation_rate``, ``generations``: None) from the built
-    game's ``suggested_settings`` (the Gymnasium bridge suggests novelty, a rate of about two bits a table
-    and 1000 generations on the toy-text grids it scores exactly), else the paper's: the generational GA at
-    0.05 for 100 generations. A suggested engine that is not installed is said once and the default played;
-    a suggested mutation operator and rate go with the suggested engine only."""
+    """The settings a run left unset (``engine``, ``mutation``, ``mutation_rate``, ``generations``: None) from
+    the built game's ``suggested_settings`` (the Gymnasium bridge suggests the credit engine with entry
+    mutation at 0.02 for 1000 generations on the toy-text grids it scores exactly), else the paper's: the
+    generational GA with bit flips at 0.05 for 100 generations. A suggested engine or operator that is not
+    installed is said once and the default played; a suggested mutation operator and rate go with the
+    suggested engine only."""
     from gaframe.runtime.config import (DEFAULT_ENGINE, DEFAULT_GENERATIONS, DEFAULT_MUTATION, DEFAULT_MUTATION_RATE,
                                         SUGGESTIBLE)
 

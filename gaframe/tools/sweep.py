@@ -46,7 +46,9 @@ COLUMNS = ["setting", "runs", "solved", "solved_low", "solved_high", "solved_gen
            "median_generations", "median_seconds", "median_best_fitness"]
 HELD_OUT = "median_test_fitness"  # a column only where the runs hold scenarios out (env option test=)
 RECORD = "sweep.json"
-RECORD_FORMAT = 1
+#: 2 since gaframe 0.3.1: an unset mutation is not written (a game may suggest it, as it may the engine);
+#: a format-1 record wrote the default operator out, and reads as unset.
+RECORD_FORMAT = 2
 
 
 @dataclass(frozen=True)
@@ -114,6 +116,23 @@ def _record(runs: list[Planned], out: Path) -> dict[str, Any]:
     return {"format": RECORD_FORMAT,
             "runs": [{"setting": r.label, "directory": str(r.path.relative_to(out)),
                       "config": json.loads(json.dumps(played(r.config), default=str))} for r in runs]}
+
+
+def _upgraded(recorded: Any) -> Any:
+    """A format-1 record (gaframe before 0.3.1) as this version records the same sweep: the default mutation
+    it wrote out for a run that named none is the unset one (not written)."""
+    if not isinstance(recorded, dict) or recorded.get("format") != 1:
+        return recorded
+    from gaframe.runtime.config import DEFAULT_MUTATION
+
+    def upgraded(run: Any) -> Any:
+        config = run.get("config") if isinstance(run, dict) else None
+        if isinstance(config, dict) and config.get("mutation") == DEFAULT_MUTATION:
+            return {**run, "config": {k: v for k, v in config.items() if k != "mutation"}}
+        return run
+
+    runs = [upgraded(r) for r in recorded.get("runs", [])]
+    return {**recorded, "format": RECORD_FORMAT, "runs": runs}
 
 
 def _finished(path: Path) -> bool:
@@ -249,13 +268,16 @@ def sweep(base: RunConfig, variations: list[Variation], seeds: list[int], out: P
     if resume and not record_path.exists():
         raise GaframeError(f"{str(out)!r} holds no {RECORD}: not a sweep directory (or one made before "
                            f"gaframe recorded its sweeps), so it cannot be resumed")
-    runs = plan(base, variations, seeds, out)
-    record = _record(runs, out)
+    recorded: Any = None
     if resume:
         try:
             recorded = json.loads(record_path.read_text(encoding="utf-8"))
         except (OSError, ValueError) as exc:
             raise GaframeError(f"{record_path}: cannot read it ({exc})") from None
+        recorded = _upgraded(recorded)
+    runs = plan(base, variations, seeds, out)
+    record = _record(runs, out)
+    if resume:
         if recorded != record:
             mine = {r["directory"]: r["config"] for r in record["runs"]}
             theirs = {r["directory"]: r["config"] for r in recorded.get("runs", [])}

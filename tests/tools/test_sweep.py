@@ -266,6 +266,26 @@ def test_resume_with_other_settings_is_refused_in_one_line(echo_plugin, gaframe,
     assert sorted(str(p) for p in out.rglob("*")) == listing
 
 
+def test_a_sweep_recorded_before_a_game_could_suggest_the_mutation_still_resumes(echo_plugin, gaframe, tmp_path):
+    """gaframe 0.3.0 wrote sweep.json's format 1 with the default mutation written out; 0.3.1 leaves an unset
+    one out. A sweep started with 0.3.0 and resumed with this version is not refused for that."""
+    out = tmp_path / "sweep"
+    assert gaframe(*ECHO, "--out", out).code == 0
+    record = json.loads((out / "sweep.json").read_text())
+    assert record["format"] == 2 and all("mutation" not in r["config"] for r in record["runs"])
+    old = {**record, "format": 1, "runs": [{**r, "config": {**r["config"], "mutation": "gaframe-ga:bitflip"}}
+                                           for r in record["runs"]]}
+    (out / "sweep.json").write_text(json.dumps(old, indent=1) + "\n")
+    run = out / "base" / "seed-3"
+    for name in ("result.json", "elitist.json"):
+        (run / name).unlink()
+    code, _, err = gaframe(*ECHO, "--out", out, "--resume")
+    assert code == 0, err
+    assert (run / "result.json").exists()
+    code, _, err = gaframe(*ECHO, "--vary", "mutation=entry", "--out", out, "--resume")  # another: refused
+    assert code == 2 and "was swept with other settings" in err
+
+
 @pytest.mark.parametrize("args, message", [
     (("--resume",), "no sweep to resume in"),
     (("--jobs", "0"), "--jobs must be >= 1, got 0"),
