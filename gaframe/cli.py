@@ -417,7 +417,8 @@ class SweepBar:
 @click.option("--out", "out", type=click.Path(dir_okay=False), default=None,
               help="PNG to write (must not exist).  [default: RUN/fitness.png]")
 def plot(run_dirs: tuple[str, ...], out: str | None) -> None:
-    """Draw best and mean fitness per generation of one or more runs to a PNG."""
+    """Draw best and mean fitness per generation of one or more runs to a PNG (and an engine's own curves,
+    novelty or coverage, beside them)."""
     from gaframe.runtime.directory import RunDirectory, new_file, writing_new
 
     directories = [RunDirectory.open(d) for d in run_dirs]
@@ -433,6 +434,7 @@ def plot(run_dirs: tuple[str, ...], out: str | None) -> None:
     names = [d.path.name for d in directories]
     if len(set(names)) < len(names):  # seed-0 of two sweeps: name them by their folders too
         names = [f"{d.path.parent.name}/{d.path.name}" for d in directories]
+    curve_ax = None  # the engines' own curves (engine.NAME columns: novelty, coverage) on a second axis
     for directory, name in zip(directories, names):
         history = directory.read_history()
         if not history:
@@ -441,11 +443,23 @@ def plot(run_dirs: tuple[str, ...], out: str | None) -> None:
         line, = ax.plot(gens, [h["best"] for h in history], lw=2, label=f"{name} best")
         ax.plot(gens, [h["mean"] for h in history], lw=1, ls="--", color=line.get_color(),
                 label=f"{name} mean")
+        for curve in dict.fromkeys(k for h in history for k in h if k.startswith("engine.")):
+            if curve == "engine.cells":  # a count, which coverage already shows as a share
+                continue
+            points = [(h["generation"], h[curve]) for h in history if curve in h]
+            curve_ax = curve_ax or ax.twinx()
+            curve_ax.plot([g for g, _ in points], [v for _, v in points], lw=1, ls=":", color=line.get_color(),
+                          label=f"{name} {curve[len('engine.'):]}")
     ax.set_xlabel("generation")
     ax.set_ylabel("fitness")
     ax.set_ylim(0, 1.02)
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
+    handles, labels = ax.get_legend_handles_labels()
+    if curve_ax is not None:
+        curve_ax.set_ylabel("the engine's curves (dotted): novelty, coverage")
+        more, more_labels = curve_ax.get_legend_handles_labels()
+        handles, labels = handles + more, labels + more_labels
+    ax.legend(handles, labels, fontsize=8)
     fig.tight_layout()
     with writing_new(target, "--out") as tmp:
         fig.savefig(tmp, dpi=90, format="png")

@@ -121,3 +121,12 @@ def table_credit(parts: list[np.ndarray]) -> np.ndarray:
     total = np.where(known, stacked, 0.0).sum(axis=0)
     with np.errstate(invalid="ignore", divide="ignore"):
         return np.where(count > 0, total / np.maximum(count, 1), np.nan)
+
+
+def check_curves(values: Any, who: str) -> dict[str, float]:
+    """An engine's ``curves()``: a dict of names to numbers (history.csv's ``engine.NAME`` columns)."""
+    number = (int, float, np.integer, np.floating)
+    if not isinstance(values, Mapping) or not all(
+            isinstance(k, str) and k and isinstance(v, number) and not isinstance(v, bool) for k, v in values.items()):
+        raise PluginError("engine", f"curves() must return a dict of names to numbers, got {values!r}", who)
+    return {k: float(v) for k, v in values.items()}

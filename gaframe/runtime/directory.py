@@ -29,6 +29,9 @@ HISTORY_FIELDS = ("generation", "best", "mean", "std", "evaluations", "seconds")
 #: Columns newer than HISTORY_FIELDS, with the value a row (or a file) from before them reads as;
 #: written before ``seconds``, which stays the last column (the one that differs between equal runs).
 HISTORY_EXTRA = {"round": 1}
+#: An engine's own curves (``curves()``: the novelty engine's mean novelty, MAP-Elites's coverage) are columns
+#: ``engine.NAME``, after ``round``; a run whose engine draws none has none.
+CURVE_PREFIX = "engine."
 
 
 TMP_SUFFIX = ".gaframe-tmp"
@@ -371,12 +374,14 @@ class RunDirectory:
 
     def write_history(self, rows: list[Mapping[str, Any]], *, folder: bool = True) -> None:
         buf = io.StringIO()
-        writer = csv.DictWriter(buf, fieldnames=(*HISTORY_FIELDS[:-1], *HISTORY_EXTRA, HISTORY_FIELDS[-1]),
+        curves = list(dict.fromkeys(k for row in rows for k in row if k.startswith(CURVE_PREFIX)))
+        writer = csv.DictWriter(buf, fieldnames=(*HISTORY_FIELDS[:-1], *HISTORY_EXTRA, *curves, HISTORY_FIELDS[-1]),
                                 lineterminator="\n")
         writer.writeheader()
         for row in rows:
             writer.writerow({**{k: _csv_value(row[k]) for k in HISTORY_FIELDS},
-                             **{k: _csv_value(row.get(k, v)) for k, v in HISTORY_EXTRA.items()}})
+                             **{k: _csv_value(row.get(k, v)) for k, v in HISTORY_EXTRA.items()},
+                             **{k: _csv_value(row[k]) if k in row else "" for k in curves}})
         self.write_text("history.csv", buf.getvalue(), folder=folder)
 
     def read_history(self) -> list[dict[str, float]]:
@@ -389,10 +394,12 @@ class RunDirectory:
                 missing = [f for f in HISTORY_FIELDS if f not in (reader.fieldnames or [])]
                 if missing:
                     raise GaframeError(f"{path}: no column {', '.join(map(repr, missing))}; the file is damaged")
+                curves = [k for k in reader.fieldnames or [] if k.startswith(CURVE_PREFIX)]
                 return [
                     {**{k: (int(row[k]) if k in ("generation", "evaluations") else float(row[k]))
                         for k in HISTORY_FIELDS},
-                     **{k: int(row.get(k) or v) for k, v in HISTORY_EXTRA.items()}}
+                     **{k: int(row.get(k) or v) for k, v in HISTORY_EXTRA.items()},
+                     **{k: float(row[k]) for k in curves if row.get(k)}}
                     for row in reader
                 ]
         except UnicodeDecodeError as exc:

@@ -197,6 +197,8 @@ class Search:
         self.elapsed = time.perf_counter() - start
         row = {"generation": generation, "best": top, "mean": mean, "std": std,
                "evaluations": self.evaluation.evaluations, "seconds": round(self.elapsed, 4), "round": self.round}
+        if self.curves:  # an engine's own curves (novelty, coverage): history.csv's engine.NAME columns
+            row.update(self._curves())
         self.history.append(row)
         return GenerationStats.of(row, total, checked=True)
 
@@ -245,6 +247,18 @@ class Search:
 
     def observe(self, outcome: Any) -> None:
         self._engine("observe", outcome)
+
+    @property
+    def curves(self) -> bool:
+        """Does the engine draw curves of its own (``curves() -> {name: number}``, called after each tell)?"""
+        return callable(getattr(self.engine, "curves", None))
+
+    def _curves(self) -> dict[str, float]:
+        """The engine's ``curves()`` after this generation's tell, checked: ``engine.NAME`` -> a float."""
+        from gaframe.contract.outcome import check_curves
+
+        checked = check_curves(self._engine("curves"), self.engine_label)
+        return {f"engine.{k}": v for k, v in checked.items()}
 
     def tell(self, fitness: np.ndarray) -> None:
         before = self.engine.generation

@@ -506,6 +506,13 @@ def _told(engine: Any, genomes: np.ndarray, fitness: np.ndarray, layout: Any, na
                                info={"score": np.asarray(fitness, dtype=np.float64)} if "info" in wants else {},
                                credit=credit))
     engine.tell(fitness)
+    if callable(getattr(engine, "curves", None)):  # its own curves, as the kernel reads them after each tell
+        from gaframe.contract.outcome import check_curves
+
+        try:
+            check_curves(engine.curves(), name)
+        except PluginError as exc:
+            _fail(name, exc.message)
 
 
 def _check_fresh_arrays(engine: Any, name: str, population: int) -> None:

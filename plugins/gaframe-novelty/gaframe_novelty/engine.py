@@ -104,6 +104,11 @@ class NoveltyGA(PopulationEngine):
         self.population = nxt
         self.generation += 1
 
+    def curves(self) -> dict[str, float]:
+        """The population's mean novelty this generation: history.csv's ``engine.novelty``, which ``gaframe plot``
+        draws beside the fitness."""
+        return {} if self.novelty is None else {"novelty": float(self.novelty.mean())}
+
     def _archive(self, behaviour: np.ndarray) -> None:
         if not self.capacity or not self.add:
             return

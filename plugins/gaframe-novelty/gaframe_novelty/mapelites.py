@@ -87,6 +87,13 @@ class MapElites(PopulationEngine):
         self.population = self._children()
         self.generation += 1
 
+    def curves(self) -> dict[str, float]:
+        """The archive's coverage (the share of its bins ** dims cells that hold an elite) and its filled cells:
+        history.csv's ``engine.coverage`` and ``engine.cells``, which ``gaframe plot`` draws beside the fitness."""
+        if not self.dims:
+            return {}
+        return {"coverage": len(self.cells) / float(self.bins) ** self.dims, "cells": float(len(self.cells))}
+
     def _insert(self, tables: np.ndarray, fitness: np.ndarray, behaviour: np.ndarray) -> None:
         """Each cell keeps the fittest of its elite and the children that fell in it (ties: the elite)."""
         cells = self.cell_of(behaviour)

@@ -166,3 +166,30 @@ def test_map_elites_refuses_a_descriptor_a_grid_cannot_hold(tmp_path):
                           "--generations", "2", "--out", tmp_path / "x")
     assert code == 2 and len(err.strip().splitlines()) == 1
     assert "the behaviour has 64 numbers a table" in err and "use --engine novelty" in err
+
+
+def test_the_engines_curves_are_history_columns_and_gaframe_plot_draws_them(tmp_path):
+    out = tmp_path / "nov"
+    assert invoke("run", *RUN, *NOVELTY, "--generations", "6", "--out", out).code == 0
+    rows = list(csv.DictReader(open(out / "history.csv")))
+    assert list(rows[0])[-2:] == ["engine.novelty", "seconds"] and len(rows) == 6
+    assert all(float(r["engine.novelty"]) > 0 for r in rows)
+    engine = NoveltyGA(_setup())
+    engine.observe(Outcome(behaviour=np.eye(10)))
+    engine.tell(np.zeros(10))
+    assert engine.curves() == {"novelty": pytest.approx(float(engine.novelty.mean()))}
+    code, printed, err = invoke("plot", out, "--out", tmp_path / "curves.png")
+    assert code == 0, err
+    assert (tmp_path / "curves.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    ga = tmp_path / "ga"  # an engine without curves: no such column
+    assert invoke("run", *RUN, "--engine", "generational", "--generations", "2", "--out", ga).code == 0
+    assert not any(k.startswith("engine.") for k in next(csv.DictReader(open(ga / "history.csv"))))
+
+
+def test_curves_that_are_not_numbers_fail_the_kit():
+    class Bad(NoveltyGA):
+        def curves(self):
+            return {"novelty": "high"}
+
+    with pytest.raises(AssertionError, match="curves\\(\\) must return a dict of names to numbers"):
+        check_engine(Bad)
