@@ -24,6 +24,7 @@ import numpy as np
 
 from gaframe import EngineSetup, GaframeError, Outcome
 from gaframe_ga.engine import PopulationEngine
+from gaframe_novelty.engine import check_sizes
 
 
 def switched(first: np.ndarray, second: np.ndarray, first_credit: np.ndarray, second_credit: np.ndarray,
@@ -45,10 +46,7 @@ class CreditGA(PopulationEngine):
     fresh_arrays = True  # ask() and state() hand out arrays never changed afterwards
 
     def __init__(self, setup: EngineSetup) -> None:
-        if setup.population < 2:
-            raise GaframeError(f"credit engine: population must be >= 2, got {setup.population}")
-        if not 0 <= setup.elitism < setup.population:
-            raise GaframeError(f"credit engine: elitism must be in [0, {setup.population}), got {setup.elitism}")
+        check_sizes(setup, self.label)
         self.elitism = setup.elitism
         self._operators(setup)
         self._start(setup)

@@ -29,6 +29,15 @@ from gaframe import EngineSetup, GaframeError, Outcome
 from gaframe_ga.engine import PopulationEngine
 
 
+def check_sizes(setup: EngineSetup, label: str) -> None:
+    """The population and elitism an engine of this distribution breeds with: at least 2 tables, elitism in
+    [0, population); ``label`` names the engine in the error ("novelty engine: ")."""
+    if setup.population < 2:
+        raise GaframeError(f"{label}population must be >= 2, got {setup.population}")
+    if not 0 <= setup.elitism < setup.population:
+        raise GaframeError(f"{label}elitism must be in [0, {setup.population}), got {setup.elitism}")
+
+
 def novelty(behaviour: np.ndarray, archive: np.ndarray, neighbours: int) -> np.ndarray:
     """Each row's mean squared distance per dimension to its ``neighbours`` nearest among the other rows and
     the archive's (all of them where there are fewer)."""
@@ -56,10 +65,7 @@ class NoveltyGA(PopulationEngine):
 
     def __init__(self, setup: EngineSetup, weight: float = 1.0, neighbours: int = 15, archive: int = 500,
                  add: int = 2, mates: int = 1) -> None:
-        if setup.population < 2:
-            raise GaframeError(f"novelty engine: population must be >= 2, got {setup.population}")
-        if not 0 <= setup.elitism < setup.population:
-            raise GaframeError(f"novelty engine: elitism must be in [0, {setup.population}), got {setup.elitism}")
+        check_sizes(setup, self.label)
         if isinstance(weight, bool) or not isinstance(weight, (int, float)) or not weight >= 0:
             raise GaframeError(f"novelty engine: weight must be a number >= 0 (0: the fitness alone), got {weight!r}")
         for name, value, low in (("neighbours", neighbours, 1), ("archive", archive, 0), ("add", add, 0)):
