@@ -17,6 +17,12 @@ us at the smallest>`` (issue 24's goal: within 1.5x) and ``RESULT scale_peak_mb_
 largest>`` (the goal at 100,000 on the gauntlet: at most 2,048).
 
     .venv/bin/python benchmarks/scale.py [--populations 1000,10000,100000] [--games gauntlet,maze]
+
+``--where`` runs the last population of the first game once more under memray (the bench extra) and prints
+where the peak goes: the allocations alive at the process's high-water mark, the largest first, each with
+the lines that made it (all threads together: the background checkpoint's included).
+
+    .venv/bin/python benchmarks/scale.py --populations 100000 --games gauntlet --where
 """
 
 from __future__ import annotations
@@ -64,15 +70,44 @@ def one(game: str, population: int, work: Path) -> dict:
     return json.loads(done.stdout.strip().splitlines()[-1])
 
 
+PEAK = r"""
+import sys
+from memray import FileReader
+
+records = sorted(FileReader(sys.argv[1]).get_high_watermark_allocation_records(merge_threads=True),
+                 key=lambda r: -r.size)
+print(f"alive at the peak: {sum(r.size for r in records) / 2**20:,.0f} MiB traced")
+print("| MiB | made at (innermost first) |")
+print("| --- | --- |")
+for r in records[:int(sys.argv[2])]:
+    frames = " <- ".join(f"{f[0]} ({f[1].rsplit('/', 1)[-1]}:{f[2]})" for f in r.stack_trace()[:3])
+    print(f"| {r.size / 2**20:,.1f} | {frames} |")
+"""
+
+
+def where(game: str, population: int, work: Path, lines: int = 10) -> None:
+    """The run of ``one`` under memray; the allocations alive at its peak."""
+    mapping = {**GAMES[game], "population": population, "generations": 3, "evaluator": "serial", "seed": 1,
+               "target": 1.0}
+    out, capture = work / f"where-{game}-{population}", work / "memray.bin"
+    subprocess.run([sys.executable, "-m", "memray", "run", "-q", "-o", str(capture), "-c", CHILD, json.dumps(mapping),
+                    str(out)], check=True, capture_output=True)
+    subprocess.run([sys.executable, "-c", PEAK, str(capture), str(lines)], check=True)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--populations", default="1000,10000,100000")
     parser.add_argument("--games", default="gauntlet,maze")
+    parser.add_argument("--where", action="store_true", help="where the last row's peak goes, by memray")
     args = parser.parse_args()
     populations = [int(p) for p in args.populations.split(",")]
     work = Path(tempfile.mkdtemp(prefix="gaframe-scale-"))
     results = []
     try:
+        if args.where:
+            where(args.games.split(",")[0], populations[-1], work)
+            return
         print("| game | population | us per table per generation | peak memory MB | checkpoint s | checkpoint MB |")
         print("| --- | --- | --- | --- | --- | --- |")
         for game in args.games.split(","):

@@ -12,7 +12,8 @@ out). Exit status 0 when every file of every case is the same, 1 otherwise; one 
 
 The cases: each of the three games with the serial and with the processes evaluator, a run
 killed with SIGKILL after its first checkpoint and resumed, a two-seed sweep, a gym-bridge run
-(FrozenLake) and a run from Python (``gaframe.evolve``).
+(FrozenLake), a run from Python (``gaframe.evolve``), and a platformer run resumed for 3 more
+generations with the large-population paths (packed breeding, a packed fitness cache) forced on.
 """
 
 from __future__ import annotations
@@ -44,6 +45,13 @@ KILLED = ["run", "--env", "maze", "-m", "5", "--evaluator", "serial", "--generat
           "--quiet"]  # solved in generation 121, about 2 s: killed after its first checkpoint (at 1 s)
 SWEEP = ["sweep", "--env", "maze", "--seeds", "1-2", "--generations", "5", "--population", "30",
          "--vary", "series_length=2|3", "--jobs", "2"]
+# the large-population paths (the GA breeding from packed parents, the fitness cache and the checkpoint's cache
+# kept packed: 100,000 tables of 8192 bits) at a size the golden runs can afford, by setting their thresholds to 0
+# in a command run from Python (an older version without them ignores the settings): a run, then its resume
+PACKED = ("import sys, gaframe_ga.engine as e, gaframe.runtime.cache as c; e.PACK_BYTES = c.PACK_BYTES = 0; "
+          "from gaframe.cli import main; sys.argv[0] = 'gaframe'; main()")
+PACKED_RUN = ["run", "--env", "platformer", "--set", "level=gauntlet", "--evaluator", "serial", "--generations", "3",
+              "--population", "40", "--seed", "6", "--quiet"]
 PYTHON = ("import gaframe; r = gaframe.evolve('maze', seed=9, generations=5, population=30, series_length=3);"
           "r.save({out!r})")
 
@@ -71,6 +79,10 @@ def record(root: Path) -> None:
     print(f"killed-resumed: {killed_at}, resume exit {done.returncode}", done.stderr.strip()[-300:])
     done = gaframe(*SWEEP, "--out", str(root / "sweep"))
     print(f"sweep: exit {done.returncode}", done.stderr.strip()[-300:])
+    out = root / "packed-resumed"
+    for args in ([*PACKED_RUN, "--out", str(out)], ["resume", str(out), "--generations", "6", "--quiet"]):
+        done = subprocess.run([sys.executable, "-c", PACKED, *args], capture_output=True, text=True)
+        print(f"packed-resumed: {args[0]} exit {done.returncode}", done.stderr.strip()[-300:])
     done = subprocess.run([sys.executable, "-c", PYTHON.format(out=str(root / "python"))],
                           capture_output=True, text=True)
     print(f"python: exit {done.returncode}", done.stderr.strip()[-300:])

@@ -7,6 +7,10 @@ from typing import NamedTuple
 import numpy as np
 
 
+#: Cached rows of this many bytes (as uint8 bits) or more are kept packed: 64 MB, 8,192 tables of 8192 bits.
+PACK_BYTES = 64 * 2**20
+
+
 class Found(NamedTuple):
     """What :meth:`FitnessCache.lookup` found of a generation's genomes."""
 
@@ -24,7 +28,10 @@ class FitnessCache:
 
     ``rows`` are the genomes ((U, L) uint8 bits, distinct, in the order they first appeared;
     never changed afterwards, so a checkpoint can keep them as they are), ``values`` their
-    fitness. A genome is looked up in two steps, both exact:
+    fitness. Rows of :data:`PACK_BYTES` or more are kept packed, 8 bits to a byte (``packed()``),
+    and not the array handed in: the cache of 100,000 tables of 8192 bits holds 100 MB, not the
+    population's 800 MB (which the engine may then let go of while it breeds the next one).
+    A genome is looked up in two steps, both exact:
 
     - sampled: a 64-bit hash of 32 of the genome's 8-byte words (256 of its bits, one a byte:
       the first 128 and the last 128, which one-point crossover takes from different parents;
@@ -45,24 +52,47 @@ class FitnessCache:
     def __init__(self, rows: np.ndarray | None = None, values: np.ndarray | None = None,
                  sampled: list[int] | None = None, sampled_set: set[int] | None = None) -> None:
         """``sampled`` (and ``sampled_set``, its set): the rows' sampled hashes, where the caller has them."""
-        self.rows = np.zeros((0, 0), np.uint8) if rows is None else np.ascontiguousarray(rows, dtype=np.uint8)
+        rows = np.zeros((0, 0), np.uint8) if rows is None else np.ascontiguousarray(rows, dtype=np.uint8)
         self.values = np.zeros(0, np.float64) if values is None else np.asarray(values, dtype=np.float64)
-        if sampled is None and len(self.rows):
-            hashed = self.sampled_hashes(self.rows)
+        if sampled is None and len(rows):
+            hashed = self.sampled_hashes(rows)
             sampled = hashed.tolist() if hashed is not None else None
+        self._keep(rows)
         self._sampled: tuple[list[int], set[int]] | None = None
         if sampled is not None:
             keyset = set(sampled) if sampled_set is None else sampled_set
-            if len(keyset) == len(self.rows):  # else two cached genomes alike on the sample
+            if len(keyset) == self.shape[0]:  # else two cached genomes alike on the sample
                 self._sampled = (sampled, keyset)
         self._full: dict[int, int] | None = None  # the full hashes' index, made when first needed
+
+    def _keep(self, rows: np.ndarray) -> None:
+        """Hold ``rows`` (uint8 bits), packed if they are large."""
+        self.shape = rows.shape
+        if rows.nbytes >= PACK_BYTES and rows.ndim == 2 and rows.shape[1]:
+            self._bits, self._packed = None, np.packbits(rows, axis=1)
+        else:
+            self._bits, self._packed = rows, None
+
+    @property
+    def rows(self) -> np.ndarray:
+        """The cached genomes as uint8 bits (unpacked on each call where they are kept packed)."""
+        if self._bits is not None:
+            return self._bits
+        return np.unpackbits(self._packed, axis=1, count=self.shape[1])
+
+    def _rows(self, index: list[int]) -> np.ndarray:
+        """The cached genomes at ``index``, as uint8 bits."""
+        if self._bits is not None:
+            return self._bits[index]
+        return np.unpackbits(self._packed[index], axis=1, count=self.shape[1])
 
     @classmethod
     def kept(cls, rows: np.ndarray, values: np.ndarray, sampled: list[int], sampled_set: set[int]) -> FitnessCache:
         """The cache of a generation whose genomes' sampled hashes told them all apart: ``rows`` (uint8,
         C-contiguous) and ``values`` (float64) as they are, without the constructor's conversions."""
         cache = object.__new__(cls)
-        cache.rows, cache.values, cache._sampled, cache._full = rows, values, (sampled, sampled_set), None
+        cache._keep(rows)
+        cache.values, cache._sampled, cache._full = values, (sampled, sampled_set), None
         return cache
 
     @classmethod
@@ -71,11 +101,20 @@ class FitnessCache:
         packed = np.asarray(packed, dtype=np.uint8)
         if packed.ndim != 2 or packed.shape[1] != (length + 7) // 8 or len(packed) != len(values):
             return cls()
-        return cls(np.unpackbits(packed, axis=1, count=length), values)
+        if len(packed) * length < PACK_BYTES:
+            return cls(np.unpackbits(packed, axis=1, count=length), values)
+        cache = cls(None, values)
+        cache.shape, cache._bits, cache._packed = (len(packed), length), None, np.ascontiguousarray(packed)
+        hashed = cls.sampled_hashes_packed(cache._packed, length)
+        if hashed is not None:
+            keys = hashed.tolist()
+            if len(set(keys)) == len(keys):
+                cache._sampled = (keys, set(keys))
+        return cache
 
     def packed(self) -> np.ndarray:
         """The rows' bits packed, as a checkpoint keeps them."""
-        return np.packbits(self.rows, axis=1)
+        return self._packed if self._packed is not None else np.packbits(self._bits, axis=1)
 
     @classmethod
     def hashes(cls, packed: np.ndarray) -> np.ndarray:
@@ -99,13 +138,24 @@ class FitnessCache:
         sample = np.concatenate((words[:, :half], words[:, length // 8 - half:]), axis=1)  # two slices, no gather
         return sample @ cls._MULTIPLIERS[:cls.SAMPLED_WORDS]
 
+    @classmethod
+    def sampled_hashes_packed(cls, packed: np.ndarray, length: int) -> np.ndarray | None:
+        """:meth:`sampled_hashes` of genomes of ``length`` bits given packed: the same values, from the
+        bytes that hold the sampled bits."""
+        if length < 512 or length % 8:
+            return None
+        half = cls.SAMPLED_WORDS // 2 * 8  # bits at each end
+        ends = np.concatenate((packed[:, :half // 8], packed[:, length // 8 - half // 8:]), axis=1)
+        sample = np.ascontiguousarray(np.unpackbits(ends, axis=1)).view(np.uint64)
+        return sample @ cls._MULTIPLIERS[:cls.SAMPLED_WORDS]
+
     def lookup(self, genomes: np.ndarray) -> Found | None:
         """Which of this generation's genomes are cached, which to evaluate; None on a full-hash
         collision."""
-        same = self.rows.shape[1:] == genomes.shape[1:]
+        same = self.shape[1:] == genomes.shape[1:]
         count = len(genomes)
         hashed = self.sampled_hashes(genomes)
-        if hashed is not None and (self._sampled is not None or not same or not len(self.rows)):
+        if hashed is not None and (self._sampled is not None or not same or not self.shape[0]):
             keys = hashed.tolist()
             distinct = set(keys)
             if len(distinct) == count:  # the sample tells them apart: exact by the sample
@@ -118,9 +168,12 @@ class FitnessCache:
                     hits = sorted((here[k], there[k]) for k in common)
                 if len(hits) > 8:
                     index, rows = [i for i, _ in hits], [j for _, j in hits]
-                    equal = (self.rows[rows] == genomes[index]).all(axis=1).tolist()
+                    equal = (self._rows(rows) == genomes[index]).all(axis=1).tolist()
+                elif hits:
+                    known_rows = self._rows([j for _, j in hits])
+                    equal = [known_rows[h].tobytes() == genomes[i].tobytes() for h, (i, _) in enumerate(hits)]
                 else:
-                    equal = [self.rows[j].tobytes() == genomes[i].tobytes() for i, j in hits]
+                    equal = []
                 hits = [h for h, e in zip(hits, equal) if e]  # alike on the sample only: fresh
                 return self._found(hits, count, keys, distinct)
         return self._lookup_full(np.packbits(genomes, axis=1), same)
@@ -144,7 +197,7 @@ class FitnessCache:
             known: dict[int, int] = {}
         else:
             if self._full is None:
-                self._full = dict(zip(self.hashes(self.packed()).tolist(), range(len(self.rows))))
+                self._full = dict(zip(self.hashes(self.packed()).tolist(), range(self.shape[0])))
             known = self._full
         keys = self.hashes(packed).tolist()
         count = len(keys)

@@ -19,7 +19,7 @@ import tempfile
 import time
 import warnings
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any, BinaryIO, Callable, Mapping
 
 import numpy as np
 
@@ -48,20 +48,28 @@ def _temporary(path: Path, suffix: str) -> str:
     return tmp
 
 
-def atomic_write(path: Path, data: bytes, *, folder: bool = True) -> None:
+def atomic_write(path: Path, data: bytes | memoryview | Callable[[BinaryIO], None], *, folder: bool = True,
+                 previous: Path | None = None) -> None:
     """Write to a temporary file of a unique name beside ``path``, fsync it, rename it, fsync the folder.
 
     A reader sees the old file or the new one, never half of one, and after a crash the
     new one is on disk once this returns. ``folder=False`` leaves the folder's fsync to the
     caller, who writes several files and then fsyncs their folder once
     (:meth:`RunDirectory.sync`): until then a crash may lose the new name, never the data.
+    ``data``: the bytes, or a function that writes them to the open file (no copy of them in
+    memory). ``previous``: the file ``path`` was is renamed to it, once the new one is written.
     """
     tmp = _temporary(path, TMP_SUFFIX)
     try:
         with open(tmp, "wb") as fh:
-            fh.write(data)
+            if callable(data):
+                data(fh)
+            else:
+                fh.write(data)
             fh.flush()
             os.fsync(fh.fileno())
+        if previous is not None and path.exists():
+            os.replace(path, previous)
         os.replace(tmp, path)
     except BaseException as exc:
         with contextlib.suppress(FileNotFoundError):
@@ -413,13 +421,12 @@ class RunDirectory:
         """The arrays and the JSON metadata, in one npz written atomically. An array of bits (uint8, each 0
         or 1: the population, the best genome) is stored packed, 8 to a byte, as ``NAME.bitsW`` (W its last
         axis's length); :meth:`read_checkpoint` gives it back unpacked, and reads older checkpoints too."""
-        buf = io.BytesIO()
-        np.savez(buf, meta=np.array(json.dumps(meta, default=json_default)),
-                 **{name: value for key, array in arrays.items() for name, value in [_packed(key, array)]})
-        current = self.path / "checkpoint.npz"
-        if current.exists():  # the last two are kept: one damaged file loses at most one generation
-            os.replace(current, self.path / "checkpoint.prev.npz")
-        atomic_write(current, buf.getbuffer(), folder=folder)  # the buffer itself: no second copy
+        stored = {"meta": np.array(json.dumps(meta, default=json_default)),
+                  **{name: value for key, array in arrays.items() for name, value in [_packed(key, array)]}}
+        # written straight into the file (no buffer as large as the checkpoint: 200 MB at 100,000 tables);
+        # the last two are kept: one damaged file loses at most one generation
+        atomic_write(self.path / "checkpoint.npz", lambda fh: np.savez(fh, **stored), folder=folder,
+                     previous=self.path / "checkpoint.prev.npz")
 
     def read_checkpoint(self) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
         """The last checkpoint; if it is damaged, the one before it (with a warning), else one line."""

@@ -182,6 +182,7 @@ class Search:
         candidate = None
         if not deterministic and top >= cfg.target:  # kept before tell(), which may breed in place
             candidate = (population[best].copy(), generation_seed(cfg.seed, self.generation))  # type: ignore[arg-type]
+        del population  # no reference of the loop's while the engine breeds: it may let the array go (100,000 tables)
         self.tell(fitness)
         generation = self.generation
         if improved:

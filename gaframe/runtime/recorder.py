@@ -211,6 +211,9 @@ class BackgroundWrite:
             write(*args)
         except BaseException as exc:  # noqa: BLE001 - raised again by result(), in the run's thread
             self._error = exc
+        finally:  # written (or failed): the arrays let go of, so an engine may free its population
+            del write, args
+            self._call = None  # type: ignore[assignment]
 
     def done(self) -> bool:
         return self._here or (self._thread.ident is not None and not self._thread.is_alive())

@@ -5,6 +5,7 @@ own fitness, whatever mix of repeats, cached genomes and hash collisions a gener
 import numpy as np
 import pytest
 
+import gaframe.runtime.cache as cache_module
 from gaframe.runtime.cache import FitnessCache
 from gaframe.runtime.config import RunConfig
 from gaframe.runtime.evaluation import Evaluation
@@ -48,8 +49,11 @@ def generations(rng, population, length, count):
 @pytest.mark.parametrize("length", [3, 16, 24, 200, 1000, 1001, 8192])
 @pytest.mark.parametrize("buckets", [None, 3, 97])
 @pytest.mark.parametrize("fresh", [True, False])
+@pytest.mark.parametrize("packed", [False, True])
 def test_the_cache_evaluates_exactly_the_genomes_not_seen_this_generation_or_the_last(length, buckets, fresh,
-                                                                                     monkeypatch):
+                                                                                     packed, monkeypatch):
+    if packed:  # rows kept packed (as a large population's are), whatever their size
+        monkeypatch.setattr(cache_module, "PACK_BYTES", 0)
     if buckets:  # the hashes in few buckets: collisions inside a generation (3), or mostly with the last one's
         for name in ("hashes", "sampled_hashes"):
             real = getattr(FitnessCache, name).__func__
@@ -74,3 +78,24 @@ def test_the_cache_evaluates_exactly_the_genomes_not_seen_this_generation_or_the
         assert evaluation.evaluations - before == len(expected_fresh)
         assert np.array_equal(fitness, Counting().evaluate(pop, 0))
         previous = set(keys)
+
+
+@pytest.mark.parametrize("length", [512, 1000, 8192])
+def test_a_cache_kept_packed_finds_what_the_unpacked_one_finds(length, monkeypatch):
+    """Large rows are kept packed (and read back packed from a checkpoint): the same sampled hashes, the
+    same hits, the same bits out."""
+    rng = np.random.default_rng(length)
+    rows = rng.integers(0, 2, (40, length), dtype=np.uint8)
+    plain = FitnessCache(rows, np.arange(40.0))
+    monkeypatch.setattr(cache_module, "PACK_BYTES", 0)
+    kept, restored = FitnessCache(rows, np.arange(40.0)), FitnessCache.from_packed(plain.packed(), np.arange(40.0),
+                                                                                   length)
+    hashed = FitnessCache.sampled_hashes(rows)
+    assert np.array_equal(FitnessCache.sampled_hashes_packed(np.packbits(rows, axis=1), length), hashed) or (
+        hashed is None and FitnessCache.sampled_hashes_packed(np.packbits(rows, axis=1), length) is None)
+    asked = np.concatenate([rows[::3], rng.integers(0, 2, (9, length), dtype=np.uint8)])
+    for cache in (kept, restored):
+        assert cache._bits is None and np.array_equal(cache.rows, rows)
+        assert np.array_equal(cache.packed(), np.packbits(rows, axis=1))
+        found, expected = cache.lookup(asked), plain.lookup(asked)
+        assert (found.hits, found.rows) == (expected.hits, expected.rows) and len(found.hits) == 14

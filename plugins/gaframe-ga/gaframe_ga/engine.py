@@ -26,6 +26,13 @@ from gaframe_ga.operators import BitFlip, OnePoint
 #: arrays stay at 4 x 16 MB whatever the population (the paper's population of 100 is one block).
 BLOCK_BYTES = 16 * 2**20
 
+#: A population of this many bytes or more (uint8 bits) is packed, 8 bits to a byte, when its fitness is told,
+#: and bred from the packed copy a block at a time, so that it and the next population are not both held as
+#: one byte a bit: 100,000 tables of 8192 bits hold 100 MB and 800 MB, not twice 800 MB. The children are
+#: the same bytes. (The kernel keeps no other reference to a population it evaluated: its fitness cache
+#: keeps rows this large packed, and a checkpoint written lets go of the arrays it wrote.)
+PACK_BYTES = 64 * 2**20
+
 
 class PopulationEngine:
     """The state every engine of this distribution keeps, as plain data: its population (uint8,
@@ -176,8 +183,32 @@ class GenerationalGA(PopulationEngine):
         # cost the process page faults worth as much as the breeding itself
         cross = rng.random(pairs) < self.crossover_rate
         crossover = _builtin(self.crossover)
-        nxt = np.empty_like(pop)
-        nxt[:e] = pop[np.argsort(-fitness, kind="stable")[:e]]
+        one_point = type(crossover) is OnePoint and length >= 2
+        elite = pop[np.argsort(-fitness, kind="stable")[:e]]
+        if one_point and pop.nbytes >= PACK_BYTES:  # bred from a packed copy; the population let go of now
+            source: Any = _Packed(np.packbits(pop, axis=1), length)
+            self.population = None  # type: ignore[assignment]
+            del pop
+        else:
+            source = pop
+        try:
+            self._tell(source, parents, cross, elite)
+        except BaseException:
+            if type(source) is _Packed:  # an operator's error: the population as it was
+                self.population = np.unpackbits(source.packed, axis=1, count=length)
+            raise
+        self.generation += 1
+
+    def _tell(self, pop: Any, parents: np.ndarray, cross: np.ndarray, elite: np.ndarray) -> None:
+        """The next population from ``pop`` (uint8 bits, or a :class:`_Packed` copy on the one-point
+        path), the selected ``parents``, which pairs ``cross`` and the ``elite``."""
+        rng, e = self.rng, self.elitism
+        n_children = self.size - e
+        pairs = (n_children + 1) // 2
+        length = self.layout.genome_length
+        crossover = _builtin(self.crossover)
+        nxt = np.empty((self.size, length), np.uint8)
+        nxt[:e] = elite
         if type(crossover) is OnePoint and length >= 2:
             # the built-in's cut points, drawn as OnePoint.mask draws them, then the pairs bred a block at a
             # time: the scratch arrays hold one block (BLOCK_BYTES), not the population (100,000 tables of
@@ -211,15 +242,18 @@ class GenerationalGA(PopulationEngine):
         else:
             nxt[e:] = self.mutation(nxt[e:], self.mutation_rate, rng, self.layout)
         self.population = nxt
-        self.generation += 1
 
     @staticmethod
     def _breed(pop: np.ndarray, first: np.ndarray, second: np.ndarray, mask: np.ndarray, cross: np.ndarray,
                scratch: tuple[np.ndarray, np.ndarray, np.ndarray]) -> None:
         """Parents a and b of a block of pairs, and ``diff``: the bits the pairs that cross swap."""
         a, b, diff = scratch
-        np.take(pop, first, axis=0, out=a, mode="clip")  # in range (checked): no buffered copy
-        np.take(pop, second, axis=0, out=b, mode="clip")
+        if type(pop) is _Packed:
+            a[:] = np.unpackbits(pop.packed[first], axis=1, count=pop.length)
+            b[:] = np.unpackbits(pop.packed[second], axis=1, count=pop.length)
+        else:
+            np.take(pop, first, axis=0, out=a, mode="clip")  # in range (checked): no buffered copy
+            np.take(pop, second, axis=0, out=b, mode="clip")
         np.bitwise_xor(a, b, out=diff)  # where the parents differ ...
         np.bitwise_and(diff, mask.view(np.uint8), out=diff)  # ... and the mask swaps ...
         diff[~cross] = 0  # ... in the pairs that cross
@@ -233,6 +267,15 @@ class GenerationalGA(PopulationEngine):
                                        np.empty((pairs, length), np.uint8), np.empty((pairs, length), bool),
                                        np.arange(length))
         return buffers
+
+
+class _Packed:
+    """A population packed 8 bits to a byte (``packed``), of genomes of ``length`` bits."""
+
+    __slots__ = ("packed", "length")
+
+    def __init__(self, packed: np.ndarray, length: int) -> None:
+        self.packed, self.length = packed, length
 
 
 def _builtin(component: Any) -> Any:

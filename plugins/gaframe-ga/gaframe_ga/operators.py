@@ -92,28 +92,39 @@ class BitFlip:
         # whole-number gaps summed as int64 (exact, several times faster than a float64 cumsum) while
         # they cannot overflow; a rate so low that a gap may not fit sums them as floats
         whole = scale < 2.0 ** 40
-        chunks, last = [], -1
+        draw = int(expected + 4 * np.sqrt(expected) + 16)  # the gaps drawn at a time (a round)
+        last = -1
         while last < total:
-            # geometric gaps by inversion: ceil(Exp(1) / -log(1 - rate)), at least 1; in place, and the
-            # previous end added to the first gap before the sum (whole numbers: the same positions)
-            positions = rng.standard_exponential(int(expected + 4 * np.sqrt(expected) + 16))
-            positions *= scale
-            np.ceil(positions, out=positions)
-            if whole:
-                gaps = positions.astype(np.int64)
-                np.maximum(gaps, 1, out=gaps)
-                gaps[0] += last
-                np.cumsum(gaps, out=gaps)
-                chunks.append(gaps)
-                last = int(gaps[-1])
-            else:
-                np.maximum(positions, 1.0, out=positions)
-                positions[0] += last
-                np.cumsum(positions, out=positions)
-                chunks.append(positions)
-                last = float(positions[-1])
-        positions = np.concatenate(chunks) if len(chunks) > 1 else chunks[0]
-        flat[positions[: np.searchsorted(positions, total)].astype(np.intp, copy=False)] ^= 1
+            # a round's gaps are drawn and flipped FLIP_BLOCK at a time: the same numbers, in the same order,
+            # as one draw of the round (the generator has no state between its values), so the same bits
+            # flip, with scratch arrays of one block (100,000 tables of 8192 bits at a rate of 0.05 would need
+            # two arrays of 330 MB); a round's gaps past the end are drawn all the same, as before
+            for start in range(0, draw, FLIP_BLOCK):
+                # geometric gaps by inversion: ceil(Exp(1) / -log(1 - rate)), at least 1; in place, and the
+                # previous end added to the first gap before the sum (whole numbers: the same positions)
+                positions = rng.standard_exponential(min(FLIP_BLOCK, draw - start))
+                if last >= total:  # the round's rest, past the end: drawn, not used
+                    continue
+                positions *= scale
+                np.ceil(positions, out=positions)
+                if whole:
+                    gaps = positions.astype(np.int64)
+                    del positions
+                    np.maximum(gaps, 1, out=gaps)
+                    gaps[0] += last
+                    np.cumsum(gaps, out=gaps)
+                    last = int(gaps[-1])
+                else:
+                    gaps = positions
+                    np.maximum(gaps, 1.0, out=gaps)
+                    gaps[0] += last
+                    np.cumsum(gaps, out=gaps)
+                    last = float(gaps[-1])
+                flat[gaps[: np.searchsorted(gaps, total)].astype(np.intp, copy=False)] ^= 1
+
+
+#: The gaps :meth:`BitFlip.flip` draws at a time (16 MB of float64): scratch bounded whatever the population.
+FLIP_BLOCK = 1 << 21
 
 
 class EntryMutation:

@@ -103,12 +103,14 @@ def test_tell_needs_one_fitness_per_genome():
 
 @pytest.mark.parametrize("population, elitism", [(41, 1), (40, 2), (40, 0)])
 def test_breeding_a_block_at_a_time_gives_the_same_children(monkeypatch, population, elitism):
-    """A large population is bred in blocks of pairs (bounded scratch arrays); the children, and the random
-    stream after them, are those of one block, whatever the block size (an odd last pair included)."""
+    """A large population is bred in blocks of pairs (bounded scratch arrays), from a packed copy of itself;
+    the children, and the random stream after them, are those of one block from the population itself,
+    whatever the block size (an odd last pair included)."""
     import gaframe_ga.engine as module
 
-    def generations(block_bytes):
+    def generations(block_bytes, pack_bytes=module.PACK_BYTES):
         monkeypatch.setattr(module, "BLOCK_BYTES", block_bytes)
+        monkeypatch.setattr(module, "PACK_BYTES", pack_bytes)
         e = engine(seed=3, population=population, elitism=elitism)
         seen = []
         for _ in range(4):
@@ -119,5 +121,22 @@ def test_breeding_a_block_at_a_time_gives_the_same_children(monkeypatch, populat
 
     whole, after = generations(module.BLOCK_BYTES)
     for block_bytes in (128, 128 * 3, 128 * 7):  # 1, 3 and 7 pairs a block of 128-bit tables
-        blocked, later = generations(block_bytes)
-        assert all(np.array_equal(x, y) for x, y in zip(whole, blocked)) and later == after
+        for pack_bytes in (module.PACK_BYTES, 0):  # 0: bred from a packed copy of the parents, as 100,000 are
+            blocked, later = generations(block_bytes, pack_bytes)
+            assert all(np.array_equal(x, y) for x, y in zip(whole, blocked)) and later == after
+
+
+def test_an_operators_error_while_breeding_from_packed_parents_leaves_the_population_as_it_was(monkeypatch):
+    """A large population is let go of while the next one is bred from a packed copy; a user's mutation that
+    raises leaves the engine with the population it had (a resumed or inspected engine still has it)."""
+    import gaframe_ga.engine as module
+
+    def broken(genomes, rate, rng, layout):
+        raise ValueError("broken mutation")
+
+    monkeypatch.setattr(module, "PACK_BYTES", 0)
+    e = engine(seed=4, mutation=broken)
+    before = e.ask().copy()
+    with pytest.raises(ValueError, match="broken mutation"):
+        e.tell(onemax(before))
+    assert np.array_equal(e.population, before) and e.generation == 0

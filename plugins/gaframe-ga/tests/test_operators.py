@@ -102,3 +102,24 @@ def test_conformance_check_catches_a_crossover_that_returns_children():
 
     with pytest.raises(AssertionError, match="bool swap mask"):
         check_crossover(children)
+
+
+@pytest.mark.parametrize("rate", [1e-13, 0.001, 0.05, 0.19])
+@pytest.mark.parametrize("shape", [(1, 3), (7, 64), (40, 1000)])
+def test_bitflip_a_block_of_gaps_at_a_time_flips_the_same_bits(monkeypatch, rate, shape):
+    """The gaps are drawn and flipped a block at a time (bounded scratch at 100,000 tables): the same bits
+    flip, and the random stream after them is the same, whatever the block (one block: the round at once)."""
+    import gaframe_ga.operators as module
+
+    def flipped(block):
+        monkeypatch.setattr(module, "FLIP_BLOCK", block)
+        rng = np.random.default_rng(11)
+        out = np.zeros(shape, np.uint8)
+        BitFlip.flip(out, rate, rng)
+        return out, rng.random()
+
+    whole, after = flipped(1 << 30)
+    for block in (1, 2, 5, 64):
+        blocked, later = flipped(block)
+        assert np.array_equal(blocked, whole) and later == after
+    assert rate < 0.01 or whole.size < 100 or whole.any()  # (some bits do flip)
