@@ -1,6 +1,6 @@
 """Dask at scale: what crosses the wire, what a task costs, how a generation's time falls with workers.
 
-    .venv/bin/python benchmarks/dask_scale.py [--generations 12] [--sleep 0.005]
+    .venv/bin/python benchmarks/dask_scale.py [--generations 12] [--sleep 0.005] [--attempts 2] [--only vehicle]
 
 Four parts, one sitting, real clusters (``LocalCluster`` processes, one thread each):
 
@@ -14,8 +14,11 @@ Four parts, one sitting, real clusters (``LocalCluster`` processes, one thread e
 3. **One worker against two, end to end.** ``gaframe run --env vehicle --rollout reference --evaluator
    dask --set evaluator.workers=W --population 200 --set course=pillars,chicane,hairpin --set laps=5``
    (long episodes: the vehicle's pymunk physics, step by step, 5 laps on each of three courses), W = 1
-   and 2 alternately, twice each, whole-command wall seconds; the histories must be identical, and
-   identical to ``--evaluator serial``'s.
+   and 2 alternately, ``--attempts`` times each (2), whole-command wall seconds, and the median of the
+   attempts' ratios, each attempt's 1-worker run against the 2-worker run right after it (this
+   machine's speed drifts by up to 2x over minutes: a pair run back to back shares the drift); the
+   histories must be identical, and identical to ``--evaluator serial``'s. ``--only vehicle`` runs
+   this part alone.
 4. **A slow simulator, and the model.** ``benchmarks/slowsim.py`` sleeps SLEEP seconds an episode (a
    simulator whose time does not need a core): seconds per generation with 1, 2, 4 and 8 worker
    processes (from history.csv, the generations after the second, so the cluster's start and the first
@@ -110,6 +113,8 @@ def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--generations", type=int, default=8, help="of the vehicle's runs")
     parser.add_argument("--sleep", type=float, default=0.005, help="the slow simulator's seconds an episode")
+    parser.add_argument("--attempts", type=int, default=2, help="1- and 2-worker pairs of the vehicle's runs")
+    parser.add_argument("--only", choices=["vehicle"], help="the 1- against 2-worker part alone")
     args = parser.parse_args(argv)
     from gaframe import Problem
     from gaframe_dask.evaluator import chunks_for
@@ -123,7 +128,8 @@ def main(argv: list[str] | None = None) -> None:
         packed, unpacked, fitness = wire_bytes(bits)
         wire[name] = packed
         lines.append(f"| {name} ({bits} bits) | {packed:.1f} | {unpacked:.1f} | {fitness:.1f} |")
-    print("\n".join(lines), "\n", flush=True)
+    if not args.only:
+        print("\n".join(lines), "\n", flush=True)
 
     trip, scheduler = task_costs()
     print(f"| a task's round trip (empty, one at a time) | the scheduler's time a task (1,000 in flight) |\n"
@@ -136,7 +142,7 @@ def main(argv: list[str] | None = None) -> None:
                    "--set", "laps=5"]
         command([*vehicle, "--evaluator", "serial"], folder / "serial")
         seconds: dict[int, list[float]] = {1: [], 2: []}
-        for attempt in range(2):
+        for attempt in range(args.attempts):
             for workers in (1, 2):
                 out = folder / f"dask-{workers}-{attempt}"
                 seconds[workers].append(command([*vehicle, "--evaluator", "dask", "--set",
@@ -144,10 +150,17 @@ def main(argv: list[str] | None = None) -> None:
                 if history(out) != history(folder / "serial"):
                     raise SystemExit(f"{workers} workers gave another history than serial")
         one, two = statistics.median(seconds[1]), statistics.median(seconds[2])
+        pairs = [a / b for a, b in zip(seconds[1], seconds[2])]
         generations = len(history(folder / "serial")) - 1
-        print(f"| vehicle, --rollout reference, {generations} generations | whole command, median of 2 |\n"
-              f"| --- | --- |\n| 1 worker | {one:.2f} s |\n| 2 workers | {two:.2f} s |\n"
-              f"| speedup | {one / two:.2f}x |\n", flush=True)
+        print(f"| vehicle, --rollout reference, {generations} generations | whole command, median of "
+              f"{args.attempts} |\n| --- | --- |\n"
+              f"| 1 worker | {one:.2f} s ({', '.join(f'{x:.1f}' for x in seconds[1])}) |\n"
+              f"| 2 workers | {two:.2f} s ({', '.join(f'{x:.1f}' for x in seconds[2])}) |\n"
+              f"| speedup, the median of the pairs' | {statistics.median(pairs):.2f}x "
+              f"({', '.join(f'{x:.2f}' for x in pairs)}) |\n", flush=True)
+        if args.only:
+            print(f"RESULT dask_speedup_1_to_2={statistics.median(pairs):.3f}")
+            return
 
         env = {**os.environ, "PYTHONPATH": str(ROOT / "benchmarks") + os.pathsep + os.environ.get("PYTHONPATH", ""),
                "GAFRAME_PLUGINS": "slowsim"}
@@ -185,7 +198,7 @@ def main(argv: list[str] | None = None) -> None:
     print(f"plan: {n:,} tables of 8192 bits, {s * 1e3:g} ms a table, wire at {BANDWIDTH * 8 / 1e9:g} Gbit/s "
           f"(assumed)\n")
     print("\n".join(plan), "\n")
-    print(f"RESULT dask_speedup_1_to_2={one / two:.3f}")
+    print(f"RESULT dask_speedup_1_to_2={statistics.median(pairs):.3f}")
     print(f"RESULT dask_bytes_per_table_gauntlet={wire['gauntlet']:.1f}")
     print(f"RESULT dask_task_round_trip_ms={trip * 1e3:.3f}")
     sat = math.inf if scheduler <= 0 else 1 / scheduler

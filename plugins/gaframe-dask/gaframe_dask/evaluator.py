@@ -16,12 +16,13 @@ The chunks: with ``chunks_per_worker=0`` (the default) they are chosen by
 measurement. The evaluator times the scheduler's round trip of an empty task,
 and its time a task with many in flight, when it starts, plays the first two
 generations as ``FIRST_CHUNKS_PER_WORKER`` chunks a worker (the first builds
-the game on each worker), times the second, and from then on splits each
-worker's share into as many chunks as keep the tasks' overhead (the round
-trips, the scheduler's work) under ``OVERHEAD_SHARE`` of the generation (at
-most ``MOST_CHUNKS_PER_WORKER``): more chunks balance uneven episodes and
-lose less to a dead worker, fewer waste less on the scheduler. A number >= 1
-fixes it instead.
+the game on each worker), and from the second on, after each generation, splits
+each worker's share of the next into as many chunks as keep the tasks' overhead
+(the round trips, the scheduler's work) under ``OVERHEAD_SHARE`` of the
+generation just played (at most ``MOST_CHUNKS_PER_WORKER``): more chunks balance
+uneven episodes and lose less to a dead worker, fewer waste less on the
+scheduler; as episodes grow longer over a run, the chunks grow more. A number
+>= 1 fixes it instead.
 """
 
 from __future__ import annotations
@@ -113,7 +114,7 @@ class DaskEvaluator:
         if workers < 0 or chunks_per_worker < 0:
             raise GaframeError("evaluator 'dask': workers must be >= 0 and chunks_per_worker >= 0 (0: chosen by "
                                "measurement)")
-        problem.build()  # a bad problem fails here, with the kernel's clear error
+        problem.task()  # a bad problem fails here, with the kernel's clear error (the run's, if it built it)
         self.cluster = None
         try:
             if address:
@@ -163,11 +164,10 @@ class DaskEvaluator:
         try:
             gathered = self.client.gather(futures)
             if self.measured:  # the first chunks until a generation is timed (the first builds the game on
-                self._played += 1  # each worker): the chunks from then on
-                if self._played == 2:
+                self._played += 1  # each worker), then the next generation's from each one played
+                if self._played >= 2:
                     self.chunks = chunks_for(time.perf_counter() - start, self.task_seconds, self.workers,
                                              self.scheduler_seconds)
-                    self.measured = False
             return gathered
         except KeyboardInterrupt:  # Ctrl-C: the run says so in one line; Dask's own complaints would follow it
             for name in ("asyncio", "distributed", "tornado"):
