@@ -58,6 +58,10 @@ class FitnessCache:
             hashed = self.sampled_hashes(rows)
             sampled = hashed.tolist() if hashed is not None else None
         self._keep(rows)
+        self._index(sampled, sampled_set)
+
+    def _index(self, sampled: list[int] | None, sampled_set: set[int] | None = None) -> None:
+        """The rows' sampled hashes, kept where they tell every row apart; the full hashes' index unmade."""
         self._sampled: tuple[list[int], set[int]] | None = None
         if sampled is not None:
             keyset = set(sampled) if sampled_set is None else sampled_set
@@ -65,10 +69,15 @@ class FitnessCache:
                 self._sampled = (sampled, keyset)
         self._full: dict[int, int] | None = None  # the full hashes' index, made when first needed
 
+    @staticmethod
+    def _large(count: int, length: int) -> bool:
+        """Are ``count`` rows of ``length`` bits kept packed?"""
+        return count * length >= PACK_BYTES and length > 0
+
     def _keep(self, rows: np.ndarray) -> None:
         """Hold ``rows`` (uint8 bits), packed if they are large."""
         self.shape = rows.shape
-        if rows.nbytes >= PACK_BYTES and rows.ndim == 2 and rows.shape[1]:
+        if rows.ndim == 2 and self._large(*rows.shape):
             self._bits, self._packed = None, np.packbits(rows, axis=1)
         else:
             self._bits, self._packed = rows, None
@@ -101,15 +110,12 @@ class FitnessCache:
         packed = np.asarray(packed, dtype=np.uint8)
         if packed.ndim != 2 or packed.shape[1] != (length + 7) // 8 or len(packed) != len(values):
             return cls()
-        if len(packed) * length < PACK_BYTES:
+        if not cls._large(len(packed), length):
             return cls(np.unpackbits(packed, axis=1, count=length), values)
         cache = cls(None, values)
         cache.shape, cache._bits, cache._packed = (len(packed), length), None, np.ascontiguousarray(packed)
         hashed = cls.sampled_hashes_packed(cache._packed, length)
-        if hashed is not None:
-            keys = hashed.tolist()
-            if len(set(keys)) == len(keys):
-                cache._sampled = (keys, set(keys))
+        cache._index(hashed.tolist() if hashed is not None else None)
         return cache
 
     def packed(self) -> np.ndarray:

@@ -192,24 +192,24 @@ class GenerationalGA(PopulationEngine):
         else:
             source = pop
         try:
-            self._tell(source, parents, cross, elite)
+            self._tell(source, parents, cross, elite, one_point)
         except BaseException:
             if type(source) is _Packed:  # an operator's error: the population as it was
                 self.population = np.unpackbits(source.packed, axis=1, count=length)
             raise
         self.generation += 1
 
-    def _tell(self, pop: Any, parents: np.ndarray, cross: np.ndarray, elite: np.ndarray) -> None:
+    def _tell(self, pop: Any, parents: np.ndarray, cross: np.ndarray, elite: np.ndarray, one_point: bool) -> None:
         """The next population from ``pop`` (uint8 bits, or a :class:`_Packed` copy on the one-point
-        path), the selected ``parents``, which pairs ``cross`` and the ``elite``."""
+        path), the selected ``parents``, which pairs ``cross`` and the ``elite``; ``one_point``: the
+        built-in one-point crossover, bred a block at a time."""
         rng, e = self.rng, self.elitism
         n_children = self.size - e
         pairs = (n_children + 1) // 2
         length = self.layout.genome_length
-        crossover = _builtin(self.crossover)
         nxt = np.empty((self.size, length), np.uint8)
         nxt[:e] = elite
-        if type(crossover) is OnePoint and length >= 2:
+        if one_point:
             # the built-in's cut points, drawn as OnePoint.mask draws them, then the pairs bred a block at a
             # time: the scratch arrays hold one block (BLOCK_BYTES), not the population (100,000 tables of
             # 8192 bits would need four arrays of 400 MB), and the children are the same bytes
