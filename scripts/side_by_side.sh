@@ -24,15 +24,16 @@ git worktree add --detach "$scratch/base" "$base" >/dev/null 2>&1 ||
   { echo "error: cannot check out $base" >&2; exit 2; }
 base_path="$scratch/base"
 for plugin in "$scratch"/base/plugins/*/; do base_path="$base_path:${plugin%/}"; done
-keep="median of|RESULT|^game|^vehicle|^maze|^platformer|its loop|of which"
+keep="median of|RESULT|^game|^vehicle|^maze|^platformer|its loop|of which|^ *bits|^ *[0-9]+ |Error|error:"
 declare -A args=([cold_start]="--rounds 5" [time_to_solve]="--seeds 5" [bookkeeping]="--rounds 5")
 mkdir -p "$scratch/work"
 cd "$scratch/work"
 for bench in "${benchmarks[@]}"; do
   for round in 1 2; do
     echo "=== $bench, $base, round $round"
-    PYTHONPATH="$base_path" "$py" "$scratch/base/benchmarks/$bench.py" ${args[$bench]:-} 2>&1 | grep -E "$keep"
+    # (a benchmark whose lines the pattern misses must not end the comparison: grep's status is not ours)
+    PYTHONPATH="$base_path" "$py" "$scratch/base/benchmarks/$bench.py" ${args[$bench]:-} 2>&1 | { grep -E "$keep" || true; }
     echo "=== $bench, this checkout, round $round"
-    PYTHONPATH="" "$py" "$here/benchmarks/$bench.py" ${args[$bench]:-} 2>&1 | grep -E "$keep"
+    PYTHONPATH="" "$py" "$here/benchmarks/$bench.py" ${args[$bench]:-} 2>&1 | { grep -E "$keep" || true; }
   done
 done
