@@ -40,15 +40,21 @@ def settings(store: str) -> dict[str, dict]:
             "both": {"mlflow": mlflow, "tensorboard": {}}}
 
 
-def timed(env: str, m: int, seed: int, track: dict, out: Path) -> tuple[float, int]:
+def timed(env: str, m: int, seed: int, track: dict, out: Path) -> tuple[float, int, float]:
+    """The run's seconds to its result, its generations, and the seconds after the result until its
+    trackers had stored everything (MLflow writes from a process of its own: ``wait()``, what
+    ``gaframe run`` does before it exits)."""
     from gaframe.runtime.config import RunConfig
     from gaframe.runtime.run import Run
 
     config = RunConfig.from_mapping({"env": env, "series_length": m, "seed": seed, "target": 1.0, "track": track},
                                     where="benchmark")
     start = time.perf_counter()
-    result = Run(config, out=out).execute()
-    return time.perf_counter() - start, result.generations
+    run = Run(config, out=out)
+    result = run.execute()
+    took = time.perf_counter() - start
+    run.tracking.wait()
+    return took, result.generations, time.perf_counter() - start - took
 
 
 def split(work: Path, store: str) -> dict[str, tuple[float, float]]:
@@ -81,6 +87,8 @@ def split(work: Path, store: str) -> dict[str, tuple[float, float]]:
                     tracker.log(row, fitness)
                 tracker.finish(view, result, [])
                 took[count].append(time.perf_counter() - start)
+                if hasattr(tracker, "wait"):  # untimed: the writer's work, on the other core
+                    tracker.wait()
         once = statistics.median(took[1])
         out[name] = (1000 * once, 1000 * (statistics.median(took[201]) - once) / 200)
     return out
@@ -123,33 +131,41 @@ def main() -> None:
     try:
         variants = settings(store)
         overheads: dict[str, list[float]] = {name: [] for name in variants if name != "none"}
+        stored: dict[str, list[float]] = {name: [] for name in overheads}  # to the result and the store's last write
         print(f"{'game':12s} " + " ".join(f"{name + ' s':>14s}" for name in variants)
-              + "   " + " ".join(f"{name + ' %':>14s}" for name in overheads) + "   generations")
+              + "   " + " ".join(f"{name + ' %':>14s}" for name in overheads)
+              + "   " + " ".join(f"{name + ' stored %':>18s}" for name in overheads) + "   generations")
         for game in args.games.split(","):
             env, m = GAMES[game]
             for name, track in variants.items():  # untimed: imports, numba's cache, the store's tables
                 timed(env, m, 0, track, work / f"warm-{game}-{name}")
             seconds: dict[str, list[float]] = {name: [] for name in variants}
             mine: dict[str, list[float]] = {name: [] for name in overheads}
+            mine_stored: dict[str, list[float]] = {name: [] for name in overheads}
             generations = []
             for seed in range(1, args.seeds + 1):
                 plays = {}
                 for name, track in variants.items():
                     plays[name] = timed(env, m, seed, track, work / f"{game}-{seed}-{name}")
                     seconds[name].append(plays[name][0])
-                assert len({g for _, g in plays.values()}) == 1, f"{game} seed {seed}: tracking changed the run"
+                assert len({g for _, g, _ in plays.values()}) == 1, f"{game} seed {seed}: tracking changed the run"
                 generations.append(plays["none"][1])
                 for name in overheads:
                     mine[name].append(100 * (plays[name][0] / plays["none"][0] - 1))
+                    mine_stored[name].append(100 * ((plays[name][0] + plays[name][2]) / plays["none"][0] - 1))
             for name in overheads:
                 overheads[name].extend(mine[name])
+                stored[name].extend(mine_stored[name])
             print(f"{game:12s} " + " ".join(f"{statistics.median(seconds[n]):14.4f}" for n in variants) + "   "
-                  + " ".join(f"{statistics.median(mine[n]):13.1f}%" for n in overheads)
+                  + " ".join(f"{statistics.median(mine[n]):13.1f}%" for n in overheads) + "   "
+                  + " ".join(f"{statistics.median(mine_stored[n]):17.1f}%" for n in overheads)
                   + f"   median {statistics.median(generations):g}")
         for name, (once, each) in split(work, store).items():
             print(f"{name}: {once:.2f} ms for a run of one generation, {1000 * each:.1f} us each generation more")
         for name, values in overheads.items():
             print(f"RESULT tracking_overhead_{name}={statistics.median(values):.1f}%")
+        for name, values in stored.items():
+            print(f"RESULT tracking_overhead_until_stored_{name}={statistics.median(values):.1f}%")
     finally:
         shutil.rmtree(work, ignore_errors=True)
 

@@ -293,7 +293,9 @@ def evolve(env: str, *, seed: int | None = None, out: str | Path | None = None,
     ``.best``, ``.mean``, ...) and stops the run by returning True. Ctrl-C stops at the end
     of the generation and returns the result so far. ``track`` logs the run to experiment
     trackers too, as ``--track`` does: a name (``"mlflow"``), a list of names, or a mapping of
-    names to their options (``{"mlflow": {"tracking_uri": "http://localhost:5000"}}``).
+    names to their options (``{"mlflow": {"tracking_uri": "http://localhost:5000"}}``). A tracker
+    may finish writing after the result is returned (MLflow's writer is a process of its own:
+    ``gaframe_mlflow.wait()`` waits for it, as ``gaframe run`` does before it exits).
     """
     from gaframe.runtime.run import Run
 

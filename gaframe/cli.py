@@ -135,8 +135,9 @@ def resume(run_dir: str, generations: int | None, quiet: bool) -> None:
 def _execute(run_: Any, progress: Any) -> Any:
     """``run_.execute()``; stopped by Ctrl-C or SIGTERM, it says what its run directory now holds and the way on."""
     try:
-        return run_.execute()
+        result = run_.execute()
     except (click.exceptions.Abort, KeyboardInterrupt) as exc:
+        run_.tracking.wait(quiet=True)  # a tracker writing in the background ends its record (KILLED)
         if progress:
             progress.close()
         terminated = Terminated.behind(exc)
@@ -151,6 +152,11 @@ def _execute(run_: Any, progress: Any) -> Any:
                      f"gaframe resume {where} starts it afresh")
         click.echo(f"\n{'terminated' if terminated else 'interrupted'}: {state}", err=True)
         sys.exit(143 if terminated else 130)
+    except BaseException:
+        run_.tracking.wait(quiet=True)
+        raise
+    run_.tracking.wait()  # the command's end: what the trackers sent is stored, or it is an error
+    return result
 
 
 @cli.command(name="eval")

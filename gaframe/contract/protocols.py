@@ -222,6 +222,12 @@ class Tracker(Protocol):
     added to each run's ``[track.NAME]`` (a parent run's id), and ``sweep_finished(summary, files)``
     at its end with the rows of ``summary.csv``; ``attach(state, files)`` for files made after the run
     ended (``gaframe replay``'s animation), with what ``start`` returned.
+
+    A tracker that writes in the background (``gaframe-mlflow``'s writer process) may return from
+    ``finish`` or ``failed`` a mapping that the kernel merges into its state in ``tracking.json`` (the
+    run id it learnt since ``start``), and may have ``wait()``: block until what it was sent is stored,
+    raising if the store refused it. ``gaframe run``, ``resume`` and ``sweep`` call ``wait()`` before
+    they exit, so that refusal is still one error line and exit status 2.
     """
 
     def start(self, run: Any, resumed: Mapping[str, Any] | None) -> Mapping[str, Any] | None: ...

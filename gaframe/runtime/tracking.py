@@ -49,6 +49,8 @@ class Tracking:
         self.options = {name: dict(options) for name, options in config.track.items()}
         self.trackers: list[tuple[str, Any]] = []
         self.started = False
+        self.directory: Path | None = None
+        self.states: dict[str, Any] = {}
 
     def __bool__(self) -> bool:
         return bool(self.names)
@@ -75,8 +77,17 @@ class Tracking:
             if state:
                 kept[name] = dict(state)
         self.started = True
+        self.directory, self.states = directory, {**states, **kept}
         if directory is not None and kept:
-            self._write(directory, {**states, **kept})
+            self._write(directory, self.states)
+
+    def _update(self, name: str, state: Any) -> None:
+        """A state a tracker returns from ``finish`` or ``failed`` (a run id it learnt since ``start``),
+        merged into what ``tracking.json`` keeps for it."""
+        if not isinstance(state, Mapping) or not state or self.directory is None:
+            return
+        self.states[name] = {**dict(self.states.get(name) or {}), **dict(state)}
+        self._write(self.directory, self.states)
 
     def _write(self, directory: Path, states: dict[str, Any]) -> None:
         if not states:
@@ -107,7 +118,23 @@ class Tracking:
     def finish(self, view: Any, result: Any, directory: Path | None) -> None:
         files = kept_files(directory)
         for name, tracker in self.trackers:
-            self._call(name, tracker, "finish", view, result, list(files))
+            self._update(name, self._call(name, tracker, "finish", view, result, list(files)))
+
+    def wait(self, quiet: bool = False) -> None:
+        """Until each tracker that sends in the background (``wait()``) has stored what it was sent:
+        ``gaframe run``, ``resume`` and ``sweep`` call it before they exit, so a store's refusal is still
+        an error line and exit status 2. ``quiet``: on the way out of a failed run, its error matters more."""
+        for name, tracker in self.trackers:
+            method = getattr(tracker, "wait", None)
+            if method is None:
+                continue
+            if quiet:
+                try:
+                    method()
+                except Exception:  # noqa: BLE001 - the run's own error is the one to say
+                    pass
+            else:
+                self._call(name, tracker, "wait")
 
     def failed(self, view: Any, status: str) -> None:
         """The run stopped without finishing (``interrupted``, ``failed``): told to each tracker that listens,
@@ -116,7 +143,7 @@ class Tracking:
             method = getattr(tracker, "failed", None)
             if method is not None:
                 try:
-                    method(view, status)
+                    self._update(name, method(view, status))
                 except Exception:  # noqa: BLE001 - the run's error matters more than the tracker's
                     pass
 

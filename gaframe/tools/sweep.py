@@ -148,10 +148,11 @@ def _one(config: RunConfig, path: str) -> None:
         return
     if where.exists() and not (where / "config.toml").exists():
         shutil.rmtree(where)  # killed before it wrote its configuration: nothing of it to keep
-    if where.exists():
-        Run.resume(where).execute()
-    else:
-        Run(config, where).execute()
+    run = Run.resume(where) if where.exists() else Run(config, where)
+    try:
+        run.execute()
+    finally:  # a worker process may end without the interpreter's exit: what its trackers sent is stored
+        run.tracking.wait(quiet=True)
 
 
 def _result(path: Path) -> dict[str, Any]:

@@ -22,6 +22,7 @@ from __future__ import annotations
 import math
 import os
 import time
+import uuid
 from pathlib import Path
 from typing import Any, Mapping
 
@@ -76,7 +77,8 @@ class MlflowTracker:
         self.buffer: list[Any] = []
         self.sent = 0.0
         self.params: list[Any] = []
-        self.logged = 0  # a resumed run: the generations the MLflow run already has
+        self.writer: Any = None
+        self.token = self.key = ""
 
     # -- the store ------------------------------------------------------------------------------------
 
@@ -117,78 +119,101 @@ class MlflowTracker:
         self.buffer, self.params = [], []
         self.sent = time.monotonic()
 
-    # -- the hook ---------------------------------------------------------------------------------------
+    # -- the hook: a run, through the writer process ----------------------------------------------------
 
     def start(self, run: Any, resumed: Mapping[str, Any] | None) -> dict[str, Any]:
-        if resumed and resumed.get("run_id"):
-            self._connect(resumed.get("tracking_uri"))
-            self.run_id = str(resumed["run_id"])
-            self.client.get_run(self.run_id)  # a run deleted from the store: MLflow says so, in one line
-            self.client.update_run(self.run_id, status="RUNNING")
-            # the generations after the checkpoint are played again, the same: each step is logged once
-            self.logged = max((m.step for m in self.client.get_metric_history(self.run_id, "best")), default=0)
-        else:
-            from mlflow.utils.mlflow_tags import MLFLOW_PARENT_RUN_ID, MLFLOW_SOURCE_NAME, MLFLOW_USER
+        """Hands the run to this process's writer (started on the first tracked run) and returns at once:
+        the writer imports MLflow and creates the run while the first generations play. The state kept
+        in ``tracking.json`` gets the run id when the run finishes (or is interrupted); a run killed
+        before that is found again on resume by the ``gaframe.key`` tag it was created with."""
+        from gaframe_mlflow.writer import writer
 
-            self._connect(None)
-            tags = {MLFLOW_SOURCE_NAME: "gaframe", MLFLOW_USER: os.environ.get("USER", "gaframe"),
-                    "gaframe.env": str(run.config.env)}
-            if run.path is not None:
-                tags["gaframe.directory"] = str(run.path)
-            if self.parent_run_id:
-                tags[MLFLOW_PARENT_RUN_ID] = str(self.parent_run_id)
-            name = self.run_name or self._name(run.path)
-            created = self.client.create_run(self._experiment_id(), run_name=name, tags=tags)
-            self.run_id = created.info.run_id
-            self._params(run.params)
-        self.sent = time.monotonic()
-        return self._state()
-
-    def _name(self, path: Path | None) -> str | None:
-        """The run directory's name; a sweep's child, its path in the sweep (``series_length=2/seed-3``)."""
-        if path is None:
-            return None
+        resumed = dict(resumed or {})
+        self.token = uuid.uuid4().hex
+        self.key = str(resumed.get("key") or self.token)
+        uri = resumed.get("tracking_uri") or self.uri
+        self.uri = absolute_uri(str(uri)) if uri else None
+        if resumed:
+            self.experiment = str(resumed.get("experiment") or self.experiment)
+        tags = {"mlflow.source.name": "gaframe", "mlflow.user": os.environ.get("USER", "gaframe"),
+                "gaframe.env": str(run.config.env), "gaframe.key": self.key}
+        if run.path is not None:
+            tags["gaframe.directory"] = str(Path(run.path).resolve())
         if self.parent_run_id:
-            sweep = self.client.get_run(str(self.parent_run_id)).data.tags.get("gaframe.directory")
-            if sweep and Path(path).resolve().is_relative_to(sweep):
-                return Path(path).resolve().relative_to(sweep).as_posix()
-        return Path(path).name
+            tags["mlflow.parentRunId"] = str(self.parent_run_id)
+        where = Path(self.artifact_location).resolve().as_uri() if self.artifact_location and \
+            "://" not in self.artifact_location else self.artifact_location
+        spec = {"cwd": os.getcwd(), "tracking_uri": self.uri, "experiment": self.experiment,
+                "artifact_location": where, "run_name": self.run_name, "parent_run_id": self.parent_run_id,
+                "path": None if run.path is None else str(run.path), "tags": tags, "key": self.key,
+                "params": [(key, str(value)[:PARAM_CHARS]) for key, value in run.params.items()],
+                "run_id": resumed.get("run_id"), "resumed": bool(resumed)}
+        self.writer = writer()
+        self.writer.send(("open", self.token, spec))
+        self.sent = time.monotonic()
+        state = {"key": self.key, "experiment": self.experiment}
+        if resumed.get("run_id"):
+            state["run_id"] = str(resumed["run_id"])
+        if self.uri:
+            state["tracking_uri"] = self.uri
+        return state
+
+    def _send(self) -> None:
+        if self.buffer:
+            self.writer.send(("metrics", self.token, self.buffer))
+            self.buffer = []
+        self.sent = time.monotonic()
 
     def log(self, stats: Any, fitness: Any) -> None:
-        from mlflow.entities import Metric
-
         stamp = int(time.time() * 1000)
         step = int(stats.generation)
-        if step <= self.logged:
-            return
-        self.buffer.extend(Metric(key, float(getattr(stats, key)), stamp, step) for key in SCALARS)
+        self.buffer.extend((key, float(getattr(stats, key)), stamp, step) for key in SCALARS)
         if time.monotonic() - self.sent >= self.flush_seconds:
-            self._flush()
+            self.writer.check(self.token)  # the store refused something: the run stops, saying what
+            self._send()
 
-    def finish(self, run: Any, result: Any, files: list[Path]) -> None:
-        from mlflow.entities import Metric, RunTag
-
+    def finish(self, run: Any, result: Any, files: list[Path]) -> dict[str, Any]:
+        """Sends the end of the run to the writer; returns the state with the run id, which the kernel adds
+        to ``tracking.json``. Only a sweep's run waits for the store here (its worker process may end
+        without running the interpreter's exit)."""
         stamp = int(time.time() * 1000)
         step = int(result.generations)
         final = {"best_fitness": result.best_fitness, "solved": float(result.solved),
                  "generation_solved": result.generation_solved, "validation_fitness": result.validation_fitness,
                  "test_fitness": result.test_fitness, "wall_seconds": result.wall_seconds,
                  "total_evaluations": result.evaluations}
-        self.buffer.extend(Metric(key, float(value), stamp, step) for key, value in final.items()
-                           if value is not None and not (isinstance(value, float) and math.isnan(value)))
-        self._flush(tags=[RunTag("gaframe.solved_on", str(result.solved_on)),
-                          RunTag("gaframe.evaluation_path", str(result.evaluation_path))])
-        for path in files:
-            self.client.log_artifact(self.run_id, str(path))
-        self.client.set_terminated(self.run_id, status="FINISHED")
+        self.writer.check(self.token)
+        self._send()
+        self.writer.send(("finish", self.token,
+                          [(key, float(value), stamp, step) for key, value in final.items()
+                           if value is not None and not (isinstance(value, float) and math.isnan(value))],
+                          [("gaframe.solved_on", str(result.solved_on)),
+                           ("gaframe.evaluation_path", str(result.evaluation_path))],
+                          [str(path) for path in files]))
+        if self.parent_run_id:
+            self.writer.wait([self.token])
+        return self._state()
 
-    def failed(self, run: Any, status: str) -> None:
+    def _state(self, timeout: float | None = None) -> dict[str, Any]:
+        opened = self.writer.state(self.token, timeout)
+        if opened is None:
+            return {}
+        self.run_id, self.uri = opened["run_id"], opened["tracking_uri"]
+        return {"run_id": self.run_id, "tracking_uri": self.uri, "experiment": self.experiment, "key": self.key}
+
+    def failed(self, run: Any, status: str) -> dict[str, Any]:
         """What was logged stays; the MLflow run ends KILLED (Ctrl-C) or FAILED, and ``gaframe resume``
         makes it RUNNING again."""
-        if self.client is None or self.run_id is None:
-            return
-        self._flush()
-        self.client.set_terminated(self.run_id, status="KILLED" if status == "interrupted" else "FAILED")
+        if self.writer is None:
+            return {}
+        self._send()
+        self.writer.send(("failed", self.token, status))
+        return self._state(timeout=30.0)
+
+    def wait(self) -> None:
+        """Until the store has everything this run sent; its error, if it refused something."""
+        if self.writer is not None:
+            self.writer.wait([self.token])
 
     def attach(self, state: Mapping[str, Any], files: list[Path]) -> None:
         """Files made for the run after it ended (``gaframe replay``'s GIF) join its artifacts."""

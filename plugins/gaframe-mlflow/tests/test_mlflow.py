@@ -170,3 +170,88 @@ def test_a_terminated_run_is_killed_in_mlflow_and_resume_finishes_the_same_run(t
     assert invoke("resume", out, "--generations", str(done + 2), "--quiet").code == 0
     assert state(out)["run_id"] == run_id and client.get_run(run_id).info.status == "FINISHED"
     assert [s for s, _ in steps(client, run_id, "best")] == list(range(1, done + 3))
+
+
+def _killed_mid_run(tmp_path, out, kill):
+    """A real `gaframe run --track mlflow` process, stopped by ``kill(proc)`` once two generations are in
+    history.csv; returns its stderr."""
+    import time
+
+    command = [sys.executable, "-m", "gaframe", "run", "--env", "gym", "--set", "id=Acrobot-v1", "--seed", "1",
+               "--generations", "50", "--evaluator", "serial", "--quiet", "--track", "mlflow", *into(tmp_path),
+               "--set", "track.mlflow.flush_seconds=0", "--out", str(out)]
+    proc = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            start_new_session=True)
+    try:
+        deadline = time.monotonic() + 120
+        while time.monotonic() < deadline and not (
+                (out / "history.csv").exists() and len((out / "history.csv").read_text().splitlines()) >= 3):
+            time.sleep(0.2)
+        kill(proc)
+        _, err = proc.communicate(timeout=60)
+    finally:
+        proc.kill()
+    return err
+
+
+def _run_with_key(client, key, status=None, seconds=60):
+    """The MLflow run tagged with this gaframe key, once it has ``status`` (the writer may still be at work)."""
+    import time
+
+    deadline = time.monotonic() + seconds
+    while True:
+        runs = client.search_runs([e.experiment_id for e in client.search_experiments()],
+                                  filter_string=f"tags.`gaframe.key` = '{key}'")
+        if runs and (status is None or runs[0].info.status == status) or time.monotonic() > deadline:
+            return runs[0] if runs else None
+        time.sleep(0.2)
+
+
+def test_a_run_killed_outright_is_ended_killed_by_the_writer_and_resume_finds_it_by_its_key(tmp_path):
+    """SIGKILL: the run's process says nothing and tracking.json has no run id yet. The writer, a process
+    of its own, sees its pipe close, writes what it was sent and ends the MLflow run KILLED; `gaframe
+    resume` finds that run again by its key and finishes it, each generation's step once."""
+    import signal
+
+    out = tmp_path / "run"
+    _killed_mid_run(tmp_path, out, lambda proc: proc.send_signal(signal.SIGKILL))
+    kept = state(out)
+    assert "run_id" not in kept and kept["key"]
+    client = MlflowClient(store(tmp_path))
+    killed = _run_with_key(client, kept["key"], "KILLED")
+    assert killed is not None and killed.info.status == "KILLED"
+    assert steps(client, killed.info.run_id, "best")  # what it was sent before the kill is kept
+    done = len((out / "history.csv").read_text().splitlines()) - 1
+    assert invoke("resume", out, "--generations", str(done + 2), "--quiet").code == 0
+    assert state(out)["run_id"] == killed.info.run_id
+    assert client.get_run(killed.info.run_id).info.status == "FINISHED"
+    assert [s for s, _ in steps(client, killed.info.run_id, "best")] == list(range(1, done + 3))
+
+
+def test_ctrl_c_reaches_the_run_not_the_writer_and_the_mlflow_run_ends_killed(tmp_path):
+    """Ctrl-C in a terminal signals the whole process group, the writer included: the writer ignores it, so
+    the run's process can tell it how the run ended."""
+    import signal
+
+    out = tmp_path / "run"
+    err = _killed_mid_run(tmp_path, out, lambda proc: os.killpg(proc.pid, signal.SIGINT))
+    assert "interrupted:" in err and "Traceback" not in err, err
+    run = MlflowClient(store(tmp_path)).get_run(state(out)["run_id"])
+    assert run.info.status == "KILLED" and run.data.metrics["best"] > 0
+
+
+def test_from_python_the_result_comes_first_and_wait_has_the_whole_record(tmp_path):
+    """`gaframe.evolve` returns with the run's result; the writer completes the MLflow run, and
+    `gaframe_mlflow.wait()` returns once it has."""
+    import gaframe
+    import gaframe_mlflow
+
+    out = tmp_path / "run"
+    result = gaframe.evolve("maze", seed=1, out=str(out), evaluator="serial",
+                            track={"mlflow": {"tracking_uri": store(tmp_path),
+                                              "artifact_location": str(tmp_path / "artifacts")}})
+    gaframe_mlflow.wait()
+    run = MlflowClient(store(tmp_path)).get_run(state(out)["run_id"])
+    assert run.info.status == "FINISHED" and run.data.metrics["best_fitness"] == result.best_fitness
+    assert [s for s, _ in steps(MlflowClient(store(tmp_path)), run.info.run_id, "best")] == \
+        list(range(1, result.generations + 1))
