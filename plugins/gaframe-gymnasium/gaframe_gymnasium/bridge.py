@@ -43,6 +43,7 @@ import numpy as np
 from gaframe import Episodes, GaframeError, PluginError
 
 from gaframe_gymnasium.mdp import KnownMDP, has_transition_table
+from gaframe_gymnasium.tree import is_static
 from gaframe_gymnasium.known import DETERMINISTIC_IDS, DETERMINISTIC_UNLESS_SLIPPERY, family as family_of
 from gaframe_gymnasium.picture import GRIDS
 
@@ -158,6 +159,7 @@ class GymEnv:
             raise GaframeError(f"environment 'gym': exact=on, but {id} publishes no transition table (unwrapped.P "
                                f"and initial_state_distrib, as the toy-text environments do); use exact=auto or off")
         self._exact_codes: np.ndarray | None = None  # the perception's code of every state, once the exact path plays
+        self._trees: Any = None  # a static MiniGrid's episode trees (tree.py), once its batch path plays
         self._played: tuple[Any, ...] | None = None  # the last exact episodes, for credit()
         self.t = 0
         self._grid = self.family in GRIDS and isinstance(observation_space_n(self.observation_space), int)
@@ -376,8 +378,15 @@ class GymEnv:
         from gaframe_gymnasium.spaces import GymActions, GymAuto
 
         self._exact_codes = None
+        self._trees = None
         if self._mdp is not None and self._exact_plays(perception, codec):
             self._exact_codes = np.array([perception(s) for s in range(self._mdp.states)], dtype=np.int64)
+            self._perception, self._codec = perception, codec
+            return True
+        if is_static(self.id) and type(codec) is GymActions and codec.kind == "discrete":
+            from gaframe_gymnasium.tree import EpisodeTrees
+
+            self._trees = EpisodeTrees(self.env, perception, self.cap)  # any perception: it is called per new state
             self._perception, self._codec = perception, codec
             return True
         if self.vector == "off" or self._vector_kwargs is None:
@@ -461,6 +470,12 @@ class GymEnv:
         count, entries, m = tables.shape
         if self._exact_codes is not None:
             return self._exact_episodes(tables, codec)
+        if self._trees is not None:
+            if m > 1:  # an action series: the tree's nodes are states where a table decides, one action each
+                from gaframe import rollout
+
+                return Episodes.stack([rollout(self, perception, t, codec, seed=seed) for t in tables])
+            return self._trees.play(codec.lookup[tables[:, :, 0]], entries, seed)
         if count < VECTOR_MIN_TABLES and self.vector == "auto":
             from gaframe import rollout
 

@@ -14,9 +14,23 @@ bits   the cell holds
 11     lava
 =====  ==========================================================================
 
-So n = 6, a table of 64 entries. The ``minigrid`` package registers the environments; the
-bridge imports it for an id that starts with ``MiniGrid-``. It is not a dependency of
-gaframe-gymnasium: ``pip install minigrid`` (or the ``minigrid`` extra).
+So n = 6, a table of 64 entries. Options, each off by default, add what a task needs:
+
+- ``objects=true``: 3 bits a cell, telling apart what the 2 bits lump together as in the way:
+  0 open, 1 wall, 2 key, 3 a closed or locked door, 4 goal, 5 lava, 6 a ball or box, 7 anything
+  else (unseen). DoorKey's key and door are then not walls.
+- ``carrying=true``: 1 bit, the agent holds something (MiniGrid shows what it carries in its own
+  cell of the view, (3, 6)).
+- ``direction=true``: 2 bits, the observation's ``direction`` (0 east, 1 south, 2 west, 3 north).
+
+The bits go ahead, left, right, then carrying, then direction, the least significant. With
+none of the three cells' memory, a table is a reactive policy: for LavaGapS5 none of the 64
+tables of the default reaches the goal in all three of its layouts, and with ``direction`` one
+does; DoorKey-5x5's 48 layouts need ``objects`` and ``carrying`` (docs/sparse.md).
+
+The ``minigrid`` package registers the environments; the bridge imports it for an id that
+starts with ``MiniGrid-``. It is not a dependency of gaframe-gymnasium: ``pip install minigrid``
+(or the ``minigrid`` extra).
 """
 
 from __future__ import annotations
@@ -28,9 +42,11 @@ import numpy as np
 from gaframe import GaframeError
 
 #: MiniGrid's object type indices (minigrid.core.constants.OBJECT_TO_IDX).
-EMPTY, WALL, FLOOR, DOOR, GOAL, LAVA = 1, 2, 3, 4, 8, 9
+EMPTY, WALL, FLOOR, DOOR, KEY, BALL, BOX, GOAL, LAVA = 1, 2, 3, 4, 5, 6, 7, 8, 9
 CLASSES = ("open", "blocked", "goal", "lava")
+OBJECTS = ("open", "wall", "key", "door", "goal", "lava", "ball or box", "unseen")
 CELLS = (("ahead", 3, 5), ("left", 2, 6), ("right", 4, 6))
+DIRECTIONS = ("east", "south", "west", "north")
 
 
 def cell_class(kind: int, state: int) -> int:
@@ -43,24 +59,56 @@ def cell_class(kind: int, state: int) -> int:
     return 1
 
 
+def object_class(kind: int, state: int) -> int:
+    """``objects=true``'s 3 bits (see the module's docstring)."""
+    if kind in (EMPTY, FLOOR) or (kind == DOOR and state == 0):
+        return 0
+    return {WALL: 1, KEY: 2, DOOR: 3, GOAL: 4, LAVA: 5, BALL: 6, BOX: 6}.get(kind, 7)
+
+
 class MinigridCells:
-    """The cells ahead, left and right of a MiniGrid agent, 2 bits each (see the module's docstring)."""
+    """The cells ahead, left and right of a MiniGrid agent, 2 bits each, or 3 with ``objects``; what it
+    carries and the way it faces with ``carrying`` and ``direction`` (see the module's docstring)."""
 
-    n = 6
-
-    def __init__(self, env: Any) -> None:
+    def __init__(self, env: Any, objects: bool = False, carrying: bool = False, direction: bool = False) -> None:
+        for name, value in (("objects", objects), ("carrying", carrying), ("direction", direction)):
+            if not isinstance(value, bool):
+                raise GaframeError(f"perception 'minigrid-cells': {name} must be true or false, got {value!r}")
         space = getattr(env, "observation_space", None)
         image = getattr(space, "spaces", {}).get("image") if hasattr(space, "spaces") else None
         if image is None or tuple(image.shape)[:2] != (7, 7):
             raise GaframeError(f"perception 'minigrid-cells' reads a MiniGrid agent's 7 x 7 view (observation "
                                f"key 'image'); {getattr(env, 'id', 'this game')} observes {space}")
+        if direction and "direction" not in getattr(space, "spaces", {}):
+            raise GaframeError(f"perception 'minigrid-cells': direction=true reads the observation's 'direction', "
+                               f"which {getattr(env, 'id', 'this game')} does not observe")
+        self.objects, self.carrying, self.direction = objects, carrying, direction
+        self.cell_bits = 3 if objects else 2
+        self.n = 3 * self.cell_bits + int(carrying) + 2 * int(direction)
+        self._classify = object_class if objects else cell_class
+        self._names = OBJECTS if objects else CLASSES
 
     def __call__(self, observation: Any) -> int:
         image = np.asarray(observation["image"])
+        classify, bits = self._classify, self.cell_bits
         code = 0
         for _, x, y in CELLS:
-            code = code << 2 | cell_class(int(image[x, y, 0]), int(image[x, y, 2]))
+            code = code << bits | classify(int(image[x, y, 0]), int(image[x, y, 2]))
+        if self.carrying:
+            code = code << 1 | int(int(image[3, 6, 0]) not in (0, EMPTY))
+        if self.direction:
+            code = code << 2 | (int(observation["direction"]) & 3)
         return code
 
     def describe(self, code: int) -> str:
-        return ", ".join(f"{name} {CLASSES[(int(code) >> (4 - 2 * i)) & 3]}" for i, (name, _, _) in enumerate(CELLS))
+        code = int(code)
+        words = []
+        if self.direction:
+            words.append(f"facing {DIRECTIONS[code & 3]}")
+            code >>= 2
+        if self.carrying:
+            words.append("carrying" if code & 1 else "empty-handed")
+            code >>= 1
+        bits, mask = self.cell_bits, (1 << self.cell_bits) - 1
+        cells = [f"{name} {self._names[(code >> (bits * (2 - i))) & mask]}" for i, (name, _, _) in enumerate(CELLS)]
+        return ", ".join(cells + words[::-1])
