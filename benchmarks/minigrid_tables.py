@@ -12,7 +12,7 @@ tree batch path (gaframe_gymnasium/tree.py) saves.
 3. **The tree path against the reference path**: the same run (``--generations 20``) with ``--rollout
    batch`` and ``--rollout reference``: seconds each, and whether their history.csv is the same.
 
-    .venv/bin/python benchmarks/minigrid.py [--seeds 10] [--skip-speed]
+    .venv/bin/python benchmarks/minigrid_tables.py [--seeds 10] [--skip-speed]
 """
 
 from __future__ import annotations
