@@ -100,7 +100,7 @@ class Writer:
 
     def _raise(self, tokens: Any) -> None:
         for token in tokens:
-            if token in self.errors:
+            if token in self.errors and token not in self.said:  # each error is raised once
                 self.said.add(token)
                 raise WriterError(self.errors[token])
 
@@ -112,6 +112,8 @@ class Writer:
                 return None
             self._read(0.5)
         self.check(token)
+        if token not in self.opened:  # its error was raised already
+            raise WriterError(self.errors[token])
         return self.opened[token]
 
     def wait(self, tokens: Any = None) -> None:
@@ -127,9 +129,9 @@ class Writer:
         if self.closed or os.getpid() != self.pid:
             return
         self.closed = True
+        deadline = time.monotonic() + timeout
         try:
             self.send_conn.send(("close",))
-            deadline = time.monotonic() + timeout
             while time.monotonic() < deadline and self.proc.poll() is None:
                 try:
                     self._read(0.2)
@@ -143,7 +145,9 @@ class Writer:
             if token not in self.said:  # nobody heard it yet: the last chance to say it
                 print(f"gaframe-mlflow: {message}", file=sys.stderr)
         self.errors.clear()
-        if self.proc.poll() is None:
+        try:
+            self.proc.wait(timeout=max(0.5, deadline - time.monotonic()))
+        except subprocess.TimeoutExpired:
             print(f"gaframe-mlflow: the MLflow writer did not finish within {timeout:g} s; what it had not "
                   f"written is lost", file=sys.stderr)
             self.proc.kill()
