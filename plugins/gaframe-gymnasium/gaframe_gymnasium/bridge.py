@@ -160,6 +160,12 @@ class GymEnv:
                                f"and initial_state_distrib, as the toy-text environments do); use exact=auto or off")
         self._exact_codes: np.ndarray | None = None  # the perception's code of every state, once the exact path plays
         self._trees: Any = None  # a static MiniGrid's episode trees (tree.py), once its batch path plays
+        self._remaining: Any = None  # MiniGrid: the moves left to the goal, in each step's info
+        self._start_remaining = float("inf")
+        if id.rpartition("/")[2].startswith("MiniGrid-"):
+            from gaframe_gymnasium.minigrid import Remaining
+
+            self._remaining = Remaining()
         self._played: tuple[Any, ...] | None = None  # the last exact episodes, for credit()
         self.t = 0
         self._grid = self.family in GRIDS and isinstance(observation_space_n(self.observation_space), int)
@@ -327,6 +333,10 @@ class GymEnv:
         self.t = 0
         if self._grid:
             return observation, {"last_reward": 0.0, "state": int(observation)}
+        if self._remaining is not None:
+            self._start_remaining = self._remaining(self.unwrapped)
+            return observation, {"last_reward": 0.0, "remaining": self._start_remaining,
+                                 "start_remaining": self._start_remaining}
         return observation, {"last_reward": 0.0}
 
     def step(self, action: Any) -> tuple[Any, float, bool, bool, dict[str, Any]]:
@@ -346,6 +356,9 @@ class GymEnv:
         self.t += 1
         reward = float(reward)
         info = {"last_reward": reward, "state": int(observation)} if self._grid else {"last_reward": reward}
+        if self._remaining is not None:  # MiniGrid: how far the goal still is (minigrid-progress)
+            info["remaining"] = self._remaining(self.unwrapped)
+            info["start_remaining"] = self._start_remaining
         return observation, reward, bool(terminated), bool(truncated) or self.t >= self.cap, info
 
     def render(self) -> np.ndarray:
@@ -386,7 +399,7 @@ class GymEnv:
         if is_static(self.id) and type(codec) is GymActions and codec.kind == "discrete":
             from gaframe_gymnasium.tree import EpisodeTrees
 
-            self._trees = EpisodeTrees(self.env, perception, self.cap)  # any perception: it is called per new state
+            self._trees = EpisodeTrees(self.env, perception, self.cap, self._remaining)  # any perception
             self._perception, self._codec = perception, codec
             return True
         if self.vector == "off" or self._vector_kwargs is None:

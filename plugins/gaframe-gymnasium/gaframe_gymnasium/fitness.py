@@ -70,3 +70,31 @@ class Success:
         if not self.any:
             done &= np.asarray(episodes.info["last_reward"], dtype=np.float64) > 0
         return done.astype(np.float64)
+
+
+class MinigridProgress:
+    """MiniGrid, shaped: 1 for an episode that reached the goal; else ``weight * (1 - left / at start)``,
+    where ``left`` is the fewest moves still needed to the goal where the episode ended (picking up the
+    key and opening the door included, turning aside: ``minigrid.remaining``), and 0 for an episode that
+    ended in lava or anywhere the goal cannot be reached from. A sparse task (LavaGap, DoorKey: no
+    reward before the goal) then rewards getting closer; ``success`` is the paper's fitness to report
+    beside it."""
+
+    def __init__(self, env: Any, weight: float = 0.5) -> None:
+        if not str(getattr(env, "id", "")).rpartition("/")[2].startswith("MiniGrid-"):
+            raise GaframeError(f"fitness 'minigrid-progress' measures the way left to a MiniGrid goal; "
+                               f"{getattr(env, 'id', 'this game')} is not a MiniGrid environment")
+        if isinstance(weight, bool) or not isinstance(weight, (int, float)) or not 0 < weight < 1:
+            raise GaframeError(f"fitness 'minigrid-progress': weight must be a number between 0 and 1 (the most "
+                               f"an episode short of the goal scores), got {weight!r}")
+        self.weight = float(weight)
+
+    def __call__(self, episodes: Episodes) -> np.ndarray:
+        terminated = np.asarray(episodes.terminated, dtype=bool) & ~np.asarray(episodes.truncated, dtype=bool)
+        goal = terminated & (np.asarray(episodes.info["last_reward"], dtype=np.float64) > 0)
+        left = np.asarray(episodes.info["remaining"], dtype=np.float64)
+        start = np.asarray(episodes.info["start_remaining"], dtype=np.float64)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            progress = np.where(np.isfinite(left) & np.isfinite(start) & (start > 0), 1.0 - left / start, 0.0)
+        progress = np.clip(np.nan_to_num(progress, nan=0.0), 0.0, 1.0)
+        return np.where(goal, 1.0, np.where(terminated, 0.0, self.weight * progress))

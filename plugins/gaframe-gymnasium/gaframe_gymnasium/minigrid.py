@@ -112,3 +112,106 @@ class MinigridCells:
         bits, mask = self.cell_bits, (1 << self.cell_bits) - 1
         cells = [f"{name} {self._names[(code >> (bits * (2 - i))) & mask]}" for i, (name, _, _) in enumerate(CELLS)]
         return ", ".join(cells + words[::-1])
+
+
+# -- how far the goal still is: the shaping of ``minigrid-progress`` ---------------------------------------
+
+
+def remaining(unwrapped: Any) -> float:
+    """The fewest moves from the agent's cell to the goal, in MiniGrid's terms but turning aside: a move
+    to a neighbouring open cell costs 1; through a closed door 2 (toggle, then move), a locked one only
+    while holding a key of its colour; a key is picked up from a neighbouring cell (1) when the hands
+    are empty; walls, lava, balls and boxes are in the way. ``inf`` where no plan reaches the goal (a key
+    dropped out of reach, say). Small grids: a Dijkstra over (cell, key held, doors opened, keys taken)."""
+    import heapq
+
+    grid = unwrapped.grid
+    width, height = grid.width, grid.height
+    doors: dict[tuple[int, int], int] = {}
+    keys: dict[tuple[int, int], int] = {}
+    goals: set[tuple[int, int]] = set()
+    blocked: set[tuple[int, int]] = set()
+    colour: dict[tuple[int, int], str] = {}
+    locked: dict[tuple[int, int], bool] = {}
+    opened = 0
+    for y in range(height):
+        for x in range(width):
+            cell = grid.get(x, y)
+            if cell is None:
+                continue
+            kind = cell.type
+            if kind == "door":
+                doors[(x, y)] = len(doors)
+                colour[(x, y)], locked[(x, y)] = cell.color, bool(cell.is_locked)
+                if cell.is_open:
+                    opened |= 1 << doors[(x, y)]
+            elif kind == "key":
+                keys[(x, y)] = len(keys)
+                colour[(x, y)] = cell.color
+            elif kind == "goal":
+                goals.add((x, y))
+            elif kind not in ("floor",):
+                blocked.add((x, y))  # walls, lava, balls, boxes
+    if not goals:
+        return float("inf")
+    if tuple(int(v) for v in unwrapped.agent_pos) in goals:
+        return 0.0
+    held = getattr(unwrapped, "carrying", None)
+    held_colour = held.color if held is not None and held.type == "key" else None
+    holding = -2 if held is None else -1 if held_colour is None else -3  # -3: a key brought in the hands
+    start = (tuple(int(v) for v in unwrapped.agent_pos), holding, opened, 0)
+    best = {start: 0}
+    queue = [(0, start)]
+    key_colours = {index: colour[at] for at, index in keys.items()}
+
+    def held_key_colour(state_holding: int) -> str | None:
+        if state_holding >= 0:
+            return key_colours[state_holding]
+        return held_colour if state_holding == -3 else None
+
+    while queue:
+        cost, state = heapq.heappop(queue)
+        if cost > best.get(state, float("inf")):
+            continue
+        (x, y), hand, doors_open, taken = state
+        for nx, ny in ((x + 1, y), (x - 1, y), (x, y + 1), (x, y - 1)):
+            at = (nx, ny)
+            if not (0 <= nx < width and 0 <= ny < height) or at in blocked:
+                continue
+            if at in goals:
+                return float(cost + 1)
+            step, new = 1, None
+            if at in keys and not taken >> keys[at] & 1:
+                if hand != -2:
+                    continue  # a full hand cannot take it, and the key is in the way
+                new = ((x, y), keys[at], doors_open, taken | 1 << keys[at])
+            elif at in doors and not doors_open >> doors[at] & 1:
+                if locked[at] and held_key_colour(hand) != colour[at]:
+                    continue
+                step, new = 2, (at, hand, doors_open | 1 << doors[at], taken)
+            else:
+                new = (at, hand, doors_open, taken)
+            if cost + step < best.get(new, float("inf")):
+                best[new] = cost + step
+                heapq.heappush(queue, (cost + step, new))
+    return float("inf")
+
+
+class Remaining:
+    """``remaining`` of the states an environment reaches, computed once per state (position, hand, grid)."""
+
+    def __init__(self) -> None:
+        self.known: dict[tuple, float] = {}
+
+    def __call__(self, unwrapped: Any, key: tuple | None = None) -> float:
+        if key is None:
+            from gaframe_gymnasium.tree import state_key
+
+            key = state_key(unwrapped)
+        key = key[:1] + key[2:]  # the way the agent faces does not count
+        value = self.known.get(key)
+        if value is None:
+            if len(self.known) > 1_000_000:
+                self.known.clear()
+            value = self.known[key] = remaining(unwrapped)
+        return value

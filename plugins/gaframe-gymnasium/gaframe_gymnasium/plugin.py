@@ -46,3 +46,7 @@ def gaframe_fitness_functions():
                       summary="1 if the episode terminated with a positive last reward (option: last_reward=any "
                               "counts every terminated episode)",
                       environments=("gym",))
+    yield FitnessSpec(name="minigrid-progress", factory="gaframe_gymnasium.fitness:MinigridProgress",
+                      summary="MiniGrid, shaped: 1 at the goal, else weight * the share of the way to it covered "
+                              "(key and door included; 0 in lava; option: weight=0.5)",
+                      environments=("gym",))

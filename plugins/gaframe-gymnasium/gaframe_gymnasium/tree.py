@@ -52,8 +52,10 @@ class _Tree:
     ``reward`` of the step that led there, ``end`` (0 playing on, 1 terminated, 2 truncated), its
     ``parent`` and the ``action`` from it, its ``depth`` and ``key``, and ``children`` by action."""
 
-    def __init__(self, code: int, key: tuple) -> None:
+    def __init__(self, code: int, key: tuple, remaining: float) -> None:
         self.code, self.reward, self.end = [code], [0.0], [0]
+        self.remaining = [remaining]  # MiniGrid's moves left to the goal there (minigrid.remaining)
+        self.final: dict[int, int] = {}  # a loop's end: the node of the cycle the cap falls on
         self.parent, self.action, self.depth = [-1], [-1], [0]
         self.keys = [key]
         self.children: list[dict[int, int]] = [{}]
@@ -61,9 +63,11 @@ class _Tree:
     def __len__(self) -> int:
         return len(self.code)
 
-    def add(self, parent: int, action: int, code: int, reward: float, end: int, key: tuple | None) -> int:
+    def add(self, parent: int, action: int, code: int, reward: float, end: int, key: tuple | None,
+            remaining: float) -> int:
         node = len(self.code)
         self.code.append(code)
+        self.remaining.append(remaining)
         self.reward.append(reward)
         self.end.append(end)
         self.parent.append(parent)
@@ -82,20 +86,31 @@ class _Tree:
             node = self.parent[node]
         return actions[::-1]
 
-    def loops(self, node: int, key: tuple) -> bool:
-        """``key`` is the state of an ancestor of ``node`` (or of ``node`` itself)."""
+    def loops(self, node: int, key: tuple) -> int:
+        """The ancestor of ``node`` (or ``node`` itself) whose state ``key`` is, else -1."""
         while node >= 0:
             if self.keys[node] == key:
-                return True
+                return node
             node = self.parent[node]
-        return False
+        return -1
+
+    def at_cap(self, parent: int, again: int, cap: int) -> int:
+        """The loop from ``again`` round to ``parent`` and back: the node of it the episode is at when the
+        cap cuts it (depth ``cap``)."""
+        first, length = self.depth[again], self.depth[parent] + 1 - self.depth[again]
+        depth = first + (cap - first) % length
+        node = parent
+        while self.depth[node] > depth:
+            node = self.parent[node]
+        return node
 
 
 class EpisodeTrees:
     """The trees of one environment (``GymEnv``), kept across generations."""
 
-    def __init__(self, env: Any, perception: Any, cap: int) -> None:
+    def __init__(self, env: Any, perception: Any, cap: int, remaining: Any = None) -> None:
         self.env, self.perception = env, perception
+        self.remaining = remaining  # minigrid.Remaining, or None (no "remaining" columns)
         self.unwrapped = env.unwrapped
         self.cap = min(int(cap), int(getattr(self.unwrapped, "max_steps", cap) or cap))
         self.trees: dict[tuple, _Tree] = {}
@@ -113,7 +128,7 @@ class EpisodeTrees:
             if self.nodes > MAX_NODES:
                 self.trees.clear()
                 self.nodes = 0
-            tree = self.trees[start] = _Tree(int(self.perception(observation)), start)
+            tree = self.trees[start] = _Tree(int(self.perception(observation)), start, self._left(start))
             self.nodes += 1
         live = 0  # the node the environment is at
         count = len(actions)
@@ -123,6 +138,7 @@ class EpisodeTrees:
         terminated = np.zeros(count, dtype=bool)
         truncated = np.zeros(count, dtype=bool)
         visited = np.zeros((count, entries), dtype=bool)
+        left = np.zeros(count, dtype=np.float64)
         codes, rewards, ends, children, depth = tree.code, tree.reward, tree.end, tree.children, tree.depth
         for i in range(count):
             row = actions[i]
@@ -147,8 +163,15 @@ class EpisodeTrees:
             last[i] = 0.0 if ends[node] == 3 else rewards[node]
             terminated[i] = ends[node] == 1
             truncated[i] = ends[node] != 1
-        return Episodes(steps=steps, reward=total, terminated=terminated, truncated=truncated,
-                        info={"last_reward": last}, visited=visited)
+            left[i] = tree.remaining[tree.final.get(node, node)]
+        info = {"last_reward": last}
+        if self.remaining is not None:
+            info["remaining"], info["start_remaining"] = left, np.full(count, tree.remaining[0])
+        return Episodes(steps=steps, reward=total, terminated=terminated, truncated=truncated, info=info,
+                        visited=visited)
+
+    def _left(self, key: tuple) -> float:
+        return self.remaining(self.unwrapped, key) if self.remaining is not None else 0.0
 
     def _grow(self, tree: _Tree, node: int, action: int) -> int:
         """Step the environment (at ``node``) with ``action``: the new child. ``end``: 1 terminated, 2 cut
@@ -157,11 +180,15 @@ class EpisodeTrees:
         self.steps += 1
         self.nodes += 1
         depth = tree.depth[node] + 1
-        if ended:
-            return tree.add(node, action, -1, float(reward), 1, None)
-        if cut or depth >= self.cap:
-            return tree.add(node, action, -1, float(reward), 2, None)
         key = state_key(self.unwrapped)
-        if tree.loops(node, key):
-            return tree.add(node, action, -1, float(reward), 3, None)
-        return tree.add(node, action, int(self.perception(observation)), float(reward), 0, key)
+        left = self._left(key)
+        if ended:
+            return tree.add(node, action, -1, float(reward), 1, None, left)
+        if cut or depth >= self.cap:
+            return tree.add(node, action, -1, float(reward), 2, None, left)
+        again = tree.loops(node, key)
+        if again >= 0:
+            child = tree.add(node, action, -1, float(reward), 3, None, left)
+            tree.final[child] = tree.at_cap(node, again, self.cap)
+            return child
+        return tree.add(node, action, int(self.perception(observation)), float(reward), 0, key, left)

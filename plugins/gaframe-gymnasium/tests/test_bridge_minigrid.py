@@ -83,7 +83,8 @@ def test_the_tree_batch_path_plays_the_reference_paths_episodes(env_id, options)
         reference = Episodes.stack([rollout(env, perception, t, codec, seed=seed) for t in tables])
         for column in ("steps", "reward", "terminated", "truncated", "visited"):
             assert np.array_equal(getattr(batch, column), getattr(reference, column)), (seed, column)
-        assert np.array_equal(batch.info["last_reward"], reference.info["last_reward"]), seed
+        for column in ("last_reward", "remaining", "start_remaining"):
+            assert np.array_equal(batch.info[column], reference.info[column]), (seed, column)
     played = env._trees.steps
     env.rollout_batch(tables, seed=0)
     assert env._trees.steps == played  # a start it has seen: no step of the environment
@@ -104,3 +105,36 @@ def test_the_options_of_minigrid_cells_and_their_words():
         "ahead blocked, left blocked, right blocked"
     with pytest.raises(Exception, match="objects must be true or false"):
         MinigridCells(env, objects="yes")
+
+
+def test_the_way_left_to_the_goal_counts_the_key_and_the_door():
+    """DoorKey-5x5 seed 1: the agent at (1, 2), the key below it, the locked door to its right, the goal at
+    (3, 3): take the key (1), open the door and step in (2), two moves (2) = 5; with the key in hand the
+    plan is 4; LavaGapS5 seed 1 goes round the lava through the gap (4)."""
+    from gaframe_gymnasium.minigrid import remaining
+
+    door = GymEnv(id="MiniGrid-DoorKey-5x5-v0")
+    _, info = door.reset(seed=1)
+    assert info["remaining"] == info["start_remaining"] == 5.0
+    door.step(3)  # facing down at the key: pick it up
+    assert door.unwrapped.carrying is not None and remaining(door.unwrapped) == 4.0
+    lava = GymEnv(id="MiniGrid-LavaGapS5-v0")
+    assert lava.reset(seed=1)[1]["remaining"] == 4.0
+
+
+def test_minigrid_progress_scores_the_goal_the_way_covered_and_lava():
+    from gaframe.contract.episodes import Episodes
+    from gaframe_gymnasium.fitness import MinigridProgress
+
+    env = GymEnv(id="MiniGrid-LavaGapS5-v0")
+    fitness = MinigridProgress(env)
+    episodes = Episodes(steps=np.array([5, 100, 3, 100]), reward=np.array([0.95, 0, 0, 0]),
+                        terminated=np.array([True, False, True, False]),
+                        truncated=np.array([False, True, False, True]),
+                        info={"last_reward": np.array([0.95, 0, 0, 0]), "remaining": np.array([0, 1, 1, np.inf]),
+                              "start_remaining": np.array([4, 4, 4, 4.0])},
+                        visited=np.zeros((4, 256), dtype=bool))
+    assert fitness(episodes).tolist() == [1.0, 0.375, 0.0, 0.0]  # goal, 3 of 4 moves made, lava, no way left
+    for bad, message in ((GymEnv(id="CartPole-v1"), "is not a MiniGrid environment"), (env, "weight must be")):
+        with pytest.raises(Exception, match=message):
+            MinigridProgress(bad, **({"weight": 1.5} if bad is env else {}))
