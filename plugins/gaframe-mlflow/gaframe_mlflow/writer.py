@@ -51,8 +51,8 @@ class Writer:
     def __init__(self) -> None:
         to_child, self._child_in = os.pipe()
         self._child_out, from_child = os.pipe()
-        self.proc = subprocess.Popen([sys.executable, "-m", "gaframe_mlflow.writer"], stdin=to_child,
-                                     stdout=from_child, close_fds=True)
+        self.proc = subprocess.Popen([sys.executable, "-c", "from gaframe_mlflow.writer import main; main()"],
+                                     stdin=to_child, stdout=from_child, close_fds=True)
         os.close(to_child)
         os.close(from_child)
         self.send_conn = Connection(self._child_in, readable=False)
@@ -64,6 +64,18 @@ class Writer:
         self.said: set[str] = set()  # errors raised in the run's process already
         self.nonces = itertools.count(1)
         self.closed = False
+        # a process forked from this one (an evaluator's worker) must not hold the pipe open: the writer
+        # learns of a run's process killed outright by the pipe's other end closing
+        os.register_at_fork(after_in_child=self._forget)
+
+    def _forget(self) -> None:
+        if not self.closed:
+            self.closed = True
+            for conn in (self.send_conn, self.recv_conn):
+                try:
+                    conn.close()
+                except OSError:
+                    pass
 
     # -- sending and hearing back ------------------------------------------------------------------
 
@@ -370,5 +382,3 @@ def main() -> None:
     Service(Connection(0, writable=False), replies).serve()
 
 
-if __name__ == "__main__":
-    main()
