@@ -6,7 +6,7 @@ tree batch path (gaframe_gymnasium/tree.py) saves.
    the episodes meet, on every distinct layout (the starts of seeds 0-1999), says whether one table reaches
    the goal in all of them (and how many codes it sets), or that none does.
 2. **Does the GA find one?** ``gaframe run`` with each task's recipe (``COMMON``: the shaped fitness
-   ``minigrid-progress``, entry mutation at 0.02), seeds 1-N: the training fitness, the elitist's success
+   ``minigrid-progress``; the bridge suggests entry mutation at 0.02 on this path), seeds 1-N: the training fitness, the elitist's success
    over 1,000 fresh episodes (seeds 10000-10999, played through ``gaframe.load_policy`` on
    ``gymnasium.make``), and the seconds; then the same with the paper's fitness (``success``) and with the
    kernel's default mutation (bit flips at 0.05), the controls. "Random tables" is the recipe stopped after
@@ -39,13 +39,14 @@ PERCEPTIONS = {
     "MiniGrid-LavaGapS5-v0": [{}, {"direction": True}],
     "MiniGrid-DoorKey-5x5-v0": [{}, {"carrying": True, "direction": True}, {"objects": True, "carrying": True}],
 }
-#: The recipe: the shaped fitness, each entry redrawn at 0.02 (bit flips at 0.05 and the paper's fitness fail:
-#: docs/sparse.md), 8 episodes a table.
-COMMON = ["--env", "gym", "--perception", "minigrid-cells", "--fitness", "minigrid-progress", "--mutation", "entry",
-          "--mutation-rate", "0.02", "--evaluator", "serial", "--episodes", "8", "--generations", "500", "--quiet"]
-#: What is changed for the controls: the paper's fitness, and the kernel's default mutation.
-CONTROLS = {"the paper's fitness (success)": ("minigrid-progress", "success"),
-            "bit flips at 0.05 (the default mutation)": ("entry", "bitflip", "0.02", "0.05")}
+#: The recipe: the shaped fitness and 8 episodes a table; the bridge suggests the mutation on the tree path
+#: (each entry redrawn at 0.02). Bit flips at 0.05 and the paper's fitness fail: docs/sparse.md.
+COMMON = ["--env", "gym", "--perception", "minigrid-cells", "--fitness", "minigrid-progress", "--evaluator", "serial",
+          "--episodes", "8", "--generations", "500", "--quiet"]
+#: The controls: the recipe with the paper's fitness, and with the paper's mutation.
+CONTROLS = {"the paper's fitness (success)": (["minigrid-progress"], ["success"]),
+            "bit flips at 0.05 (the paper's mutation)": (["--quiet"], ["--quiet", "--mutation", "bitflip",
+                                                                      "--mutation-rate", "0.05"])}
 
 
 def feasible(env_id: str, options: dict, starts: int = 2000) -> tuple[int, int | None]:
@@ -127,12 +128,13 @@ def success(run: Path, env_id: str, episodes: int = 1000) -> float:
     return won / episodes
 
 
-def varied(args: list[str], change: tuple[str, ...]) -> list[str]:
-    """``args`` with the value after each of ``change``'s pairs swapped (old, new, old, new, ...)."""
-    out = list(args)
-    for old, new in zip(change[::2], change[1::2]):
-        out[out.index(old)] = new
-    return out
+def varied(args: list[str], change: tuple[list[str], list[str]] | tuple[()]) -> list[str]:
+    """``args`` with the words ``change[0]`` (found where they stand) replaced by ``change[1]``."""
+    if not change:
+        return list(args)
+    old, new = change
+    at = next(i for i in range(len(args)) if args[i:i + len(old)] == old)
+    return [*args[:at], *new, *args[at + len(old):]]
 
 
 def gaframe_run(args: list[str], out: Path) -> tuple[dict, float]:

@@ -425,8 +425,12 @@ class GymEnv:
         """What a run that names no engine or mutation rate plays (the kernel asks once the batch path is
         chosen): where the exact path plays a toy-text grid, a sparse reward (every table scores the same
         until one reaches the goal), the credit engine (policy switching on each state's exact value) with
-        each entry redrawn at 0.02, for up to 1000 generations; elsewhere the kernel's defaults.
-        docs/sparse.md measures the choice against novelty, the paper's GA and Q-learning."""
+        each entry redrawn at 0.02, for up to 1000 generations; where a static MiniGrid's tree path plays,
+        the kernel's GA with each entry redrawn at 0.02 (on LavaGapS5 it learns 10 of 10 seeds where bit
+        flips at 0.05 learn 2); elsewhere the kernel's defaults. docs/sparse.md measures the choices against
+        novelty, the paper's GA and Q-learning."""
+        if self._trees is not None:
+            return {"mutation": SPARSE_MUTATION, "mutation_rate": SPARSE_RATE}
         if not self.batch_exact:
             return {}
         return {"engine": SPARSE_ENGINE, "mutation": SPARSE_MUTATION, "mutation_rate": SPARSE_RATE,
