@@ -4,7 +4,7 @@ Each row is a command a user types (the Gymnasium bridge, one process, ``--evalu
 elitist then plays 100 fresh episodes, seeds 10000..10099, on ``gymnasium.make(id)`` with the
 environment's own time limit (through ``gaframe.load_policy``, as a user would deploy it), and the
 mean return is compared with the threshold. Beside it, luck: the same command stopped after its
-first generation (the best of 100 random tables, ``--generations 1``), played the same way.
+first generation (the best of its first random population, ``--generations 1``), played the same way.
 
     .venv/bin/python benchmarks/continuous.py [--only Pendulum-v1,...] [--seeds N]
 
@@ -69,8 +69,8 @@ def main() -> None:
     work = Path(tempfile.mkdtemp(prefix="gaframe-continuous-"))
     import gymnasium
 
-    print("| environment | action space | command | seconds | mean return, 100 fresh episodes | best of 100 random "
-          "tables | threshold | reached |")
+    print("| environment | action space | command | seconds | mean return, 100 fresh episodes | best of its first random "
+          "population | threshold | reached |")
     print("| --- | --- | --- | --- | --- | --- | --- | --- |")
     for env_id, extra, threshold in ROWS:
         if args.only and env_id not in args.only.split(","):
