@@ -2,8 +2,8 @@
 
 - parameters: the resolved configuration, flat (``options.env.course``), logged once at the start;
 - metrics, one step a generation: ``best``, ``mean``, ``std``, ``evaluations``, ``seconds``, ``round``,
-  buffered and sent in one ``log_batch`` every ``flush_seconds`` and at the end, so the generation loop
-  does not wait on the store;
+  buffered and handed every ``flush_seconds`` and at the end to the writer, a process of its own that
+  talks to the store (``writer.py``), so the generation loop never waits on MLflow;
 - at the end: ``best_fitness``, ``solved``, ``generation_solved``, the held-out ``validation_fitness`` and
   ``test_fitness`` where the run has them, and the run directory's files as artifacts (``elitist.json``,
   ``result.json``, ``history.csv``, the pictures, the replay GIF);
