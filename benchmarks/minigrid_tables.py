@@ -242,11 +242,11 @@ def main() -> None:
         for seed in range(1, 4):
             gaframe_run([*base, "--seed", str(seed), "--generations", "1"], work / f"{env_id}-random-{seed}")
             random_rates.append(success(work / f"{env_id}-random-{seed}", env_id))
-        for label, change in {"the recipe": (), **CONTROLS}.items():
+        for which, (label, change) in enumerate({"the recipe": (), **CONTROLS}.items()):
             command_args = varied(base, change)
             rates, fits, seconds = [], [], []
             for seed in range(1, args.seeds + 1):
-                out = work / f"{env_id}-{len(change)}-{seed}"
+                out = work / f"{env_id}-{which}-{seed}"
                 result, took = gaframe_run([*command_args, "--seed", str(seed)], out)
                 rates.append(success(out, env_id))
                 fits.append(result["best_fitness"])
