@@ -211,7 +211,7 @@ class Remaining:
         key = key[:1] + key[2:]  # the way the agent faces does not count
         value = self.known.get(key)
         if value is None:
-            if len(self.known) > 1_000_000:
+            if len(self.known) > 100_000:  # a large grid's keys are hundreds of bytes each
                 self.known.clear()
             value = self.known[key] = remaining(unwrapped)
         return value
