@@ -26,10 +26,8 @@ import uuid
 from pathlib import Path
 from typing import Any, Mapping
 
-#: One ``log_batch`` call takes at most this many metrics (MLflow takes 1000 values a call, params and tags included).
-BATCH = 800
-#: And at most this many parameters.
-PARAMS = 100
+from gaframe_mlflow.writer import experiment_id, log_in_batches
+
 #: MLflow keeps at most this many characters of a parameter's value.
 PARAM_CHARS = 6000
 SCALARS = ("best", "mean", "std", "evaluations", "seconds", "round")
@@ -91,19 +89,10 @@ class MlflowTracker:
         self.uri = absolute_uri(str(uri))
         self.client = MlflowClient(tracking_uri=self.uri)
 
-    def _experiment_id(self) -> str:
-        found = self.client.get_experiment_by_name(self.experiment)
-        if found is not None:
-            if found.lifecycle_stage != "active":
-                raise ValueError(f"MLflow experiment {self.experiment!r} is deleted; restore it "
-                                 f"(mlflow experiments restore) or pass another experiment=")
-            return found.experiment_id
-        where = Path(self.artifact_location).resolve().as_uri() if self.artifact_location and \
-            "://" not in self.artifact_location else self.artifact_location
-        return self.client.create_experiment(self.experiment, artifact_location=where)
-
-    def _state(self) -> dict[str, Any]:
-        return {"run_id": self.run_id, "tracking_uri": self.uri, "experiment": self.experiment}
+    def _artifact_uri(self) -> str | None:
+        """``artifact_location`` as a URI (a local folder made absolute), for a new experiment."""
+        where = self.artifact_location
+        return Path(where).resolve().as_uri() if where and "://" not in where else where
 
     def _params(self, params: Mapping[str, Any]) -> None:
         """Sent with the first batch of metrics: each call is a database transaction (5 ms on SQLite)."""
@@ -111,11 +100,9 @@ class MlflowTracker:
 
         self.params = [Param(key, str(value)[:PARAM_CHARS]) for key, value in params.items()]
 
-    def _flush(self, tags: list[Any] | None = None) -> None:
-        metrics, params, tags = self.buffer, self.params, list(tags or [])
-        while metrics or params or tags:
-            self.client.log_batch(self.run_id, metrics=metrics[:BATCH], params=params[:PARAMS], tags=tags[:PARAMS])
-            metrics, params, tags = metrics[BATCH:], params[PARAMS:], tags[PARAMS:]
+    def _flush(self) -> None:
+        """A sweep's parent run: what waits, with the parameters, in as few calls as MLflow takes."""
+        log_in_batches(self.client, self.run_id, self.buffer, self.params, [])
         self.buffer, self.params = [], []
         self.sent = time.monotonic()
 
@@ -141,10 +128,8 @@ class MlflowTracker:
             tags["gaframe.directory"] = str(Path(run.path).resolve())
         if self.parent_run_id:
             tags["mlflow.parentRunId"] = str(self.parent_run_id)
-        where = Path(self.artifact_location).resolve().as_uri() if self.artifact_location and \
-            "://" not in self.artifact_location else self.artifact_location
         spec = {"cwd": os.getcwd(), "tracking_uri": self.uri, "experiment": self.experiment,
-                "artifact_location": where, "run_name": self.run_name, "parent_run_id": self.parent_run_id,
+                "artifact_location": self._artifact_uri(), "run_name": self.run_name, "parent_run_id": self.parent_run_id,
                 "path": None if run.path is None else str(run.path), "tags": tags, "key": self.key,
                 "params": [(key, str(value)[:PARAM_CHARS]) for key, value in run.params.items()],
                 "run_id": resumed.get("run_id"), "resumed": bool(resumed)}
@@ -235,7 +220,8 @@ class MlflowTracker:
 
             self._connect(None)
             directory = Path(str(sweep["directory"]))
-            created = self.client.create_run(self._experiment_id(), run_name=self.run_name or directory.name,
+            created = self.client.create_run(experiment_id(self.client, self.experiment, self._artifact_uri()),
+                                             run_name=self.run_name or directory.name,
                                              tags={MLFLOW_SOURCE_NAME: "gaframe sweep",
                                                    "gaframe.directory": str(directory.resolve()),
                                                    "gaframe.runs": str(sweep["runs"])})

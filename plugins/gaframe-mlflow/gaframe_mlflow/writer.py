@@ -189,6 +189,28 @@ def wait() -> None:
         _writer.wait()
 
 
+# -- the store: what the writer and the tracker's own client (a sweep's parent run) both do ---------------
+
+
+def log_in_batches(client: Any, run_id: str, metrics: list[Any], params: list[Any], tags: list[Any]) -> None:
+    """``log_batch`` as often as MLflow's limits a call need (``BATCH`` metrics, ``PARAMS`` params and tags)."""
+    while metrics or params or tags:
+        client.log_batch(run_id, metrics=metrics[:BATCH], params=params[:PARAMS], tags=tags[:PARAMS])
+        metrics, params, tags = metrics[BATCH:], params[PARAMS:], tags[PARAMS:]
+
+
+def experiment_id(client: Any, experiment: str, artifact_location: str | None) -> str:
+    """The experiment's id, made if it is new (its files in ``artifact_location``, a URI); a deleted one is
+    refused in one line."""
+    found = client.get_experiment_by_name(experiment)
+    if found is not None:
+        if found.lifecycle_stage != "active":
+            raise ValueError(f"MLflow experiment {experiment!r} is deleted; restore it "
+                             f"(mlflow experiments restore) or pass another experiment=")
+        return found.experiment_id
+    return client.create_experiment(experiment, artifact_location=artifact_location)
+
+
 # -- the writer's side ----------------------------------------------------------------------------------
 
 
@@ -285,11 +307,9 @@ class Service:
                 self._guard(token, lambda run=run: self.flush(run))
 
     def flush(self, run: _Run, tags: list[Any] | None = None) -> None:
-        metrics, params, tags = run.pending, run.params, list(tags or [])
+        metrics, params = run.pending, run.params
         run.pending, run.params = [], []
-        while metrics or params or tags:
-            run.client.log_batch(run.run_id, metrics=metrics[:BATCH], params=params[:PARAMS], tags=tags[:PARAMS])
-            metrics, params, tags = metrics[BATCH:], params[PARAMS:], tags[PARAMS:]
+        log_in_batches(run.client, run.run_id, metrics, params, list(tags or []))
 
     def open(self, token: str, spec: dict[str, Any]) -> None:
         import mlflow
@@ -317,7 +337,7 @@ class Service:
             tags = dict(spec["tags"])
             parent = spec.get("parent_run_id")
             name = spec.get("run_name") or self._name(client, spec.get("path"), parent)
-            created = client.create_run(self._experiment_id(client, experiment, spec.get("artifact_location")),
+            created = client.create_run(experiment_id(client, experiment, spec.get("artifact_location")),
                                         run_name=name, tags=tags)
             run = _Run(client, created.info.run_id, 0)
             run.params = [Param(key, value) for key, value in spec["params"]]
@@ -333,16 +353,6 @@ class Service:
         runs = client.search_runs([found.experiment_id], filter_string=f"tags.`gaframe.key` = '{key}'",
                                   max_results=1)
         return runs[0].info.run_id if runs else None
-
-    @staticmethod
-    def _experiment_id(client: Any, experiment: str, artifact_location: str | None) -> str:
-        found = client.get_experiment_by_name(experiment)
-        if found is not None:
-            if found.lifecycle_stage != "active":
-                raise ValueError(f"MLflow experiment {experiment!r} is deleted; restore it "
-                                 f"(mlflow experiments restore) or pass another experiment=")
-            return found.experiment_id
-        return client.create_experiment(experiment, artifact_location=artifact_location)
 
     @staticmethod
     def _name(client: Any, path: str | None, parent: str | None) -> str | None:
