@@ -107,25 +107,32 @@ def success(run: Path, env_id: str, episodes: int = 1000) -> float:
     import minigrid  # noqa: F401
 
     import gaframe
-    from gaframe_gymnasium.tree import state_key
 
     policy = gaframe.load_policy(run)
-    env = gymnasium.make(env_id)
+    return goal_share(gymnasium.make(env_id), policy, range(10000, 10000 + episodes), reset=policy.reset)
+
+
+def goal_share(env, act, seeds: range, reset=None) -> float:
+    """The share of ``seeds`` whose episode, each action ``act(observation)``, ends at the goal; a state that
+    comes again is a loop a deterministic policy never leaves: lost, and not played to the step limit."""
+    from gaframe_gymnasium.tree import state_key
+
     won = 0
-    for seed in range(10000, 10000 + episodes):
+    for seed in seeds:
         observation, _ = env.reset(seed=seed)
-        policy.reset()
+        if reset is not None:
+            reset()
         seen = set()
         while True:
             key = state_key(env.unwrapped)
             if key in seen:
                 break
             seen.add(key)
-            observation, reward, terminated, truncated, _ = env.step(policy(observation))
+            observation, reward, terminated, truncated, _ = env.step(act(observation))
             if terminated or truncated:
                 won += reward > 0
                 break
-    return won / episodes
+    return won / len(seeds)
 
 
 def varied(args: list[str], change: tuple[list[str], list[str]] | tuple[()]) -> list[str]:
@@ -154,8 +161,6 @@ def qlearn(env_id: str, seed: int, budget_episodes: int = 5000, check: int = 100
     import minigrid  # noqa: F401
     import numpy as np
 
-    from gaframe_gymnasium.tree import state_key
-
     env = gymnasium.make(env_id)
     actions = 6  # MiniGrid's seven without "done", which ends nothing in these tasks
     rng = np.random.default_rng(seed)
@@ -171,20 +176,7 @@ def qlearn(env_id: str, seed: int, budget_episodes: int = 5000, check: int = 100
         return q[k]
 
     def greedy_success(seeds: range) -> float:
-        won = 0
-        for s in seeds:
-            observation, _ = env.reset(seed=s)
-            seen = set()
-            while True:
-                k = state_key(env.unwrapped)
-                if k in seen:
-                    break
-                seen.add(k)
-                observation, reward, terminated, truncated, _ = env.step(int(np.argmax(row(observation))))
-                if terminated or truncated:
-                    won += reward > 0
-                    break
-        return won / len(seeds)
+        return goal_share(env, lambda observation: int(np.argmax(row(observation))), seeds)
 
     start = time.perf_counter()
     for episode in range(1, budget_episodes + 1):
