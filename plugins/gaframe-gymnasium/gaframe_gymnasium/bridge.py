@@ -43,7 +43,7 @@ import numpy as np
 from gaframe import Episodes, GaframeError, PluginError
 
 from gaframe_gymnasium.mdp import KnownMDP, has_transition_table
-from gaframe_gymnasium.tree import is_static
+from gaframe_gymnasium.tree import is_minigrid, is_static
 from gaframe_gymnasium.known import DETERMINISTIC_IDS, DETERMINISTIC_UNLESS_SLIPPERY, family as family_of
 from gaframe_gymnasium.picture import GRIDS
 
@@ -162,7 +162,7 @@ class GymEnv:
         self._trees: Any = None  # a static MiniGrid's episode trees (tree.py), once its batch path plays
         self._remaining: Any = None  # MiniGrid: the moves left to the goal, in each step's info
         self._start_remaining = float("inf")
-        if id.rpartition("/")[2].startswith("MiniGrid-"):
+        if is_minigrid(id):
             from gaframe_gymnasium.minigrid import Remaining
 
             self._remaining = Remaining()
@@ -489,14 +489,10 @@ class GymEnv:
             return self._exact_episodes(tables, codec)
         if self._trees is not None:
             if m > 1:  # an action series: the tree's nodes are states where a table decides, one action each
-                from gaframe import rollout
-
-                return Episodes.stack([rollout(self, perception, t, codec, seed=seed) for t in tables])
+                return self._one_by_one(tables, perception, codec, seed)
             return self._trees.play(codec.lookup[tables[:, :, 0]], entries, seed)
         if count < VECTOR_MIN_TABLES and self.vector == "auto":
-            from gaframe import rollout
-
-            return Episodes.stack([rollout(self, perception, t, codec, seed=seed) for t in tables])
+            return self._one_by_one(tables, perception, codec, seed)
         actions = codec.lookup[tables]
         vector = self._vector(count)
         vector.reset(seed=seed)
@@ -534,6 +530,13 @@ class GymEnv:
         return Episodes(steps=steps, reward=total, terminated=terminated, truncated=truncated,
                         info={"last_reward": last}, visited=visited)
 
+    def _one_by_one(self, tables: np.ndarray, perception: Any, codec: Any, seed: int | None) -> Episodes:
+        """Each table's episode played by the reference path, one after another (where a batch path does not
+        play these tables)."""
+        from gaframe import rollout
+
+        return Episodes.stack([rollout(self, perception, t, codec, seed=seed) for t in tables])
+
     def _exact_episodes(self, tables: np.ndarray, codec: Any) -> Episodes:
         """Every table's expected episode, from the transition table (see the module's docstring)."""
         mdp, codes = self._mdp, self._exact_codes
@@ -543,9 +546,7 @@ class GymEnv:
             raise GaframeError(f"environment 'gym': the exact path plays one action per table entry; with an "
                                f"action series (series_length {m}) on {self.id}, use --set exact=off")
         if m > 1:  # one start, deterministic moves: the one episode, played
-            from gaframe import rollout
-
-            return Episodes.stack([rollout(self, self._perception, t, codec) for t in tables])
+            return self._one_by_one(tables, self._perception, codec, None)
         start = int(getattr(self.action_space, "start", 0))
         policies = codec.lookup[tables[:, codes, 0]] - start  # (N, states): the action in each state
         played = mdp.play(policies)

@@ -81,7 +81,9 @@ class MinigridProgress:
     beside it."""
 
     def __init__(self, env: Any, weight: float = 0.5) -> None:
-        if not str(getattr(env, "id", "")).rpartition("/")[2].startswith("MiniGrid-"):
+        from gaframe_gymnasium.tree import is_minigrid
+
+        if not is_minigrid(str(getattr(env, "id", ""))):
             raise GaframeError(f"fitness 'minigrid-progress' measures the way left to a MiniGrid goal; "
                                f"{getattr(env, 'id', 'this game')} is not a MiniGrid environment")
         if isinstance(weight, bool) or not isinstance(weight, (int, float)) or not 0 < weight < 1:

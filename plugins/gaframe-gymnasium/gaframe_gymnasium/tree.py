@@ -34,9 +34,13 @@ STATIC = ("Empty", "LavaGap", "DoorKey", "LavaCrossing", "SimpleCrossing", "Four
 MAX_NODES = 2_000_000
 
 
+def is_minigrid(env_id: str) -> bool:
+    """A MiniGrid environment's id (``MiniGrid-...``, with or without a namespace)."""
+    return env_id.rpartition("/")[2].startswith("MiniGrid-")
+
+
 def is_static(env_id: str) -> bool:
-    name = env_id.rpartition("/")[2]
-    return name.startswith("MiniGrid-") and name[len("MiniGrid-"):].startswith(STATIC)
+    return is_minigrid(env_id) and env_id.rpartition("/")[2][len("MiniGrid-"):].startswith(STATIC)
 
 
 def state_key(unwrapped: Any) -> tuple:
