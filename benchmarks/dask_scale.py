@@ -99,6 +99,20 @@ def command(args: list[str], out: Path, env: dict[str, str] | None = None) -> fl
     return seconds
 
 
+BURN = "import time\nstart = time.perf_counter()\nx = 0\nfor i in range(12_000_000):\n    x += i\n" \
+       "print(time.perf_counter() - start)"
+
+
+def ceiling() -> float:
+    """What this machine gives two CPU-bound processes against one, now: a pure-Python loop of fixed work
+    (about a second) in one process, then in two at once; 2 x the one's seconds over the slower of the
+    two's. The ceiling of any 1- against 2-worker speedup in the same minutes (this machine's second core
+    is at times not there: the two then take twice as long, the ceiling falls towards 1)."""
+    one = float(subprocess.run([sys.executable, "-c", BURN], capture_output=True, text=True, check=True).stdout)
+    both = [subprocess.Popen([sys.executable, "-c", BURN], stdout=subprocess.PIPE, text=True) for _ in range(2)]
+    return 2 * one / max(float(p.communicate()[0]) for p in both)
+
+
 def history(out: Path) -> list[list[str]]:
     return [row[:5] for row in csv.reader(open(out / "history.csv"))]
 
@@ -142,13 +156,16 @@ def main(argv: list[str] | None = None) -> None:
                    "--set", "laps=5"]
         command([*vehicle, "--evaluator", "serial"], folder / "serial")
         seconds: dict[int, list[float]] = {1: [], 2: []}
+        ceilings = []
         for attempt in range(args.attempts):
+            before = ceiling()
             for workers in (1, 2):
                 out = folder / f"dask-{workers}-{attempt}"
                 seconds[workers].append(command([*vehicle, "--evaluator", "dask", "--set",
                                                  f"evaluator.workers={workers}"], out))
                 if history(out) != history(folder / "serial"):
                     raise SystemExit(f"{workers} workers gave another history than serial")
+            ceilings.append((before + ceiling()) / 2)  # the machine's ceiling around the pair
         one, two = statistics.median(seconds[1]), statistics.median(seconds[2])
         pairs = [a / b for a, b in zip(seconds[1], seconds[2])]
         generations = len(history(folder / "serial")) - 1
@@ -157,9 +174,14 @@ def main(argv: list[str] | None = None) -> None:
               f"| 1 worker | {one:.2f} s ({', '.join(f'{x:.1f}' for x in seconds[1])}) |\n"
               f"| 2 workers | {two:.2f} s ({', '.join(f'{x:.1f}' for x in seconds[2])}) |\n"
               f"| speedup, the median of the pairs' | {statistics.median(pairs):.2f}x "
-              f"({', '.join(f'{x:.2f}' for x in pairs)}) |\n", flush=True)
+              f"({', '.join(f'{x:.2f}' for x in pairs)}) |\n"
+              f"| the machine's ceiling around each pair (two CPU-bound processes against one) | "
+              f"{statistics.median(ceilings):.2f}x ({', '.join(f'{x:.2f}' for x in ceilings)}) |\n"
+              f"| the pairs' share of their ceiling, median | {statistics.median(p / c for p, c in zip(pairs, ceilings)):.0%} "
+              f"|\n", flush=True)
         if args.only:
             print(f"RESULT dask_speedup_1_to_2={statistics.median(pairs):.3f}")
+            print(f"RESULT machine_ceiling_1_to_2={statistics.median(ceilings):.3f}")
             return
 
         env = {**os.environ, "PYTHONPATH": str(ROOT / "benchmarks") + os.pathsep + os.environ.get("PYTHONPATH", ""),
@@ -199,6 +221,7 @@ def main(argv: list[str] | None = None) -> None:
           f"(assumed)\n")
     print("\n".join(plan), "\n")
     print(f"RESULT dask_speedup_1_to_2={statistics.median(pairs):.3f}")
+    print(f"RESULT machine_ceiling_1_to_2={statistics.median(ceilings):.3f}")
     print(f"RESULT dask_bytes_per_table_gauntlet={wire['gauntlet']:.1f}")
     print(f"RESULT dask_task_round_trip_ms={trip * 1e3:.3f}")
     sat = math.inf if scheduler <= 0 else 1 / scheduler

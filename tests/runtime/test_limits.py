@@ -11,8 +11,10 @@ so the plugin's author can replay exactly that episode.
 import re
 import time
 
+import numpy as np
 import pytest
 
+from gaframe import PluginError
 from gaframe.runtime.config import RunConfig
 from gaframe.runtime.run import Run
 
@@ -81,6 +83,37 @@ def test_a_plugin_bug_mid_run_names_genome_and_generation_and_keeps_the_checkpoi
     generation = int(re.search(r"generation (\d+), episode seed", line).group(1))
     assert f"the checkpoint of generation {generation - 1} in" in line
     assert (out / "checkpoint.npz").exists()
+
+
+@pytest.mark.parametrize("evaluator,options", [("serial", {}), ("processes", {"workers": 2}),
+                                               ("dask", {"workers": 2, "chunks_per_worker": 2})])
+def test_an_evaluator_names_the_genome_a_step_raised_for_by_its_place_in_the_population(evaluator, options):
+    """Whatever the evaluator splits the population into (the Dask evaluator deals it out to its chunks
+    like cards), the error names the one genome of the population that raises, not its place in a chunk."""
+    from gaframe import get_registry
+
+    run = Run(RunConfig(env="raises-mid-episode", seed=1, population=20, generations=3), None)
+    task, seed = run.composition.problem.task(), 123
+    genomes = np.concatenate([run.engine.ask() for _ in range(4)])
+    raises = np.array([_raises(task, g, seed) for g in genomes])
+    assert raises.any() and not raises.all()
+    population = np.stack([genomes[~raises][i] for i in range(19)])
+    population = np.insert(population, 13, genomes[raises][0], axis=0)  # genome 13 alone raises
+    made = get_registry().create("evaluator", evaluator, options, problem=run.composition.problem)
+    try:
+        with pytest.raises(PluginError) as caught:
+            made.evaluate(population, seed)
+    finally:
+        made.close()
+    assert caught.value.where["genome"] == 13, str(caught.value)
+
+
+def _raises(task, genome, seed):
+    try:
+        task.evaluate(genome[None], seed)
+    except PluginError:
+        return True
+    return False
 
 
 def test_the_limits_are_checked_as_they_enter(gaframe, tmp_path):

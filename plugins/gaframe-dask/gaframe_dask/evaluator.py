@@ -22,11 +22,14 @@ each worker's share of the next into as many chunks as keep the tasks' overhead
 generation just played (at most ``MOST_CHUNKS_PER_WORKER``): more chunks balance
 uneven episodes and lose less to a dead worker, fewer waste less on the
 scheduler; as episodes grow longer over a run, the chunks grow more. A number
->= 1 fixes it instead.
+>= 1 fixes it instead. Each chunk is a sample of the whole population (``spread``),
+the largest first (``_gathered``), so the chunks take about their sizes' time
+and a generation ends on small ones.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 import time
 import warnings
@@ -35,7 +38,7 @@ from typing import Any
 
 import numpy as np
 
-from gaframe import GaframeError, Problem, Task, free_cores
+from gaframe import GaframeError, PluginError, Problem, Task, free_cores
 
 _tasks: dict[str, Task] = {}
 
@@ -57,13 +60,63 @@ MOST_CHUNKS_PER_WORKER = 16
 FIRST_CHUNKS_PER_WORKER = 4
 
 
-def _evaluate(problem: Problem, packed: np.ndarray, bits: int, seed: int, first: int = 0) -> np.ndarray:
-    return _task(problem).evaluate(np.unpackbits(packed, axis=1, count=bits), seed, first)
+def _evaluate(problem: Problem, packed: np.ndarray, bits: int, seed: int, first: int = 0,
+              count: int = 0) -> np.ndarray:
+    genomes = np.unpackbits(packed, axis=1, count=bits)
+    return _located(lambda f: _task(problem).evaluate(genomes, seed, f), first, count)
 
 
 def _outcome(problem: Problem, packed: np.ndarray, bits: int, seed: int, wants: tuple[str, ...],
-             first: int = 0) -> Any:
-    return _task(problem).outcome(np.unpackbits(packed, axis=1, count=bits), seed, wants, first)
+             first: int = 0, count: int = 0) -> Any:
+    genomes = np.unpackbits(packed, axis=1, count=bits)
+    return _located(lambda f: _task(problem).outcome(genomes, seed, wants, f), first, count)
+
+
+#: The golden ratio's fractional part: genome i's place in the spread order is its multiple's fraction.
+GOLDEN = (5 ** 0.5 - 1) / 2
+
+
+def spread(count: int) -> np.ndarray:
+    """The genomes of a population of ``count`` in an order whose every stretch is a sample of the whole:
+    sorted by the fractional part of i times the golden ratio. Any run of consecutive i (the front of the
+    population, its middle, its end) has its fractions spread evenly over [0, 1), the golden ratio's
+    being the most even of such sequences; so a stretch of fractions, a chunk, holds about its share of
+    each run of i."""
+    return np.argsort((np.arange(count) * GOLDEN) % 1.0, kind="stable")
+
+
+def chunk_sizes(count: int, chunks: int) -> np.ndarray:
+    """The sizes of ``chunks`` chunks of ``count`` genomes, the first three times the last, falling evenly
+    (each at least 1): the workers take the chunks in order, so the generation ends on small ones, and
+    the worker that finishes its last chunk early waits for a small one, not a large one."""
+    chunks = max(1, min(chunks, count))
+    weights = np.linspace(1.5, 0.5, chunks) if chunks > 1 else np.ones(1)
+    edges = np.round(np.concatenate([[0], np.cumsum(weights)]) / weights.sum() * (count - chunks)).astype(int)
+    return np.diff(edges) + 1 if count else np.zeros(1, dtype=int)
+
+
+def _located(play: Any, first: int, count: int) -> Any:
+    """``play(first)`` on a chunk: the genomes ``spread(count)[first:]``, or (``count`` 0) the population's
+    from ``first`` on. An error that names a genome by its place in the chunk names it by its place in the
+    population instead."""
+    if count == 0:
+        return play(first)
+    try:
+        return play(0)
+    except PluginError as exc:
+        if "genome" not in exc.where:
+            raise
+        where = {**exc.where, "genome": int(spread(count)[first + exc.where["genome"]])}
+        located = PluginError(exc.kind, exc.message, exc.who, where, exc.tail)
+        raise located from exc.__cause__
+
+
+def _interleaved(outcome: Any, order: np.ndarray) -> Any:
+    """An :class:`~gaframe.Outcome` of the chunks concatenated, rows back in the population's order
+    (``order[i]`` is the concatenation's row of genome i): every array of one row a table is taken."""
+    rows = lambda v: v[order] if isinstance(v, np.ndarray) else v  # noqa: E731
+    return dataclasses.replace(outcome, **{f.name: rows(getattr(outcome, f.name)) for f in dataclasses.fields(outcome)
+                                           if f.name != "info"}, info={k: v[order] for k, v in outcome.info.items()})
 
 
 def _nothing() -> None:
@@ -145,22 +198,32 @@ class DaskEvaluator:
         return float(np.median(times[1:])), (time.perf_counter() - start) / 50
 
     def evaluate(self, genomes: np.ndarray, seed: int) -> np.ndarray:
-        return np.concatenate(self._gathered(_evaluate, genomes, seed))
+        parts, order = self._gathered(_evaluate, genomes, seed)
+        return np.concatenate(parts)[order]
 
     def outcome(self, genomes: np.ndarray, seed: int, wants: tuple[str, ...]) -> tuple[np.ndarray, Any]:
         """Fitness and what an engine that ``wants`` more saw (``Task.outcome``), chunk by chunk on the workers."""
         from gaframe import Outcome
 
-        parts = self._gathered(_outcome, genomes, seed, wants)
-        return np.concatenate([p[0] for p in parts]), Outcome.concatenate([p[1] for p in parts])
+        parts, order = self._gathered(_outcome, genomes, seed, wants)
+        return (np.concatenate([p[0] for p in parts])[order],
+                _interleaved(Outcome.concatenate([p[1] for p in parts]), order))
 
-    def _gathered(self, work: Any, genomes: np.ndarray, seed: int, *more: Any) -> list[Any]:
-        parts = [p for p in np.array_split(genomes, min(self.chunks, len(genomes))) if len(p)]
-        firsts = np.cumsum([0] + [len(p) for p in parts[:-1]]).tolist()  # so an error names the genome
+    def _gathered(self, work: Any, genomes: np.ndarray, seed: int, *more: Any) -> tuple[list[Any], np.ndarray]:
+        """What ``work`` gives for each chunk, and where genome i's row is in their concatenation.
+
+        The chunks are stretches of the population in the :func:`spread` order, largest first
+        (:func:`chunk_sizes`). A population keeps its kinds together (an engine puts its elites and their
+        offspring side by side, and a good table drives long): consecutive stretches of it would differ
+        in time by more than the chunks' count evens out, and the generation would wait for the slowest.
+        Spread, each chunk gets its share of each kind, and takes about its size's time."""
+        count = len(genomes)
+        order = spread(count)
+        edges = np.concatenate([[0], np.cumsum(chunk_sizes(count, max(1, min(self.chunks, count))))])
         bits = genomes.shape[1]
         start = time.perf_counter()
-        futures = [self.client.submit(work, self.problem, np.packbits(p, axis=1), bits, seed, *more, f, pure=False)
-                   for p, f in zip(parts, firsts)]
+        futures = [self.client.submit(work, self.problem, np.packbits(genomes[order[a:b]], axis=1), bits, seed,
+                                      *more, int(a), count, pure=False) for a, b in zip(edges[:-1], edges[1:])]
         try:
             gathered = self.client.gather(futures)
             if self.measured:  # the first chunks until a generation is timed (the first builds the game on
@@ -168,7 +231,7 @@ class DaskEvaluator:
                 if self._played >= 2:
                     self.chunks = chunks_for(time.perf_counter() - start, self.task_seconds, self.workers,
                                              self.scheduler_seconds)
-            return gathered
+            return gathered, np.argsort(order)
         except KeyboardInterrupt:  # Ctrl-C: the run says so in one line; Dask's own complaints would follow it
             for name in ("asyncio", "distributed", "tornado"):
                 logging.getLogger(name).setLevel(logging.CRITICAL + 1)

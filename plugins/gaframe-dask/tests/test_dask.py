@@ -105,6 +105,22 @@ def test_the_chunks_keep_the_tasks_overhead_small():
     assert chunks_for(1.0, 0.001, 10, scheduler_seconds=0.002) == 10 * 2
 
 
+def test_each_chunk_gets_its_share_of_every_part_of_the_population_and_the_largest_go_first():
+    import numpy as np
+    from gaframe_dask.evaluator import chunk_sizes, spread
+
+    order = spread(200)
+    assert sorted(order.tolist()) == list(range(200))  # every genome once
+    sizes = chunk_sizes(200, 8)
+    assert sizes.sum() == 200 and sizes.min() >= 1 and list(sizes) == sorted(sizes, reverse=True)
+    assert sizes[0] >= 2.5 * sizes[-1]
+    edges = np.concatenate([[0], np.cumsum(sizes)])
+    for a, b in zip(edges[:-1], edges[1:]):  # the elites at the front: one chunk does not get them all
+        chunk = order[a:b]
+        assert (chunk < 50).sum() <= 0.25 * len(chunk) + 1 and (chunk >= 150).sum() <= 0.25 * len(chunk) + 1
+    assert chunk_sizes(5, 8).tolist() == [1] * 5 and chunk_sizes(1, 1).tolist() == [1]
+
+
 def test_what_crosses_the_wire_is_the_packed_genomes(tmp_path):
     import numpy as np
     from gaframe import Problem
