@@ -89,6 +89,38 @@ def task_costs() -> tuple[float, float]:
         return statistics.median(trips), (time.perf_counter() - start) / 1000
 
 
+def _burn(n: int) -> float:
+    start = time.thread_time()
+    x = 0
+    for i in range(n):
+        x += i
+    return time.thread_time() - start
+
+
+def bookkeeping(quiet: bool) -> float:
+    """The embedded cluster's own CPU (scheduler, nannies, client, the workers' other threads) while its 2
+    workers play 40 CPU-bound tasks, as a share of the tasks' own CPU: with gaframe-dask's ``QUIET``
+    settings or Dask's defaults. On 2 cores it is taken from the work."""
+    import psutil
+    from dask.distributed import Client
+
+    import gaframe_dask.evaluator as evaluator
+
+    kept = evaluator.QUIET
+    evaluator.QUIET = kept if quiet else {}
+    try:
+        cluster = evaluator._cluster(2)
+    finally:
+        evaluator.QUIET = kept
+    with cluster, Client(cluster) as client:
+        client.gather([client.submit(_burn, 1000, pure=False) for _ in range(4)])  # started and warm
+        processes = [psutil.Process(), *psutil.Process().children(recursive=True)]
+        before = [sum(p.cpu_times()[:2]) for p in processes]
+        tasks = sum(client.gather([client.submit(_burn, 2_000_000, pure=False) for _ in range(40)]))
+        total = sum(sum(p.cpu_times()[:2]) - b for p, b in zip(processes, before))
+    return (total - tasks) / tasks
+
+
 def command(args: list[str], out: Path, env: dict[str, str] | None = None) -> float:
     start = time.perf_counter()
     done = subprocess.run([GAFRAME, *args, "--out", str(out), "--quiet"], capture_output=True, text=True, env=env,
@@ -144,6 +176,12 @@ def main(argv: list[str] | None = None) -> None:
         lines.append(f"| {name} ({bits} bits) | {packed:.1f} | {unpacked:.1f} | {fitness:.1f} |")
     if not args.only:
         print("\n".join(lines), "\n", flush=True)
+
+    shares = {quiet: [bookkeeping(quiet) for _ in range(2)] for quiet in (False, True)}
+    print("| the embedded cluster's own CPU, as a share of its tasks' (2 workers, 40 tasks) | Dask's defaults | "
+          "gaframe-dask's QUIET |\n| --- | --- | --- |\n| two measurements | "
+          f"{' / '.join(f'{x:.1%}' for x in shares[False])} | {' / '.join(f'{x:.1%}' for x in shares[True])} |\n",
+          flush=True)
 
     trip, scheduler = task_costs()
     print(f"| a task's round trip (empty, one at a time) | the scheduler's time a task (1,000 in flight) |\n"

@@ -136,10 +136,21 @@ def chunks_for(generation_seconds: float, task_seconds: float, workers: int, sch
     return workers * max(1, min(MOST_CHUNKS_PER_WORKER, per_worker))
 
 
+#: Dask's settings for the embedded cluster, whose scheduler, nannies and workers share this machine's cores
+#: with the episodes: no statistical profiler sampling each worker's thread every 10 ms (what a dashboard
+#: shows; the embedded cluster has none), the event loops' tick every 0.5 s instead of 20 ms, the system
+#: monitor every 2 s instead of 0.5 s and the nanny's memory check every second instead of 0.1 s. On 2
+#: cores they cut the cluster's own CPU from 14-16% of the tasks' to 7.5-8% (``benchmarks/dask_scale.py``).
+QUIET = {"distributed.worker.profile.enabled": False, "distributed.admin.tick.interval": "500ms",
+         "distributed.admin.system-monitor.interval": "2s", "distributed.worker.memory.monitor-interval": "1s"}
+
+
 def _cluster(workers: int) -> Any:
     """A LocalCluster whose processes ignore Ctrl-C: a terminal sends it to the whole process group,
     and the run's process decides what it means (checkpoint, one line, exit); workers that took
     it too would each print a traceback. An ignored signal stays ignored in the processes started.
+    Its processes keep their own bookkeeping down (``QUIET``): they share the machine's cores with the
+    work.
 
     Its logs are silenced below CRITICAL: what goes wrong in an evaluation reaches the run as the
     exception it is (one line), and what a worker logs at ERROR is its own shutdown race (a
@@ -149,11 +160,14 @@ def _cluster(workers: int) -> Any:
 
     from dask.distributed import LocalCluster
 
+    import dask
+
     main = threading.current_thread() is threading.main_thread()
     previous = signal.signal(signal.SIGINT, signal.SIG_IGN) if main else None
     try:
-        return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None,
-                            silence_logs=logging.CRITICAL)
+        with dask.config.set(QUIET):
+            return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None,
+                                silence_logs=logging.CRITICAL)
     finally:
         if main:
             signal.signal(signal.SIGINT, previous)
