@@ -226,8 +226,8 @@ class Tracker(Protocol):
     A tracker that writes in the background (``gaframe-mlflow``'s writer process) may return from
     ``finish`` or ``failed`` a mapping that the kernel merges into its state in ``tracking.json`` (the
     run id it learnt since ``start``), and may have ``wait()``: block until what it was sent is stored,
-    raising if the store refused it. ``gaframe run``, ``resume`` and ``sweep`` call ``wait()`` before
-    they exit, so that refusal is still one error line and exit status 2.
+    raising if the store refused it, and return such a mapping too. ``gaframe run``, ``resume`` and
+    ``sweep`` call ``wait()`` before they exit, so that refusal is still one error line and exit status 2.
     """
 
     def start(self, run: Any, resumed: Mapping[str, Any] | None) -> Mapping[str, Any] | None: ...

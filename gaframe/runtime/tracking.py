@@ -123,18 +123,19 @@ class Tracking:
     def wait(self, quiet: bool = False) -> None:
         """Until each tracker that sends in the background (``wait()``) has stored what it was sent:
         ``gaframe run``, ``resume`` and ``sweep`` call it before they exit, so a store's refusal is still
-        an error line and exit status 2. ``quiet``: on the way out of a failed run, its error matters more."""
+        an error line and exit status 2. ``quiet``: on the way out of a failed run, its error matters more.
+        A mapping ``wait()`` returns (a run id the store gave) is merged into ``tracking.json``, as ``finish``'s."""
         for name, tracker in self.trackers:
             method = getattr(tracker, "wait", None)
             if method is None:
                 continue
             if quiet:
                 try:
-                    method()
+                    self._update(name, method())
                 except Exception:  # noqa: BLE001 - the run's own error is the one to say
                     pass
             else:
-                self._call(name, tracker, "wait")
+                self._update(name, self._call(name, tracker, "wait"))
 
     def failed(self, view: Any, status: str) -> None:
         """The run stopped without finishing (``interrupted``, ``failed``): told to each tracker that listens,

@@ -26,7 +26,7 @@ import uuid
 from pathlib import Path
 from typing import Any, Mapping
 
-from gaframe_mlflow.writer import experiment_id, log_in_batches
+from gaframe_mlflow.writer import experiment_id, find_run, log_in_batches
 
 #: MLflow keeps at most this many characters of a parameter's value.
 PARAM_CHARS = 6000
@@ -80,12 +80,17 @@ class MlflowTracker:
 
     # -- the store ------------------------------------------------------------------------------------
 
-    def _connect(self, uri: str | None) -> None:
+    def _connect(self, uri: str | None, cwd: str | None = None) -> None:
+        """A client of ``uri``; of MLflow's default store for the working directory ``cwd`` (this process's
+        if None) where there is no ``uri``."""
+        import contextlib
+
         import mlflow
         from mlflow.tracking import MlflowClient
 
         if uri is None:
-            uri = self.uri or mlflow.get_tracking_uri()
+            with contextlib.chdir(cwd or os.getcwd()):
+                uri = absolute_uri(str(self.uri or mlflow.get_tracking_uri()))
         self.uri = absolute_uri(str(uri))
         self.client = MlflowClient(tracking_uri=self.uri)
 
@@ -128,7 +133,8 @@ class MlflowTracker:
             tags["gaframe.directory"] = str(Path(run.path).resolve())
         if self.parent_run_id:
             tags["mlflow.parentRunId"] = str(self.parent_run_id)
-        spec = {"cwd": os.getcwd(), "tracking_uri": self.uri, "experiment": self.experiment,
+        cwd = str(resumed.get("cwd") or os.getcwd())  # MLflow's default store is the working directory's
+        spec = {"cwd": cwd, "tracking_uri": self.uri, "experiment": self.experiment,
                 "artifact_location": self._artifact_uri(), "run_name": self.run_name, "parent_run_id": self.parent_run_id,
                 "path": None if run.path is None else str(run.path), "tags": tags, "key": self.key,
                 "params": [(key, str(value)[:PARAM_CHARS]) for key, value in run.params.items()],
@@ -141,6 +147,8 @@ class MlflowTracker:
             state["run_id"] = str(resumed["run_id"])
         if self.uri:
             state["tracking_uri"] = self.uri
+        else:  # until the writer says which store that was: a resume or a replay finds it from here
+            state["cwd"] = cwd
         return state
 
     def _send(self) -> None:
@@ -177,7 +185,8 @@ class MlflowTracker:
                           [str(path) for path in files]))
         if self.parent_run_id:
             self.writer.wait([self.token])
-        return self._state()
+            return self._state()
+        return self._state(timeout=0)  # the run id if the writer has told it already; else wait() returns it
 
     def _state(self, timeout: float | None = None) -> dict[str, Any]:
         opened = self.writer.state(self.token, timeout)
@@ -195,16 +204,23 @@ class MlflowTracker:
         self.writer.send(("failed", self.token, status))
         return self._state(timeout=30.0)
 
-    def wait(self) -> None:
-        """Until the store has everything this run sent; its error, if it refused something."""
-        if self.writer is not None:
-            self.writer.wait([self.token])
+    def wait(self) -> dict[str, Any]:
+        """Until the store has everything this run sent; its error, if it refused something. Returns the
+        state with the run id, which the kernel adds to ``tracking.json``."""
+        if self.writer is None:
+            return {}
+        self.writer.wait([self.token])
+        return self._state(timeout=0)
 
     def attach(self, state: Mapping[str, Any], files: list[Path]) -> None:
         """Files made for the run after it ended (``gaframe replay``'s GIF) join its artifacts."""
-        self._connect(state.get("tracking_uri"))
+        self._connect(state.get("tracking_uri"), state.get("cwd"))
+        run_id = state.get("run_id") or find_run(self.client, str(state.get("experiment") or self.experiment),
+                                                 str(state.get("key")))
+        if run_id is None:
+            raise ValueError(f"no MLflow run tagged gaframe.key={state.get('key')} in {self.uri}")
         for path in files:
-            self.client.log_artifact(str(state["run_id"]), str(path))
+            self.client.log_artifact(str(run_id), str(path))
 
     # -- a sweep: the parent run ------------------------------------------------------------------------
 

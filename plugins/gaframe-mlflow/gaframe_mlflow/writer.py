@@ -119,6 +119,8 @@ class Writer:
     def state(self, token: str, timeout: float | None = None) -> dict[str, Any] | None:
         """This run's id and store once the writer has opened it: waits for that (None after ``timeout``)."""
         deadline = None if timeout is None else time.monotonic() + timeout
+        while self._read(0):  # what has come back already
+            pass
         while token not in self.opened and token not in self.errors:
             if deadline is not None and time.monotonic() >= deadline:
                 return None
@@ -214,6 +216,16 @@ def experiment_id(client: Any, experiment: str, artifact_location: str | None) -
 # -- the writer's side ----------------------------------------------------------------------------------
 
 
+def find_run(client: Any, experiment: str, key: str) -> str | None:
+    """The id of the run tagged ``gaframe.key=key``: a run whose process did not hear its id back (killed,
+    or a short run from Python, which does not wait for the store), found by the key it was created with."""
+    found = client.get_experiment_by_name(experiment)
+    if found is None:
+        return None
+    runs = client.search_runs([found.experiment_id], filter_string=f"tags.`gaframe.key` = '{key}'", max_results=1)
+    return runs[0].info.run_id if runs else None
+
+
 def _first_line(exc: BaseException) -> str:
     text = str(exc).strip().splitlines()
     return f"{type(exc).__name__}: {text[0] if text else ''}".rstrip(": ")
@@ -246,11 +258,22 @@ class Service:
         return self.clients[uri]
 
     def serve(self) -> None:
+        """Handle each message in order, an open not before the run's next message: its first metrics
+        (``flush_seconds`` into the run) or its end. A run shorter than that has all of the writer's work
+        for it, its creation included, after its result rather than beside it, on a machine whose second
+        core is not always there."""
+        held: list[tuple] = []
         while True:
             try:
                 message = self.incoming.recv()
             except (EOFError, OSError):  # the run's process is gone
                 message = ("close",)
+            if message[0] == "open":
+                held.append(message)
+                continue
+            for waiting in held:
+                self.handle(waiting)
+            held = []
             if message[0] == "close":
                 break
             self.handle(message)
@@ -324,7 +347,7 @@ class Service:
         client = self._client(uri)
         experiment = spec["experiment"]
         if spec.get("run_id") or spec.get("resumed"):
-            run_id = spec.get("run_id") or self._find(client, experiment, spec["key"])
+            run_id = spec.get("run_id") or find_run(client, experiment, spec["key"])
         else:
             run_id = None
         if run_id:
@@ -344,15 +367,6 @@ class Service:
         self.runs[token] = run
         self._reply(("opened", token, {"run_id": run.run_id, "tracking_uri": uri}))
 
-    @staticmethod
-    def _find(client: Any, experiment: str, key: str) -> str | None:
-        """A run whose process was killed before it heard its run id back: found by the key it was tagged with."""
-        found = client.get_experiment_by_name(experiment)
-        if found is None:
-            return None
-        runs = client.search_runs([found.experiment_id], filter_string=f"tags.`gaframe.key` = '{key}'",
-                                  max_results=1)
-        return runs[0].info.run_id if runs else None
 
     @staticmethod
     def _name(client: Any, path: str | None, parent: str | None) -> str | None:

@@ -142,6 +142,27 @@ def test_a_replay_made_afterwards_joins_the_runs_artifacts(tmp_path):
     assert "replay.gif" in {a.path for a in client.list_artifacts(state(out)["run_id"])}
 
 
+def test_a_replay_finds_its_run_by_key_where_tracking_json_has_no_run_id(tmp_path):
+    """A short run from Python ends before the writer has created its MLflow run (the writer waits for
+    the run's next message, its end), so tracking.json may have only the key the run was tagged with."""
+    import gaframe
+    import gaframe_mlflow
+
+    out = tmp_path / "run"
+    gaframe.evolve("maze", seed=1, out=str(out), evaluator="serial",
+                   track={"mlflow": {"tracking_uri": store(tmp_path), "artifact_location": str(tmp_path / "artifacts")}})
+    gaframe_mlflow.wait()
+    kept = state(out)
+    kept.pop("run_id", None)  # as when the run ended before the writer told it the id
+    (out / "tracking.json").write_text(json.dumps({"mlflow": kept}))
+    res = invoke("replay", out, "--stride", "5")
+    assert res.code == 0 and (out / "replay.gif").exists(), res.err
+    client = MlflowClient(store(tmp_path))
+    run = client.search_runs([client.get_experiment_by_name("gaframe").experiment_id],
+                             filter_string=f"tags.`gaframe.key` = '{kept['key']}'")[0]
+    assert "replay.gif" in {a.path for a in client.list_artifacts(run.info.run_id)}
+
+
 def test_a_terminated_run_is_killed_in_mlflow_and_resume_finishes_the_same_run(tmp_path):
     """A real process, SIGTERM mid-run: the MLflow run ends KILLED with what was logged; `gaframe resume`
     makes it RUNNING again and FINISHED, each generation's step logged once."""
@@ -251,7 +272,12 @@ def test_from_python_the_result_comes_first_and_wait_has_the_whole_record(tmp_pa
                             track={"mlflow": {"tracking_uri": store(tmp_path),
                                               "artifact_location": str(tmp_path / "artifacts")}})
     gaframe_mlflow.wait()
-    run = MlflowClient(store(tmp_path)).get_run(state(out)["run_id"])
+    kept = state(out)  # the run id only if the writer had told it before the run ended; the key always
+    found = MlflowClient(store(tmp_path)).search_runs(
+        [MlflowClient(store(tmp_path)).get_experiment_by_name("gaframe").experiment_id],
+        filter_string=f"tags.`gaframe.key` = '{kept['key']}'")
+    assert len(found) == 1 and kept.get("run_id", found[0].info.run_id) == found[0].info.run_id
+    run = found[0]
     assert run.info.status == "FINISHED" and run.data.metrics["best_fitness"] == result.best_fitness
     assert [s for s, _ in steps(MlflowClient(store(tmp_path)), run.info.run_id, "best")] == \
         list(range(1, result.generations + 1))

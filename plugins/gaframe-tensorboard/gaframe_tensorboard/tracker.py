@@ -12,6 +12,8 @@ its checkpoint and shows each generation once.
 from __future__ import annotations
 
 import math
+import socket
+import struct
 import time
 from pathlib import Path
 from typing import Any, Mapping
@@ -19,6 +21,36 @@ from typing import Any, Mapping
 import numpy as np
 
 SCALARS = ("best", "mean", "std", "evaluations", "seconds", "round")
+
+
+class EventFile:
+    """An event file as TensorBoard reads it (records of a length, its CRC, the serialized ``Event`` and its
+    CRC, after a first ``file_version`` event), written in the run's thread and flushed without an
+    ``fsync``. tensorboardX's ``FileWriter`` hands each event to a writer thread through a queue, which
+    costs more than the writing, and its ``EventsWriter`` syncs the file to the disk on each flush and at
+    the close: 1-3 ms a run, beside an MLflow store's own syncs, for a file TensorBoard reads from the
+    page cache as well. What the operating system has not written yet when the machine loses power is
+    lost, as a run's generations after its checkpoint are."""
+
+    def __init__(self, path: Path) -> None:
+        from tensorboardX.proto.event_pb2 import Event
+
+        self.file = open(path, "wb")  # noqa: SIM115 - kept open for the run, closed in close()
+        self.write_event(Event(wall_time=time.time(), file_version="brain.Event:2"))
+
+    def write_event(self, event: Any) -> None:
+        from tensorboardX.record_writer import masked_crc32c
+
+        data = event.SerializeToString()
+        header = struct.pack("Q", len(data))
+        self.file.write(b"".join((header, struct.pack("I", masked_crc32c(header)), data,
+                                  struct.pack("I", masked_crc32c(data)))))
+
+    def flush(self) -> None:
+        self.file.flush()
+
+    def close(self) -> None:
+        self.file.close()
 
 
 class TensorboardTracker:
@@ -42,8 +74,6 @@ class TensorboardTracker:
         self.flushed = 0.0
 
     def start(self, run: Any, resumed: Mapping[str, Any] | None) -> dict[str, Any]:
-        from tensorboardX.event_file_writer import EventsWriter
-
         if self.logdir is not None:
             where = Path(self.logdir)
         elif resumed and resumed.get("logdir"):
@@ -55,10 +85,9 @@ class TensorboardTracker:
                              "(or give the run a directory)")
         where = where.resolve()
         where.mkdir(parents=True, exist_ok=True)
-        # written in this thread, flushed every flush_seconds: tensorboardX's FileWriter hands each event
-        # to a writer thread through a multiprocessing queue, which costs more than the writing
-        # (a resume in the same second must not reuse the name; TensorBoard reads the files in name order)
-        self.writer = EventsWriter(str(where / "events"), filename_suffix=f".{time.time_ns()}.gaframe")
+        # a resume in the same second must not reuse the name; TensorBoard reads the files in name order
+        self.writer = EventFile(where / f"events.out.tfevents.{time.time():.0f}.{socket.gethostname()}"
+                                        f".{time.time_ns()}.gaframe")
         self.flushed = time.monotonic()
         if resumed:
             from tensorboardX.proto.event_pb2 import SessionLog
