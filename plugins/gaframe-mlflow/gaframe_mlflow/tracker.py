@@ -138,7 +138,8 @@ class MlflowTracker:
                 "artifact_location": self._artifact_uri(), "run_name": self.run_name, "parent_run_id": self.parent_run_id,
                 "path": None if run.path is None else str(run.path), "tags": tags, "key": self.key,
                 "params": [(key, str(value)[:PARAM_CHARS]) for key, value in run.params.items()],
-                "run_id": resumed.get("run_id"), "resumed": bool(resumed)}
+                "run_id": resumed.get("run_id"), "resumed": bool(resumed),
+                "start_time": int(time.time() * 1000)}  # the run's start: the writer may create it later
         self.writer = writer()
         self.writer.send(("open", self.token, spec))
         self.sent = time.monotonic()

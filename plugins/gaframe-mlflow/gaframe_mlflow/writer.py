@@ -361,7 +361,7 @@ class Service:
             parent = spec.get("parent_run_id")
             name = spec.get("run_name") or self._name(client, spec.get("path"), parent)
             created = client.create_run(experiment_id(client, experiment, spec.get("artifact_location")),
-                                        run_name=name, tags=tags)
+                                        run_name=name, tags=tags, start_time=spec.get("start_time"))
             run = _Run(client, created.info.run_id, 0)
             run.params = [Param(key, value) for key, value in spec["params"]]
         self.runs[token] = run

@@ -279,5 +279,7 @@ def test_from_python_the_result_comes_first_and_wait_has_the_whole_record(tmp_pa
     assert len(found) == 1 and kept.get("run_id", found[0].info.run_id) == found[0].info.run_id
     run = found[0]
     assert run.info.status == "FINISHED" and run.data.metrics["best_fitness"] == result.best_fitness
+    # created after the run's result, but dated from its start: the run's own seconds, not the store's moment
+    assert (run.info.end_time - run.info.start_time) / 1000 >= 0.9 * run.data.metrics["wall_seconds"]
     assert [s for s, _ in steps(MlflowClient(store(tmp_path)), run.info.run_id, "best")] == \
         list(range(1, result.generations + 1))
