@@ -155,7 +155,7 @@ def _execute(run_: Any, progress: Any) -> Any:
     except BaseException:
         run_.tracking.wait(quiet=True)
         raise
-    run_.tracking.wait()  # the command's end: what the trackers sent is stored, or it is an error
+    run_.wait_for_trackers()  # the command's end: what the trackers sent is stored, or it is an error
     return result
 
 

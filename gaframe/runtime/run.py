@@ -181,10 +181,22 @@ class Run:
             self._observe(hook, "gaframe_run_finished", result=result)
             if self.tracking:  # after the observers: the pictures they draw (archive.png) go along
                 self.tracking.finish(self.view, result, self.directory.path if self.directory is not None else None)
-        except PluginError as exc:  # the files are written: say so
-            raise exc.named("", f"; the run's files in {self.directory.path if self.directory else '(memory)'} "
-                                f"are complete") from exc.__cause__
+        except PluginError as exc:
+            raise self._files_complete(exc) from exc.__cause__
         return result
+
+    def _files_complete(self, exc: PluginError) -> PluginError:
+        """A tracker's error after the run's files are written: it says so."""
+        return exc.named("", f"; the run's files in {self.directory.path if self.directory else '(memory)'} "
+                             f"are complete")
+
+    def wait_for_trackers(self) -> None:
+        """Until what the trackers send in the background is stored (``Tracking.wait``); a refusal then is
+        a one-line error that says the run's files are complete, as one in ``finish`` is."""
+        try:
+            self.tracking.wait()
+        except PluginError as exc:
+            raise self._files_complete(exc) from exc.__cause__
 
     def _after_generation(self, hook: Any) -> Callable[[GenerationStats], bool]:
         """What follows each generation: the checkpoint, the progress line, the observers, the caller's

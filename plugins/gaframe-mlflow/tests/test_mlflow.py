@@ -130,6 +130,7 @@ def test_a_store_mlflow_cannot_reach_is_one_line_naming_the_tracker(tmp_path):
                  "--set", "track.mlflow.tracking_uri=nosuchscheme://x", "--out", tmp_path / "r")
     assert res.code == 2 and len(res.err.strip().splitlines()) == 1, res.err
     assert "tracker 'mlflow' (gaframe-mlflow" in res.err and "nosuchscheme" in res.err
+    assert "the run's files in" in res.err and "are complete" in res.err  # the refusal came after the run
 
 
 def test_a_replay_made_afterwards_joins_the_runs_artifacts(tmp_path):
