@@ -18,6 +18,8 @@ like cards (chunk j holds genomes j, j + k, ...) and ``spread, largest first`` (
 golden-ratio order ``spread``, the first three times the last: gaframe-dask 0.4.0). Prints, for 2, 4 and 8 workers, the seconds of the generations, the
 loss against a perfect split (the tables' cost over W, plus the build) and the speedup over one worker.
 The machine's drift, which moves a real run's seconds by up to 2x, does not enter: the costs are steps.
+Last, the same for the kernel's ``processes`` evaluator's fixed 2 chunks a worker, consecutive as it
+splits them, against the spread order (not built there).
 """
 
 from __future__ import annotations
@@ -111,6 +113,18 @@ def main(argv: list[str] | None = None) -> None:
             if workers == 2:
                 print(f"RESULT balance_loss_2_workers_{kind.replace(', ', '_').replace(' ', '_')}="
                       f"{100 * (total / perfect - 1):.2f}", flush=True)
+    # the kernel's processes evaluator: 2 consecutive chunks a worker, handed to the pool's free workers in order
+    print("\n| workers | 2 chunks a worker (the processes evaluator's default) | seconds | perfect split | loss |\n"
+          "| --- | --- | --- | --- | --- |")
+    for workers in (2, 4):
+        for kind in ("consecutive", "spread, largest first"):
+            total = perfect = 0.0
+            for generation, s in enumerate(steps):
+                cost = s * per_step
+                build = args.build if generation == 0 else 0.0
+                total += makespan(chunk_costs(kind, cost, 2 * workers), workers, build, args.task_ms / 1e3)
+                perfect += cost.sum() / workers + build
+            print(f"| {workers} | {kind} | {total:.2f} | {perfect:.2f} | {100 * (total / perfect - 1):.1f}% |")
 
 
 if __name__ == "__main__":
