@@ -7,19 +7,20 @@ The run of ``dask_scale.py``'s 1- against 2-worker part (``gaframe run --env veh
 this process, recording each table's steps in each generation (the sum over its three courses'
 episodes). A table's cost is its steps at ``--step-us`` microseconds a step (about what this serial run
 takes, the whole run's seconds over its steps, which it prints; fixed, so the table is the same in every
-sitting); each chunk's cost is its tables' plus ``--task-ms`` for the task. The chunks
-are then handed, in the order they are submitted, to whichever of W workers is free first (what the scheduler's queue does; each worker's first chunk also
-builds the game, ``--build`` seconds), and a generation lasts until the last one is done. Its chunks'
-count is what the evaluator chooses (``chunks_for``, from the generation before, with a 10.5 ms round
-trip and 2 ms of the scheduler a task, as measured here).
+sitting); each chunk's cost is its tables' plus ``--task-ms`` for the task. The chunks are then handed,
+in the order they are submitted, to whichever of W workers is free first (what the scheduler's queue
+does; each worker's first chunk also builds the game, ``--build`` seconds), and a generation lasts until
+the last one is done. Its chunks' count is what the evaluator chooses (``chunks_for``, from the
+generation before, with a 10.5 ms round trip and 2 ms of the scheduler a task, as measured here).
 
-Three ways to fill the chunks: ``consecutive`` (``numpy.array_split``, gaframe-dask up to 0.3.1), ``dealt``
-like cards (chunk j holds genomes j, j + k, ...) and ``spread, largest first`` (stretches of the
-golden-ratio order ``spread``, the first three times the last: gaframe-dask 0.4.0). Prints, for 2, 4 and 8 workers, the seconds of the generations, the
-loss against a perfect split (the tables' cost over W, plus the build) and the speedup over one worker.
-The machine's drift, which moves a real run's seconds by up to 2x, does not enter: the costs are steps.
-Last, the same for the kernel's ``processes`` evaluator's fixed 2 chunks a worker, consecutive as it
-splits them, against the spread order (not built there).
+Three ways to fill the chunks: ``consecutive`` (``numpy.array_split``, gaframe-dask up to 0.3.1),
+``dealt`` like cards (chunk j holds genomes j, j + k, ...) and ``spread, largest first`` (stretches of
+the golden-ratio order ``spread``, the first three times the last: gaframe-dask 0.4.0). Prints, for 2,
+4 and 8 workers, the seconds of the generations, the loss against a perfect split (the tables' cost
+over W, plus the build) and the speedup over one worker. The machine's drift, which moves a real run's
+seconds by up to 2x, does not enter: the costs are steps. Last, the same for the kernel's ``processes``
+evaluator's fixed 2 chunks a worker, consecutive as it splits them, against the spread order (not
+built there).
 """
 
 from __future__ import annotations
@@ -70,20 +71,37 @@ def makespan(costs: list[float], workers: int, build: float, task: float) -> flo
 
 
 def chunk_costs(kind: str, cost: np.ndarray, chunks: int) -> list[float]:
-    from gaframe_dask.evaluator import chunk_sizes, spread
+    from gaframe_dask.evaluator import spread, stretches
 
     if kind == "consecutive":
         return [float(part.sum()) for part in np.array_split(cost, chunks)]
     if kind == "dealt":
         return [float(cost[j::chunks].sum()) for j in range(chunks)]
     order = spread(len(cost))
-    edges = np.concatenate([[0], np.cumsum(chunk_sizes(len(cost), chunks))])
-    return [float(cost[order[a:b]].sum()) for a, b in zip(edges[:-1], edges[1:])]
+    return [float(cost[order[a:b]].sum()) for a, b in stretches(len(cost), chunks)]
+
+
+def replay(steps: list[np.ndarray], kind: str, workers: int, per_step: float, task: float, build: float,
+           fixed: int = 0) -> tuple[float, float, float]:
+    """(seconds, perfect split, one worker's seconds) of the recorded generations on ``workers``: ``fixed``
+    chunks a worker, or (0) as many as the Dask evaluator chooses."""
+    from gaframe_dask.evaluator import FIRST_CHUNKS_PER_WORKER, chunks_for
+
+    chunks = workers * (fixed or FIRST_CHUNKS_PER_WORKER)
+    total = perfect = one = 0.0
+    for generation, s in enumerate(steps):
+        cost = s * per_step
+        first = build if generation == 0 else 0.0
+        took = makespan(chunk_costs(kind, cost, min(chunks, len(cost))), workers, first, task)
+        total += took
+        perfect += cost.sum() / workers + first
+        one += cost.sum() + first
+        if generation >= 1 and not fixed:
+            chunks = chunks_for(took, 0.0105, workers, 0.002)
+    return total, perfect, one
 
 
 def main(argv: list[str] | None = None) -> None:
-    from gaframe_dask.evaluator import FIRST_CHUNKS_PER_WORKER, chunks_for
-
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--generations", type=int, default=8)
     parser.add_argument("--step-us", type=float, default=40.0, help="a step's cost")
@@ -91,23 +109,14 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--build", type=float, default=0.5, help="seconds a worker's first task builds the game")
     args = parser.parse_args(argv)
     steps, measured = recorded_steps(args.generations)
-    per_step = args.step_us / 1e6
+    costs = {"per_step": args.step_us / 1e6, "task": args.task_ms / 1e3, "build": args.build}
     print(f"{len(steps)} generations, {sum(int(s.sum()) for s in steps):,} steps, {measured * 1e6:.1f} us a step "
           f"in this serial run; replayed at {args.step_us:g} us a step, {args.task_ms:g} ms a task\n")
     print("| workers | chunks filled | seconds | perfect split | loss | speedup over 1 worker |\n"
           "| --- | --- | --- | --- | --- | --- |")
     for workers in (2, 4, 8):
         for kind in ("consecutive", "dealt", "spread, largest first"):
-            chunks, total, perfect, one = workers * FIRST_CHUNKS_PER_WORKER, 0.0, 0.0, 0.0
-            for generation, s in enumerate(steps):
-                cost = s * per_step
-                build = args.build if generation == 0 else 0.0
-                took = makespan(chunk_costs(kind, cost, min(chunks, len(cost))), workers, build, args.task_ms / 1e3)
-                total += took
-                perfect += cost.sum() / workers + build
-                one += cost.sum() + build
-                if generation >= 1:
-                    chunks = chunks_for(took, 0.0105, workers, 0.002)
+            total, perfect, one = replay(steps, kind, workers, **costs)
             print(f"| {workers} | {kind} | {total:.2f} | {perfect:.2f} | {100 * (total / perfect - 1):.1f}% | "
                   f"{one / total:.2f}x |")
             if workers == 2:
@@ -118,12 +127,7 @@ def main(argv: list[str] | None = None) -> None:
           "| --- | --- | --- | --- | --- |")
     for workers in (2, 4):
         for kind in ("consecutive", "spread, largest first"):
-            total = perfect = 0.0
-            for generation, s in enumerate(steps):
-                cost = s * per_step
-                build = args.build if generation == 0 else 0.0
-                total += makespan(chunk_costs(kind, cost, 2 * workers), workers, build, args.task_ms / 1e3)
-                perfect += cost.sum() / workers + build
+            total, perfect, _ = replay(steps, kind, workers, **costs, fixed=2)
             print(f"| {workers} | {kind} | {total:.2f} | {perfect:.2f} | {100 * (total / perfect - 1):.1f}% |")
 
 

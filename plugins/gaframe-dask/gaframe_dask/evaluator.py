@@ -95,6 +95,12 @@ def chunk_sizes(count: int, chunks: int) -> np.ndarray:
     return np.diff(edges) + 1 if count else np.zeros(1, dtype=int)
 
 
+def stretches(count: int, chunks: int) -> list[tuple[int, int]]:
+    """(start, stop) in the :func:`spread` order of each of the ``chunks`` chunks of ``count`` genomes."""
+    edges = np.concatenate([[0], np.cumsum(chunk_sizes(count, chunks))]).tolist()
+    return list(zip(edges[:-1], edges[1:]))
+
+
 def _located(play: Any, first: int, count: int) -> Any:
     """``play(first)`` on a chunk: the genomes ``spread(count)[first:]``, or (``count`` 0) the population's
     from ``first`` on. An error that names a genome by its place in the chunk names it by its place in the
@@ -233,11 +239,11 @@ class DaskEvaluator:
         Spread, each chunk gets its share of each kind, and takes about its size's time."""
         count = len(genomes)
         order = spread(count)
-        edges = np.concatenate([[0], np.cumsum(chunk_sizes(count, max(1, min(self.chunks, count))))])
         bits = genomes.shape[1]
         start = time.perf_counter()
         futures = [self.client.submit(work, self.problem, np.packbits(genomes[order[a:b]], axis=1), bits, seed,
-                                      *more, int(a), count, pure=False) for a, b in zip(edges[:-1], edges[1:])]
+                                      *more, a, count, pure=False)
+                   for a, b in stretches(count, max(1, min(self.chunks, count)))]
         try:
             gathered = self.client.gather(futures)
             if self.measured:  # the first chunks until a generation is timed (the first builds the game on
