@@ -526,7 +526,7 @@ def _check_fresh_arrays(engine: Any, name: str, population: int) -> None:
         _told(engine, arrays[0][1], np.linspace(0, 1, population)[::-1] if g % 2 else np.linspace(0, 1, population),
               engine.layout if hasattr(engine, "layout") else None, name)
     for what, array, copy in handed:
-        if not np.array_equal(array, copy):
+        if not np.array_equal(array, copy, equal_nan=array.dtype.kind in "fc"):  # NaN: an unknown credit
             _fail(name, f"declares fresh_arrays, but {what} was changed after it was handed out")
 
 

@@ -20,6 +20,7 @@ combines their fitness by its own ``aggregate`` (mean or min).
 
 from __future__ import annotations
 
+import weakref
 from pathlib import Path
 from typing import Any, Mapping
 
@@ -58,6 +59,11 @@ class MazeEnv:
         self.label = f"map {self.map.name}"  # how reports name this scenario
         self.cap = steps_per_item or max(40, 3 * max(self.map.legs()))
         self._bordered = np.pad(np.asarray(self.map.road, dtype=bool), 1)  # for Position.road
+        # credit(episodes): once an engine asks for it, rollout_batch counts each entry's legs as it plays
+        # (``_track``); until then it keeps only a weak reference to the batch it played last (``_last``)
+        self._track = False
+        self._last: tuple[Episodes, Any] | None = None
+        self._credit: tuple[Episodes, np.ndarray] | None = None
 
     # -- Gymnasium-style API ----------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: Mapping[str, Any] | None = None):
@@ -138,7 +144,33 @@ class MazeEnv:
                                 np.asarray(info["collected"], dtype=np.float64)
                                 / np.maximum(1, np.asarray(info["items"], dtype=np.float64))])
 
+    def credit(self, episodes: Episodes) -> np.ndarray | None:
+        """For an engine that wants credit: of each entry, the share of the items whose leg read it that were
+        collected (the paper's episodes: an item's leg is the steps from the last item to this one); NaN at
+        entries the table never read. An entry that only legs ending on their item read has credit 1; one read
+        on the way to an item missed is to blame. Given for episodes ``rollout_batch`` played; others (the
+        reference path) get the kernel's credit (None).
+
+        The first call replays its batch with the legs counted; every later batch counts them as it plays."""
+        if self._credit is not None and self._credit[0] is episodes:
+            return self._credit[1]
+        if self._last is None or self._last[0] is not episodes:
+            return None
+        tables = self._last[1]()  # the caller holds the tables it just had played
+        if tables is None:
+            return None
+        self._track = True
+        _, credit = self._play(tables)
+        return credit
+
     def rollout_batch(self, tables: np.ndarray, *, seed: int | None = None) -> Episodes:
+        episodes, credit = self._play(tables)
+        self._credit = None if credit is None else (episodes, credit)
+        self._last = None if credit is not None else (episodes, _weak(tables))
+        return episodes
+
+    def _play(self, tables: np.ndarray) -> tuple[Episodes, np.ndarray | None]:
+        """The whole batch in lockstep; with ``_track``, each entry's credit (see :meth:`credit`) beside."""
         mp, cap = self.map, self.cap
         tables = np.asarray(tables, dtype=np.int64)
         n, entries, m = tables.shape
@@ -157,6 +189,11 @@ class MazeEnv:
         interrupt = np.zeros(n, bool)  # the last step's: an item collected or missed
         closeness = np.zeros(n)
         visited = np.zeros((n, tables.shape[1]), bool)
+        track = self._track
+        if track:  # per entry: read in the current leg; legs that read it; of those, legs collected
+            leg = np.zeros((n, entries), bool)
+            legs = np.zeros((n, entries), np.int32)
+            good = np.zeros((n, entries), np.int32)
         d0 = np.full(n, mp.dist[0][mp.start], np.int64)
         best = d0.copy()
         road = np.pad(mp.road, 1)  # a wall border: moves off the map are bumps
@@ -172,6 +209,8 @@ class MazeEnv:
                 code[decide] = (code[decide] << 4 | (~road[rd - 1, cd]) << 3 | (~road[rd, cd + 1]) << 2
                                 | (~road[rd + 1, cd]) << 1 | (~road[rd, cd - 1]))
             visited[decide, code[decide]] = True
+            if track:
+                leg[decide, code[decide]] = True
             move = MOVES[tables[i, code[i], ptr[i]]]
             nr, nc = r[i] + move[:, 0], c[i] + move[:, 1]
             ok = road[nr + 1, nc + 1]
@@ -189,6 +228,11 @@ class MazeEnv:
             gone = i[missed]
             closeness[gone] += (d0[gone] - best[gone]) / d0[gone]
             switched = i[hit | missed]
+            if track and switched.size:  # legs that end: each entry they read counted, and credited if collected
+                legs[switched] += leg[switched]
+                won = i[hit]
+                good[won] += leg[won]
+                leg[switched] = False
             k[switched] += 1
             t_item[switched] = 0
             ptr[switched] = 0
@@ -200,13 +244,17 @@ class MazeEnv:
                 d0[live] = best[live] = mp.dist[np.minimum(k[live], count - 1), r[live], c[live]]
                 switched = on
             active = i[k[i] < count]
-        return Episodes(
+        episodes = Episodes(
             steps=steps, reward=reward, terminated=np.ones(n, bool),
             truncated=np.zeros(n, bool),
             info={"row": r, "col": c, "item": k, "items": np.full(n, count), "collected": collected,
                   "closeness": closeness, "interrupt": interrupt},
             visited=visited,
         )
+        if not track:
+            return episodes, None
+        with np.errstate(invalid="ignore", divide="ignore"):
+            return episodes, np.where(legs > 0, good / legs, np.nan)
 
     def render(self) -> np.ndarray:
         """The current state as an (H, W, 3) uint8 frame: the map, the items, each item's trail and the character.
@@ -226,3 +274,11 @@ class MazeEnv:
         from gaframe_maze.picture import draw_paths
 
         draw_paths(episodes, Path(path), [self] * len(episodes) if envs is None else list(envs))
+
+
+def _weak(tables: Any) -> Any:
+    """A weak reference to the tables a batch played (an array); one that gives None where there can be none."""
+    try:
+        return weakref.ref(tables)
+    except TypeError:
+        return lambda: None

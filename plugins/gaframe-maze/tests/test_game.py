@@ -5,7 +5,7 @@ import itertools
 import numpy as np
 import pytest
 
-from gaframe import GaframeError, Problem, TableLayout, rollout
+from gaframe import Episodes, GaframeError, Problem, TableLayout, rollout
 from gaframe.testing import check_environment, check_plugin
 from gaframe_maze.components import ItemDirection, Moves
 from gaframe_maze.env import MazeEnv
@@ -233,3 +233,42 @@ def test_the_kit_fails_a_behaviour_of_the_wrong_shape():
 
     with pytest.raises(AssertionError, match="must return shape"):
         check_environment(Ragged(), ItemDirection(), Moves())
+
+
+def _credit_by_hand(env, table, m):
+    """Each entry's share of the legs reading it that were collected, stepping the env one move at a time."""
+    perceive, entries = ItemDirection(), table.shape[0]
+    legs, good, leg = np.zeros(entries), np.zeros(entries), np.zeros(entries, bool)
+    obs, _ = env.reset()
+    ptr, terminated = 0, False
+    while not terminated:
+        if ptr == 0:
+            code = perceive(obs)
+            leg[code] = True
+        obs, reward, terminated, _, info = env.step(int(table[code, ptr]))
+        ptr = (ptr + 1) % m
+        if info["interrupt"]:  # the leg ends: on its item (a reward) or missed
+            legs += leg
+            good += leg * (reward > 0)
+            leg[:] = False
+            ptr = 0
+    with np.errstate(invalid="ignore"):
+        return np.where(legs > 0, good / legs, np.nan)
+
+
+def test_each_entrys_credit_is_the_share_of_its_legs_that_ended_on_the_item():
+    env = MazeEnv()
+    m = 5
+    tables = np.random.default_rng(7).integers(0, 4, size=(60, 16, m))
+    episodes = env.rollout_batch(tables)
+    first = env.credit(episodes)  # the first call plays the batch again, counting the legs
+    expected = np.stack([_credit_by_hand(MazeEnv(), t, m) for t in tables])
+    np.testing.assert_array_equal(first, expected)
+    np.testing.assert_array_equal(np.isnan(first), ~episodes.visited)  # unknown exactly where never read
+    assert np.nanmin(first) == 0.0 and np.nanmax(first) == 1.0 and ((first > 0) & (first < 1)).any()
+    again = env.rollout_batch(tables)  # from now on counted as it plays: the same credit, the same episodes
+    np.testing.assert_array_equal(env.credit(again), first)
+    np.testing.assert_array_equal(again.info["collected"], episodes.info["collected"])
+    assert env.credit(episodes) is None  # not the batch it played last: the kernel's credit
+    reference = Episodes.stack([rollout(env, ItemDirection(), t, Moves()) for t in tables[:3]])
+    assert env.credit(reference) is None

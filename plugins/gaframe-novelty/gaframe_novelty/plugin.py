@@ -15,6 +15,10 @@ def gaframe_engines():
                      summary="the GA with credit-aware crossover: each entry of a child from the parent that does "
                              "better from that entry (policy switching on the game's credit): for sparse rewards "
                              "where the dynamics are known")
+    yield EngineSpec(name="blame", factory="gaframe_novelty.blame:BlameGA",
+                     summary="plus selection whose mutation is aimed at the entries the game's credit blames "
+                             "(options: blamed=0.3, rate=0.25): for a game whose credit says where a table "
+                             "went wrong, as the maze's does")
 
 
 @hookimpl
