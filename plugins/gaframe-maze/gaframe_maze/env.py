@@ -163,6 +163,12 @@ class MazeEnv:
         _, credit = self._play(tables)
         return credit
 
+    def __getstate__(self) -> dict[str, Any]:
+        """A copy (pickled, for a worker) without the last batch: its weak reference cannot be pickled."""
+        state = self.__dict__.copy()
+        state["_last"] = state["_credit"] = None
+        return state
+
     def rollout_batch(self, tables: np.ndarray, *, seed: int | None = None) -> Episodes:
         episodes, credit = self._play(tables)
         self._credit = None if credit is None else (episodes, credit)

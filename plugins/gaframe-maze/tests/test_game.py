@@ -1,6 +1,7 @@
 """The map navigator's rules, maps and fast path."""
 
 import itertools
+import pickle
 
 import numpy as np
 import pytest
@@ -272,3 +273,5 @@ def test_each_entrys_credit_is_the_share_of_its_legs_that_ended_on_the_item():
     assert env.credit(episodes) is None  # not the batch it played last: the kernel's credit
     reference = Episodes.stack([rollout(env, ItemDirection(), t, Moves()) for t in tables[:3]])
     assert env.credit(reference) is None
+    copy = pickle.loads(pickle.dumps(env))  # as a worker gets it: counting, without the last batch
+    np.testing.assert_array_equal(copy.credit(copy.rollout_batch(tables)), first)

@@ -19,7 +19,8 @@ One generation, on (N, L) arrays, the plus selection's (``gaframe_ga.plus``), wi
    with no entry picked gets one, drawn by ``w`` (uniformly over all entries when none is known);
 4. the run's mutation, at ``rate``, is applied to the picked entries only.
 
-The run's ``mutation_rate`` is not used: the mutation is aimed, and its rate inside a picked entry is
+The run's ``elitism`` is not used either: a member leaves only for a table at least as fit, so the
+members' best never falls. The run's ``mutation_rate`` is not used: the mutation is aimed, and its rate inside a picked entry is
 ``rate``. Where a game gives no credit of its own, the kernel's (the episode's fitness at every entry it
 read) is the same at every entry a table read, and the engine mutates those, never the unread ones.
 
