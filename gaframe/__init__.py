@@ -41,7 +41,7 @@ from gaframe.contract.specs import (
 from gaframe.contract.table import TableLayout
 from gaframe.runtime.rollout import rollout
 
-__version__ = "0.3.4"
+__version__ = "0.3.5"
 
 _moved.install(sys.modules[__name__])  # the 0.2 module paths (gaframe.run, gaframe.config, ...), with a warning, for one release
 
