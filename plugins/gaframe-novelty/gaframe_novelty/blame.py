@@ -34,8 +34,9 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from gaframe import EngineSetup, GaframeError, Outcome
+from gaframe import EngineSetup, GaframeError
 from gaframe_ga.engine import PopulationEngine
+from gaframe_novelty.credit import TakesCredit
 from gaframe_novelty.engine import check_sizes
 
 
@@ -69,12 +70,11 @@ def picked(w: np.ndarray, blamed: float, rng: np.random.Generator) -> np.ndarray
     return pick
 
 
-class BlameGA(PopulationEngine):
+class BlameGA(TakesCredit, PopulationEngine):
     """Built from one ``gaframe.EngineSetup``; options ``blamed`` (0.3: the probability that an entry of the
     lowest credit is mutated) and ``rate`` (0.25: the run's mutation's rate inside a mutated entry). See the
     module."""
 
-    wants = ("credit",)
     label = "blame engine: "
     kept = ("members", "member_fitness")
     fresh_arrays = True  # ask() and state() hand out arrays never changed afterwards
@@ -91,23 +91,12 @@ class BlameGA(PopulationEngine):
         self.member_credit: np.ndarray | None = None
         self._start(setup)
         self.width = self.layout.m * self.layout.k  # the bits of one entry
-        self.credit: np.ndarray | None = None
-
-    def observe(self, outcome: Outcome) -> None:
-        """The credit of the tables ``ask()`` returned, before their fitness is told."""
-        credit = outcome.credit
-        shape = (self.size, self.layout.entries)
-        if credit is None or np.asarray(credit).shape != shape:
-            raise GaframeError(f"{self.label}observe() needs a credit row per table, one value per entry "
-                               f"{shape}, got {None if credit is None else np.asarray(credit).shape}")
-        self.credit = np.asarray(credit, dtype=np.float64)
+        self.credit = None
 
     def tell(self, fitness: np.ndarray) -> None:
         """The N fittest of members and children stay, ties to the child; then breed and mutate where blamed."""
         fitness = self._fitness(fitness)
-        if self.credit is None:
-            raise GaframeError(f"{self.label}tell() before observe(): the kernel gives the credit first")
-        credit, self.credit = self.credit, None
+        credit = self._credit_told()
         if self.members is None or self.member_fitness is None or self.member_credit is None:
             tables, values, credits = self.population, fitness, credit
         else:

@@ -20,6 +20,8 @@ population, generation and generator (the credit is used up by the ``tell`` it p
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from gaframe import EngineSetup, GaframeError, Outcome
@@ -37,11 +39,37 @@ def switched(first: np.ndarray, second: np.ndarray, first_credit: np.ndarray, se
     return np.where(np.repeat(take_second, width, axis=1), second, first)
 
 
-class CreditGA(PopulationEngine):
+class TakesCredit:
+    """What the engines that want credit share: ``observe`` keeps the credit of the tables ``ask()`` returned,
+    checked, and ``_credit_told`` hands it to the ``tell`` it precedes, once."""
+
+    wants = ("credit",)
+    label: str
+    size: int
+    layout: Any
+    credit: np.ndarray | None = None
+
+    def observe(self, outcome: Outcome) -> None:
+        """The credit of the tables ``ask()`` returned, before their fitness is told."""
+        credit = outcome.credit
+        shape = (self.size, self.layout.entries)
+        if credit is None or np.asarray(credit).shape != shape:
+            raise GaframeError(f"{self.label}observe() needs a credit row per table, one value per entry "
+                               f"{shape}, got {None if credit is None else np.asarray(credit).shape}")
+        self.credit = np.asarray(credit, dtype=np.float64)
+
+    def _credit_told(self) -> np.ndarray:
+        """The credit ``observe`` kept, for the ``tell`` it precedes (used up)."""
+        if self.credit is None:
+            raise GaframeError(f"{self.label}tell() before observe(): the kernel gives the credit first")
+        credit, self.credit = self.credit, None
+        return credit
+
+
+class CreditGA(TakesCredit, PopulationEngine):
     """Built from one ``gaframe.EngineSetup``; no options of its own (the run's selection, mutation, rates and
     elitism). See the module."""
 
-    wants = ("credit",)
     label = "credit engine: "
     fresh_arrays = True  # ask() and state() hand out arrays never changed afterwards
 
@@ -51,23 +79,12 @@ class CreditGA(PopulationEngine):
         self._operators(setup)
         self._start(setup)
         self.width = self.layout.m * self.layout.k  # the bits of one entry
-        self.credit: np.ndarray | None = None
-
-    def observe(self, outcome: Outcome) -> None:
-        """The credit of the population ``ask()`` returned, before its fitness is told."""
-        credit = outcome.credit
-        shape = (self.size, self.layout.entries)
-        if credit is None or np.asarray(credit).shape != shape:
-            raise GaframeError(f"credit engine: observe() needs a credit row per table, one value per entry "
-                               f"{shape}, got {None if credit is None else np.asarray(credit).shape}")
-        self.credit = np.asarray(credit, dtype=np.float64)
+        self.credit = None
 
     def tell(self, fitness: np.ndarray) -> None:
         """Keep the fittest, breed the rest by policy switching between two selected parents, mutate."""
         fitness = self._fitness(fitness)
-        if self.credit is None:
-            raise GaframeError("credit engine: tell() before observe(): the kernel gives the credit first")
-        credit, self.credit = self.credit, None
+        credit = self._credit_told()
         e, rng = self.elitism, self.rng
         children = self.size - e
         parents = np.asarray(self.selection(fitness, 2 * children, rng))
