@@ -6,7 +6,7 @@
 plays 100 random tables (m = 5) on the default map with the base commit's ``MazeEnv`` (if ``--base`` is given),
 this checkout's, and this checkout's counting the legs (as it does once an engine has asked for credit),
 interleaved in one process, 15 rounds of 20 batches each, and prints each one's median milliseconds a batch.
-Measured 2026-12-25: 10.092 (635fd96), 10.109 (+0.2%), counting 10.614 ms (+5%); again (14:22): 9.871,
+Measured 2026-12-25: 10.092 (635fd96), 10.109 (+0.2%), counting 10.614 ms (+5%); again (13:03): 9.871,
 9.873 (+0.0%), 10.499 ms (+6.4%).
 """
 
