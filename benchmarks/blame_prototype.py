@@ -18,7 +18,8 @@ numbers are the sweeps in docs/maze.md.
 The options were chosen with ``reads=1`` (each entry's credit counted over its reads, the first version),
 seeds 200-399, 2026-12-25 12:17-12:25: the defaults 199/200 solved (median 23 generations), cx=0.0
 191/200 (24), size=2 200/200 (24.5), every entry a failing leg read blamed alike (prop=0) 195/200 (27).
-Counting legs, as the maze's credit does: the defaults 194/200 (24), cx=0.0 192/200 (24) (12:58-13:00; reads=1 again 13:00-13:03: the same 199 and 191).
+Counting legs, as the maze's credit does: the defaults 194/200 (24), cx=0.0 192/200 (24) (12:58-13:00;
+reads=1 again 13:00-13:03: the same 199 and 191).
 """
 
 from __future__ import annotations
