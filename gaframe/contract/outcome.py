@@ -59,6 +59,13 @@ class Outcome:
                        info={k: np.concatenate([p.info[k] for p in parts]) for k in keys},
                        behaviour_names=first.behaviour_names, credit=join("credit"))
 
+    def take(self, rows: np.ndarray) -> Outcome:
+        """The same outcome with its tables in another order: table i of the result is table ``rows[i]``."""
+        pick = lambda values: None if values is None else values[rows]  # noqa: E731
+        return Outcome(behaviour=pick(self.behaviour), usage=pick(self.usage),
+                       info={k: v[rows] for k, v in self.info.items()}, behaviour_names=self.behaviour_names,
+                       credit=pick(self.credit))
+
 
 def engine_wants(engine: Any, who: str) -> tuple[str, ...]:
     """An engine's ``wants``, checked: () when it has none."""

@@ -70,14 +70,56 @@ def _init_worker(problem: Problem, parent: int = 0) -> None:
     _worker_task = problem.build()
 
 
-def _evaluate_chunk(genomes: np.ndarray, seed: int, first: int = 0) -> np.ndarray:
+def _evaluate_chunk(genomes: np.ndarray, seed: int, first: int | np.ndarray = 0) -> np.ndarray:
+    """A chunk's fitness in a worker; ``first``: the population's index of its first genome, or of each."""
     assert _worker_task is not None
-    return _worker_task.evaluate(genomes, seed, first)
+    task = _worker_task
+    return _placed(lambda start: task.evaluate(genomes, seed, start), first)
 
 
-def _outcome_chunk(genomes: np.ndarray, seed: int, wants: tuple[str, ...], first: int = 0) -> Any:
+def _outcome_chunk(genomes: np.ndarray, seed: int, wants: tuple[str, ...], first: int | np.ndarray = 0) -> Any:
     assert _worker_task is not None
-    return _worker_task.outcome(genomes, seed, wants, first)
+    task = _worker_task
+    return _placed(lambda start: task.outcome(genomes, seed, wants, start), first)
+
+
+def _placed(play: Any, first: int | np.ndarray) -> Any:
+    """``play(first)`` on a chunk whose genomes stand in the population from ``first`` on, or (an array) at the
+    places ``first`` holds: then an error that names a genome by its place in the chunk names it by its
+    place in the population."""
+    if not isinstance(first, np.ndarray):
+        return play(first)
+    try:
+        return play(0)
+    except PluginError as exc:
+        if "genome" not in exc.where:
+            raise
+        where = {**exc.where, "genome": int(first[exc.where["genome"]])}
+        raise PluginError(exc.kind, exc.message, exc.who, where, exc.tail) from exc.__cause__
+
+
+#: frac(i x GOLDEN) spreads any run of consecutive i most evenly over [0, 1) (see :func:`spread`).
+GOLDEN = (5 ** 0.5 - 1) / 2
+
+
+def spread(count: int) -> np.ndarray:
+    """The genomes of a population of ``count`` in an order whose every stretch is a sample of the whole:
+    sorted by the fractional part of i times the golden ratio. A GA's population keeps its kinds together
+    (the elites and their offspring side by side, a good table playing long episodes where a bad one
+    crashes at once), so consecutive chunks would take unequal times; stretches of this order hold about
+    their share of each run of i."""
+    return np.argsort((np.arange(count) * GOLDEN) % 1.0, kind="stable")
+
+
+def stretches(count: int, chunks: int) -> list[tuple[int, int]]:
+    """(start, stop) in the :func:`spread` order of ``chunks`` chunks of ``count`` genomes (at most one a genome,
+    each at least one), the first three times the size of the last, falling evenly: the workers take them
+    in order, so a generation ends on small ones."""
+    chunks = max(1, min(chunks, count))
+    weights = np.linspace(1.5, 0.5, chunks) if chunks > 1 else np.ones(1)
+    edges = np.round(np.concatenate([[0], np.cumsum(weights)]) / weights.sum() * (count - chunks)).astype(int)
+    edges += np.arange(chunks + 1)
+    return list(zip(edges[:-1].tolist(), edges[1:].tolist()))
 
 
 def importing_main_again() -> bool:
@@ -117,7 +159,9 @@ class ProcessEvaluator:
     """Evaluate in a pool of worker processes, the population split into chunks.
 
     ``workers`` defaults to the free cores; ``chunks_per_worker`` (default 2)
-    balances uneven episodes. Each worker builds the problem once.
+    balances uneven episodes. Each chunk is a sample of the whole population
+    (:func:`spread`), the largest first (:func:`stretches`). Each worker builds
+    the problem once.
     """
 
     def __init__(self, problem: Problem, workers: int = 0, chunks_per_worker: int = 2) -> None:
@@ -134,21 +178,27 @@ class ProcessEvaluator:
         )
 
     def evaluate(self, genomes: np.ndarray, seed: int) -> np.ndarray:
-        return np.concatenate(self._mapped(_evaluate_chunk, genomes, seed))
+        parts, rows = self._mapped(_evaluate_chunk, genomes, seed)
+        return np.concatenate(parts)[rows]
 
     def outcome(self, genomes: np.ndarray, seed: int, wants: tuple[str, ...]) -> tuple[np.ndarray, Any]:
         """Fitness and what an engine that ``wants`` more saw, chunk by chunk in the workers."""
         from gaframe.contract.outcome import Outcome
 
-        parts = self._mapped(_outcome_chunk, genomes, seed, wants)
-        return np.concatenate([p[0] for p in parts]), Outcome.concatenate([p[1] for p in parts])
+        parts, rows = self._mapped(_outcome_chunk, genomes, seed, wants)
+        return np.concatenate([p[0] for p in parts])[rows], Outcome.concatenate([p[1] for p in parts]).take(rows)
 
-    def _mapped(self, work: Any, genomes: np.ndarray, seed: int, *more: Any) -> list[Any]:
-        parts = [p for p in np.array_split(genomes, min(self.chunks, len(genomes))) if len(p)]
-        firsts = np.cumsum([0] + [len(p) for p in parts[:-1]]).tolist()
+    def _mapped(self, work: Any, genomes: np.ndarray, seed: int, *more: Any) -> tuple[list[Any], np.ndarray]:
+        """``work`` on each chunk in the pool, and ``rows``: the row of each genome in the chunks' results,
+        concatenated. A chunk is a stretch of the :func:`spread` order, the largest first (``stretches``)."""
+        order = spread(len(genomes))
+        places = [order[start:stop] for start, stop in stretches(len(genomes), self.chunks)]
+        parts = [genomes[p] for p in places]
         extra = [[m] * len(parts) for m in more]
+        rows = np.empty(len(genomes), dtype=np.intp)
+        rows[order] = np.arange(len(genomes))  # the chunks concatenated are the genomes in the spread order
         try:
-            return list(self.pool.map(work, parts, [seed] * len(parts), *extra, firsts))
+            return list(self.pool.map(work, parts, [seed] * len(parts), *extra, places)), rows
         except BrokenProcessPool:
             raise PluginError("evaluator", f"a worker process ended before it returned its fitness{unguarded_hint()}; "
                                            f"or a worker ran out of memory or was killed; --evaluator serial plays "

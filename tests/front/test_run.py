@@ -69,6 +69,38 @@ def test_processes_give_the_same_result_as_serial(echo_plugin, gaframe, tmp_path
     assert cols(tmp_path / "s") == cols(tmp_path / "p")
 
 
+def test_the_pool_plays_samples_of_the_population_the_largest_first_and_gives_each_row_back(echo_plugin):
+    from gaframe.runtime.config import RunConfig
+    from gaframe.runtime.evaluators import ProcessEvaluator, SerialEvaluator, spread, stretches
+    from gaframe.runtime.problem import Problem
+
+    order = spread(100)
+    assert sorted(order.tolist()) == list(range(100))
+    chunks = stretches(100, 4)
+    sizes = [stop - start for start, stop in chunks]
+    assert chunks[0][0] == 0 and chunks[-1][1] == 100 and sizes == sorted(sizes, reverse=True)
+    assert sum(sizes) == 100 and sizes[0] >= 2.5 * sizes[-1]
+    for start, stop in chunks:  # each chunk holds about its share of the population's front half
+        assert 0.35 < np.mean(order[start:stop] < 50) < 0.65
+    assert stretches(3, 8) == [(0, 1), (1, 2), (2, 3)]  # never an empty chunk
+    problem = Problem.of(RunConfig(env="echo", evaluator="serial").resolved())
+    genomes = problem.task().layout.random(37, np.random.default_rng(2))
+    wants = ("behaviour", "usage", "info")
+    fitness, outcome = SerialEvaluator(problem).outcome(genomes, 5, wants)
+    pool = ProcessEvaluator(problem, workers=2)
+    try:
+        np.testing.assert_array_equal(pool.evaluate(genomes, 5), fitness)
+        pooled, seen = pool.outcome(genomes, 5, wants)
+    finally:
+        pool.close()
+    np.testing.assert_array_equal(pooled, fitness)
+    np.testing.assert_array_equal(seen.behaviour, outcome.behaviour)
+    np.testing.assert_array_equal(seen.usage, outcome.usage)
+    assert seen.info.keys() == outcome.info.keys() and outcome.info
+    for key in outcome.info:
+        np.testing.assert_array_equal(seen.info[key], outcome.info[key])
+
+
 def test_resume_continues_exactly_where_the_run_stopped(echo_plugin, gaframe, tmp_path):
     args = (*FAST, "--seed", "5", "--target", "1.0")
     assert gaframe("run", *args, "--generations", "3", "--out", tmp_path / "cut").code == 0
