@@ -19,8 +19,8 @@ the golden-ratio order ``spread``, the first three times the last: gaframe-dask 
 4 and 8 workers, the seconds of the generations, the loss against a perfect split (the tables' cost
 over W, plus the build) and the speedup over one worker. The machine's drift, which moves a real run's
 seconds by up to 2x, does not enter: the costs are steps. Last, the same for the kernel's ``processes``
-evaluator's fixed 2 chunks a worker, consecutive as it splits them, against the spread order (not
-built there).
+evaluator's fixed 2 chunks a worker, consecutive as gaframe 0.3.4 split them, against the spread order
+(gaframe 0.3.5's ``gaframe.stretches``, which gaframe-dask 0.4.1 uses too).
 """
 
 from __future__ import annotations
@@ -71,7 +71,7 @@ def makespan(costs: list[float], workers: int, build: float, task: float) -> flo
 
 
 def chunk_costs(kind: str, cost: np.ndarray, chunks: int) -> list[float]:
-    from gaframe_dask.evaluator import spread, stretches
+    from gaframe import spread, stretches
 
     if kind == "consecutive":
         return [float(part.sum()) for part in np.array_split(cost, chunks)]

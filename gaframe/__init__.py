@@ -3,7 +3,8 @@
 ``import gaframe`` imports no plugin. A plugin needs only what is exported here:
 the hook marker and spec classes, the episode and table types, the engine's setup
 object, the errors, the data-file helpers and, for evaluators, ``Problem`` and
-``free_cores`` (imported on first use, so ``import gaframe`` stays light); for an engine, ``Checked``
+``free_cores``, and ``spread`` and ``stretches`` for chunks that are samples of the population (imported on
+first use, so ``import gaframe`` stays light); for an engine, ``Checked``
 (the kernel's wrapper around the operators it hands over); for a bridge that builds components
 as a run does, ``get_registry``; for an experiment tracker, ``TrackerSpec`` and the ``Tracker``
 protocol with what it is handed (``RunView``, ``GenerationStats``, ``RunResult``).
@@ -46,7 +47,8 @@ __version__ = "0.3.5"
 _moved.install(sys.modules[__name__])  # the 0.2 module paths (gaframe.run, gaframe.config, ...), with a warning, for one release
 
 _LAZY = {"Problem": "gaframe.runtime.problem", "Task": "gaframe.runtime.problem",
-         "free_cores": "gaframe.runtime.evaluators", "get_registry": "gaframe.runtime.registry",
+         "free_cores": "gaframe.runtime.evaluators", "spread": "gaframe.runtime.evaluators",
+         "stretches": "gaframe.runtime.evaluators", "get_registry": "gaframe.runtime.registry",
          "use_plugin": "gaframe.runtime.registry",
          "evolve": "gaframe.api", "open_run": "gaframe.api", "load_policy": "gaframe.api",
          "make_engine": "gaframe.api", "Result": "gaframe.api"}
@@ -102,5 +104,7 @@ __all__ = [
     "read_data_file",
     "rollout",
     "scenario_names",
+    "spread",
+    "stretches",
     "use_plugin",
 ]

@@ -38,7 +38,7 @@ from typing import Any
 
 import numpy as np
 
-from gaframe import GaframeError, PluginError, Problem, Task, free_cores
+from gaframe import GaframeError, PluginError, Problem, Task, free_cores, spread, stretches
 
 _tasks: dict[str, Task] = {}
 
@@ -72,33 +72,11 @@ def _outcome(problem: Problem, packed: np.ndarray, bits: int, seed: int, wants: 
     return _located(lambda f: _task(problem).outcome(genomes, seed, wants, f), first, count)
 
 
-#: The golden ratio's fractional part: genome i's place in the spread order is its multiple's fraction.
-GOLDEN = (5 ** 0.5 - 1) / 2
-
-
-def spread(count: int) -> np.ndarray:
-    """The genomes of a population of ``count`` in an order whose every stretch is a sample of the whole:
-    sorted by the fractional part of i times the golden ratio. Any run of consecutive i (the front of the
-    population, its middle, its end) has its fractions spread evenly over [0, 1), the golden ratio's
-    being the most even of such sequences; so a stretch of fractions, a chunk, holds about its share of
-    each run of i."""
-    return np.argsort((np.arange(count) * GOLDEN) % 1.0, kind="stable")
-
-
 def chunk_sizes(count: int, chunks: int) -> np.ndarray:
-    """The sizes of ``chunks`` chunks of ``count`` genomes, the first three times the last, falling evenly
-    (each at least 1): the workers take the chunks in order, so the generation ends on small ones, and
-    the worker that finishes its last chunk early waits for a small one, not a large one."""
-    chunks = max(1, min(chunks, count))
-    weights = np.linspace(1.5, 0.5, chunks) if chunks > 1 else np.ones(1)
-    edges = np.round(np.concatenate([[0], np.cumsum(weights)]) / weights.sum() * (count - chunks)).astype(int)
-    return np.diff(edges) + 1 if count else np.zeros(1, dtype=int)
-
-
-def stretches(count: int, chunks: int) -> list[tuple[int, int]]:
-    """(start, stop) in the :func:`spread` order of each of the ``chunks`` chunks of ``count`` genomes."""
-    edges = np.concatenate([[0], np.cumsum(chunk_sizes(count, chunks))]).tolist()
-    return list(zip(edges[:-1], edges[1:]))
+    """The sizes of the chunks :func:`gaframe.stretches` gives ``count`` genomes in ``chunks`` (each at least
+    1, the first three times the last): the workers take the chunks in order, so the generation ends on
+    small ones, and the worker that finishes its last chunk early waits for a small one, not a large one."""
+    return np.array([stop - start for start, stop in stretches(count, chunks)])
 
 
 def _located(play: Any, first: int, count: int) -> Any:

@@ -48,16 +48,16 @@ def weights(credit: np.ndarray) -> np.ndarray:
     high = np.max(np.where(known, credit, -np.inf), axis=1, keepdims=True)
     low = np.min(np.where(known, credit, np.inf), axis=1, keepdims=True)
     span = high - low
-    spread = span > 0  # False for a row with one known value, or none (then -inf - inf: not > 0)
+    varied = span > 0  # False for a row with one known value, or none (then -inf - inf: not > 0)
     with np.errstate(invalid="ignore"):
-        w = np.where(spread, (high - credit) / np.where(spread, span, 1.0), 1.0)
+        w = np.where(varied, (high - credit) / np.where(varied, span, 1.0), 1.0)
     return np.where(known, w, 0.0)
 
 
 def picked(w: np.ndarray, blamed: float, rng: np.random.Generator) -> np.ndarray:
     """(C, entries) bool: each entry picked with probability ``blamed * w``; a row with none picked gets one,
-    drawn in proportion to ``w`` (uniformly where its ``w`` is all 0). Two draws for every row and entry, so
-    the random stream does not depend on the credit."""
+    drawn in proportion to ``w`` (uniformly where its ``w`` is all 0). A draw for every entry and one for every
+    row, so the random stream does not depend on the credit."""
     pick = rng.random(w.shape) < blamed * w
     spare = rng.random(w.shape[0])
     none = ~pick.any(axis=1)
