@@ -70,17 +70,23 @@ def _init_worker(problem: Problem, parent: int = 0) -> None:
     _worker_task = problem.build()
 
 
-def _evaluate_chunk(genomes: np.ndarray, seed: int, first: int | np.ndarray = 0) -> np.ndarray:
-    """A chunk's fitness in a worker; ``first``: the population's index of its first genome, or of each."""
+def _evaluate_chunk(genomes: np.ndarray, seed: int, first: int | np.ndarray = 0, bits: int = 0) -> np.ndarray:
+    """A chunk's fitness in a worker; ``first``: the population's index of its first genome, or of each;
+    ``bits`` > 0: the genomes come packed 8 bits a byte (``numpy.packbits``), each of ``bits`` bits."""
     assert _worker_task is not None
-    task = _worker_task
+    task, genomes = _worker_task, _unpacked(genomes, bits)
     return _placed(lambda start: task.evaluate(genomes, seed, start), first)
 
 
-def _outcome_chunk(genomes: np.ndarray, seed: int, wants: tuple[str, ...], first: int | np.ndarray = 0) -> Any:
+def _outcome_chunk(genomes: np.ndarray, seed: int, wants: tuple[str, ...], first: int | np.ndarray = 0,
+                   bits: int = 0) -> Any:
     assert _worker_task is not None
-    task = _worker_task
+    task, genomes = _worker_task, _unpacked(genomes, bits)
     return _placed(lambda start: task.outcome(genomes, seed, wants, start), first)
+
+
+def _unpacked(genomes: np.ndarray, bits: int) -> np.ndarray:
+    return np.unpackbits(genomes, axis=1, count=bits) if bits else genomes
 
 
 def _placed(play: Any, first: int | np.ndarray) -> Any:
@@ -193,12 +199,15 @@ class ProcessEvaluator:
         concatenated. A chunk is a stretch of the :func:`spread` order, the largest first (``stretches``)."""
         order = spread(len(genomes))
         places = [order[start:stop] for start, stop in stretches(len(genomes), self.chunks)]
-        parts = [genomes[p] for p in places]
+        # each chunk gathered and packed 8 bits a byte at once: the chunks wait to be sent as an eighth of the
+        # population, not as a second copy of it (and an eighth of the bytes crosses to the workers)
+        parts = [np.packbits(genomes[p], axis=1) for p in places]
         extra = [[m] * len(parts) for m in more]
         rows = np.empty(len(genomes), dtype=np.intp)
         rows[order] = np.arange(len(genomes))  # the chunks concatenated are the genomes in the spread order
+        bits = [genomes.shape[1]] * len(parts)
         try:
-            return list(self.pool.map(work, parts, [seed] * len(parts), *extra, places)), rows
+            return list(self.pool.map(work, parts, [seed] * len(parts), *extra, places, bits)), rows
         except BrokenProcessPool:
             raise PluginError("evaluator", f"a worker process ended before it returned its fitness{unguarded_hint()}; "
                                            f"or a worker ran out of memory or was killed; --evaluator serial plays "
