@@ -587,7 +587,9 @@ def _summary(result: Any, target: float) -> None:
 
 def _one_line_warning(message: Any, category: Any, filename: str, lineno: int, file: Any = None,
                       line: Any = None) -> None:
-    click.echo(f"warning: {message}", err=True)
+    """A warning as one line, whatever its lines (Dask's port warning is three)."""
+    text = " ".join(part.strip() for part in str(message).splitlines() if part.strip())
+    click.echo(f"warning: {text}", err=True)
 
 
 class Terminated(KeyboardInterrupt):

@@ -471,3 +471,18 @@ def test_a_list_option_is_checked_item_by_item_against_the_default():
     with pytest.raises(GaframeError, match="option 'bits' must be an integer, got 'two'"):
         check_option_type("perception 'p'", "bits", [2, "two"], 1)
     check_option_type("environment 'e'", "course", ["oval", "pillars"], "oval")
+
+
+def test_a_warning_of_several_lines_is_shown_as_one(capsys):
+    import warnings
+
+    from gaframe.cli import _one_line_warning
+
+    _one_line_warning(UserWarning("Port 8787 is already in use.\nPerhaps you already have a cluster running?\n"
+                                  "Hosting the HTTP server on port 44969 instead\n"), UserWarning, "x.py", 1)
+    assert capsys.readouterr().err == ("warning: Port 8787 is already in use. Perhaps you already have a cluster "
+                                       "running? Hosting the HTTP server on port 44969 instead\n")
+    with warnings.catch_warnings():
+        warnings.showwarning = _one_line_warning
+        warnings.warn("one line", UserWarning, stacklevel=1)
+    assert capsys.readouterr().err == "warning: one line\n"

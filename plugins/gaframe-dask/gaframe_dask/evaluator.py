@@ -150,7 +150,10 @@ def _cluster(workers: int) -> Any:
     previous = signal.signal(signal.SIGINT, signal.SIG_IGN) if main else None
     try:
         with dask.config.set(QUIET):
+            # no dashboard; the scheduler's HTTP server (its health and metrics routes, which it starts even
+            # then) on a free port, not 8787: two runs at once, or a cluster already there, do not clash
             return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None,
+                                scheduler_kwargs={"dashboard_address": "127.0.0.1:0"},
                                 silence_logs=logging.CRITICAL)
     finally:
         if main:

@@ -35,6 +35,23 @@ def test_an_embedded_cluster_gives_the_serial_result(gaframe, tmp_path):
     assert "gaframe-dask" in versions
 
 
+def test_an_embedded_cluster_does_not_need_port_8787(gaframe, tmp_path):
+    # a cluster already running (or anything else) holds Dask's default dashboard port: the embedded cluster
+    # has no dashboard, and its scheduler's HTTP server takes a free port, without a warning
+    holder = socket.socket()
+    try:
+        holder.bind(("127.0.0.1", 8787))
+        holder.listen()
+    except OSError:  # already held by something else: the same situation
+        pass
+    try:
+        code, _, err = gaframe(*ARGS, "--evaluator", "dask", "--set", "evaluator.workers=1", "--out", tmp_path / "run")
+    finally:
+        holder.close()
+    assert code == 0, err
+    assert "already in use" not in err and "Hosting the HTTP server" not in err, err
+
+
 def free_port():
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
@@ -48,7 +65,8 @@ def scheduler(tmp_path):
     address = f"tcp://127.0.0.1:{port}"
     dask = str(Path(sys.executable).with_name("dask"))
     procs = [subprocess.Popen([dask, "scheduler", "--host", "127.0.0.1", "--port", str(port),
-                               "--no-dashboard"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)]
+                               "--no-dashboard", "--dashboard-address", "127.0.0.1:0"],
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)]
     for _ in range(2):
         procs.append(subprocess.Popen([dask, "worker", address, "--nthreads", "1", "--no-dashboard"],
                                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
