@@ -90,8 +90,6 @@ class BlameGA(TakesCredit, PopulationEngine):
         self.member_fitness: np.ndarray | None
         self.member_credit: np.ndarray | None = None
         self._start(setup)
-        self.width = self.layout.m * self.layout.k  # the bits of one entry
-        self.credit = None
 
     def tell(self, fitness: np.ndarray) -> None:
         """The N fittest of members and children stay, ties to the child; then breed and mutate where blamed."""
@@ -111,7 +109,7 @@ class BlameGA(TakesCredit, PopulationEngine):
     def _children(self) -> np.ndarray:
         """N children of the members: selected, crossed over, mutated at the entries their credit blames."""
         assert self.members is not None and self.member_fitness is not None and self.member_credit is not None
-        rng, n, entries, width = self.rng, self.size, self.layout.entries, self.width
+        rng, n, entries, width = self.rng, self.size, self.layout.entries, self.layout.entry_bits
         pairs = (n + 1) // 2
         parents = np.asarray(self.selection(self.member_fitness, 2 * pairs, rng))
         first, second = parents[:pairs], parents[pairs:]

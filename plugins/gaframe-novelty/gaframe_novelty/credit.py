@@ -78,8 +78,6 @@ class CreditGA(TakesCredit, PopulationEngine):
         self.elitism = setup.elitism
         self._operators(setup)
         self._start(setup)
-        self.width = self.layout.m * self.layout.k  # the bits of one entry
-        self.credit = None
 
     def tell(self, fitness: np.ndarray) -> None:
         """Keep the fittest, breed the rest by policy switching between two selected parents, mutate."""
@@ -90,7 +88,7 @@ class CreditGA(TakesCredit, PopulationEngine):
         parents = np.asarray(self.selection(fitness, 2 * children, rng))
         first, second = parents[:children], parents[children:]
         bred = switched(self.population[first], self.population[second], credit[first], credit[second],
-                        self.width, rng)
+                        self.layout.entry_bits, rng)
         copied = rng.random(children) >= self.crossover_rate
         bred[copied] = self.population[first[copied]]
         nxt = np.empty_like(self.population)
